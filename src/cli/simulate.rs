@@ -1,0 +1,62 @@
+//! `weldpath simulate LAYOUT PLAN`: the summary of one plan, and optionally its trace.
+
+use clap::Args;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use super::CliError;
+use super::input::{print_json, read_layout, read_plan, write_json};
+use crate::domain::simulator::{DEFAULT_LAMBDA, Simulator};
+
+/// Arguments of `weldpath simulate`.
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// The layout JSON file.
+    pub layout: PathBuf,
+    /// The plan JSON file (a `weldpath solve` result is accepted too).
+    pub plan: PathBuf,
+    /// Deadlock penalty λ in seconds.
+    #[arg(long, default_value_t = DEFAULT_LAMBDA, value_parser = parse_lambda)]
+    pub lambda: f64,
+    /// Write the full trace (summary, motions, deadlocks) as JSON to this file.
+    #[arg(long)]
+    pub trace: Option<PathBuf>,
+    /// Run the evaluation this many times, for timing; the summary is the same.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    pub repeat: u64,
+}
+
+/// Parses λ: a finite number >= 0.
+pub fn parse_lambda(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(x) if x.is_finite() && x >= 0.0 => Ok(x),
+        _ => Err(format!("lambda must be a finite number >= 0, got {s:?}")),
+    }
+}
+
+/// Runs `weldpath simulate`.
+pub fn run(args: SimulateArgs) -> Result<(), CliError> {
+    let layout = read_layout(&args.layout)?;
+    let plan = read_plan(&layout, &args.plan)?;
+    let mut sim = Simulator::new(&layout, args.lambda);
+    let internal = |e: crate::domain::simulator::SimulationError| CliError::Internal(e.to_string());
+    let started = Instant::now();
+    for _ in 0..args.repeat {
+        sim.evaluate(&plan).map_err(internal)?;
+    }
+    let elapsed = started.elapsed().as_secs_f64();
+    if args.repeat > 1 {
+        tracing::info!(
+            repeat = args.repeat,
+            elapsed_s = elapsed,
+            per_second = args.repeat as f64 / elapsed.max(1e-12),
+            "evaluations timed"
+        );
+    }
+    let summary = sim.summary();
+    if let Some(path) = &args.trace {
+        let trace = sim.trace(&plan).map_err(internal)?;
+        write_json(path, &trace)?;
+    }
+    print_json(&summary)
+}

@@ -1,0 +1,12 @@
+//! The pure, synchronous core of weldpath: layout, plan, geometry, simulator,
+//! optimizer and robustness. Nothing here does I/O or uses an async runtime;
+//! randomness is always passed in as a seeded generator.
+
+pub mod geometry;
+pub mod layout;
+pub mod motion;
+pub mod naive;
+pub mod plan;
+pub mod simulator;
+pub mod trace;
+pub mod validation;

@@ -1,0 +1,177 @@
+//! The basic motions a robot makes for each weld, and how a robot's weld
+//! sequence expands into them.
+
+use serde::{Deserialize, Serialize};
+
+use super::geometry::{Vec2, distance};
+use super::layout::{Layout, RobotIndex, WeldIndex};
+
+/// The kind of a basic motion.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MotionKind {
+    /// Move from the current position to the weld start at travel speed.
+    Approach,
+    /// Lower the torch.
+    Descend,
+    /// Sense the seam.
+    Sense,
+    /// Weld from start to end at the weld speed.
+    Weld,
+    /// Raise the torch.
+    Ascend,
+    /// Move to the service position at travel speed.
+    Retreat,
+    /// Wire cut, nozzle cleaning or exchange, torch turn.
+    Service,
+    /// Move home after the last weld.
+    Return,
+}
+
+impl MotionKind {
+    /// Every kind, in the order a weld cycle performs them.
+    pub const ALL: [MotionKind; 8] = [
+        MotionKind::Approach,
+        MotionKind::Descend,
+        MotionKind::Sense,
+        MotionKind::Weld,
+        MotionKind::Ascend,
+        MotionKind::Retreat,
+        MotionKind::Service,
+        MotionKind::Return,
+    ];
+
+    /// The name used in JSON and CSV.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            MotionKind::Approach => "approach",
+            MotionKind::Descend => "descend",
+            MotionKind::Sense => "sense",
+            MotionKind::Weld => "weld",
+            MotionKind::Ascend => "ascend",
+            MotionKind::Retreat => "retreat",
+            MotionKind::Service => "service",
+            MotionKind::Return => "return",
+        }
+    }
+
+    /// Whether the motion moves the robot in the xy plane.
+    pub fn is_move(self) -> bool {
+        matches!(self, MotionKind::Approach | MotionKind::Weld | MotionKind::Retreat | MotionKind::Return)
+    }
+}
+
+/// Marker for "no weld" in [`Motion::weld`].
+pub const NO_WELD: u32 = u32::MAX;
+
+/// One executable basic motion with a positive duration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Motion {
+    /// What the motion does.
+    pub kind: MotionKind,
+    /// The weld it belongs to, or [`NO_WELD`] for `return`.
+    pub weld: u32,
+    /// Position at the start.
+    pub from: Vec2,
+    /// Position at the end (equal to `from` for a static motion).
+    pub to: Vec2,
+    /// Unit direction of a move; unused for a static motion.
+    pub axis: Vec2,
+    /// Duration in seconds, always > 0.
+    pub duration: f64,
+}
+
+impl Motion {
+    /// Whether the robot moves during this motion.
+    #[inline]
+    pub fn is_move(&self) -> bool {
+        self.kind.is_move()
+    }
+
+    /// The weld index, if the motion belongs to one.
+    pub fn weld_index(&self) -> Option<WeldIndex> {
+        (self.weld != NO_WELD).then_some(self.weld as WeldIndex)
+    }
+}
+
+/// Appends to `out` a motion of `kind` unless its duration is zero; returns the end position.
+fn push_move(out: &mut Vec<Motion>, kind: MotionKind, weld: u32, from: Vec2, to: Vec2, speed: f64) -> Vec2 {
+    let length = distance(from, to);
+    let duration = length / speed;
+    if duration > 0.0 {
+        let axis = to.sub(from).scale(1.0 / length);
+        out.push(Motion { kind, weld, from, to, axis, duration });
+    }
+    to
+}
+
+fn push_static(out: &mut Vec<Motion>, kind: MotionKind, weld: u32, at: Vec2, duration: f64) {
+    if duration > 0.0 {
+        out.push(Motion { kind, weld, from: at, to: at, axis: Vec2::UNIT_X, duration });
+    }
+}
+
+/// Expands robot `r`'s weld sequence into its executable motions, replacing
+/// the contents of `out`. Zero-duration motions are skipped entirely.
+pub fn build_motions(layout: &Layout, r: RobotIndex, sequence: &[WeldIndex], out: &mut Vec<Motion>) {
+    out.clear();
+    if sequence.is_empty() {
+        return;
+    }
+    let robot = &layout.robots[r];
+    let p = &robot.params;
+    let mut pos = robot.home;
+    for &w in sequence {
+        let weld = &layout.welds[w];
+        let id = w as u32;
+        pos = push_move(out, MotionKind::Approach, id, pos, weld.start, p.travel_speed);
+        push_static(out, MotionKind::Descend, id, pos, p.descend_time);
+        push_static(out, MotionKind::Sense, id, pos, p.sense_time);
+        pos = push_move(out, MotionKind::Weld, id, pos, weld.end, layout.weld_speed(r, w));
+        push_static(out, MotionKind::Ascend, id, pos, p.ascend_time);
+        if let Some(s) = robot.service_position {
+            pos = push_move(out, MotionKind::Retreat, id, pos, s, p.travel_speed);
+        }
+        push_static(out, MotionKind::Service, id, pos, p.service_time);
+    }
+    if robot.return_home {
+        push_move(out, MotionKind::Return, NO_WELD, pos, robot.home, p.travel_speed);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::domain::layout::tests::two_robot_doc;
+
+    #[test]
+    fn weld_cycle_expands_to_seven_motions_with_service_position() {
+        let layout = Layout::from_value(&two_robot_doc()).unwrap();
+        let mut out = Vec::new();
+        build_motions(&layout, 1, &[1], &mut out);
+        let kinds: Vec<_> = out.iter().map(|m| m.kind).collect();
+        assert_eq!(
+            kinds,
+            [
+                MotionKind::Approach,
+                MotionKind::Descend,
+                MotionKind::Sense,
+                MotionKind::Weld,
+                MotionKind::Ascend,
+                MotionKind::Retreat,
+                MotionKind::Service
+            ]
+        );
+        assert_eq!(out[5].to, Vec2::new(1900.0, 100.0));
+    }
+
+    #[test]
+    fn spot_weld_skips_the_weld_motion_and_no_welds_means_no_motions() {
+        let layout = Layout::from_value(&two_robot_doc()).unwrap();
+        let mut out = Vec::new();
+        build_motions(&layout, 1, &[2], &mut out);
+        assert!(out.iter().all(|m| m.kind != MotionKind::Weld));
+        build_motions(&layout, 0, &[], &mut out);
+        assert!(out.is_empty());
+    }
+}

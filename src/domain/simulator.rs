@@ -1,0 +1,625 @@
+//! The exact event-driven interference simulator.
+//!
+//! It follows the normative rules of the simulator issue: a start queue
+//! ordered by (time, insertion number); a robot whose next motion's region
+//! interferes with a neighbour's current region waits until the earliest time
+//! that interference clears; a cycle of waits, or a block by a finished and
+//! parked robot, is a deadlock that is counted and then overridden.
+//!
+//! [`Simulator::evaluate`] returns only the summary figures and allocates
+//! nothing once its buffers have grown; [`Simulator::trace`] runs the very same
+//! event loop with a recorder attached.
+
+use super::geometry::{INTERFERENCE_EPSILON, Region, Vec2, regions_interfere};
+use super::layout::{Layout, RobotIndex};
+use super::motion::{Motion, build_motions};
+use super::plan::Plan;
+use super::trace::{DeadlockEvent, MotionRecord, RobotSummary, Summary, Trace};
+
+/// The default deadlock penalty λ, s.
+pub const DEFAULT_LAMBDA: f64 = 1000.0;
+
+/// Marker for "waiting for nobody".
+const NOBODY: usize = usize::MAX;
+
+/// Why a simulation could not finish.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimulationError {
+    /// The plan does not fit the layout the simulator was built for.
+    #[error("the plan has {plan} robot sequences but the layout has {layout} robots")]
+    PlanShape {
+        /// Sequences in the plan.
+        plan: usize,
+        /// Robots in the layout.
+        layout: usize,
+    },
+    /// The event loop exceeded its safety bound without finishing.
+    #[error("the simulation made no progress after {0} events")]
+    NoProgress(u64),
+    /// A duration factor was not a positive finite number.
+    #[error("duration factor {0} is not a positive finite number")]
+    BadFactor(f64),
+}
+
+/// The summary figures of one simulation, without per-robot detail.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Outcome {
+    /// max over robots of the completion time, s.
+    pub makespan: f64,
+    /// Number of deadlocks N_D.
+    pub deadlocks: u32,
+    /// J = makespan + λ·N_D.
+    pub objective: f64,
+    /// Sum of every robot's wait time, s.
+    pub total_wait: f64,
+}
+
+/// One robot's figures after a simulation.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RobotOutcome {
+    /// Completion time C(k), s.
+    pub completion: f64,
+    /// Total wait, s.
+    pub wait: f64,
+    /// Number of welds in its sequence.
+    pub welds: usize,
+}
+
+/// Options that change how the simulator checks pairs, for testing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct SimulatorOptions {
+    /// Check every pair of robots instead of the precomputed neighbour lists.
+    pub all_pairs: bool,
+}
+
+/// Per-robot state of the event loop.
+#[derive(Debug, Clone, Copy)]
+struct RobotState {
+    /// Index of the next motion to start.
+    next: usize,
+    /// Position at the end of the current or last motion.
+    pos: Vec2,
+    /// Unit direction of the last move started.
+    heading: Vec2,
+    /// Current (or last) motion: start and end time, start point, and whether it moves.
+    cur_start: f64,
+    cur_end: f64,
+    cur_from: Vec2,
+    cur_moving: bool,
+    /// Pending start in the queue.
+    queued: bool,
+    pending: f64,
+    order: u64,
+    /// The robot this one is waiting for, or [`NOBODY`].
+    waiting_for: usize,
+    /// Whether the last motion has been started.
+    finished: bool,
+    completion: f64,
+    wait: f64,
+}
+
+impl RobotState {
+    fn parked_at_home(home: Vec2) -> RobotState {
+        RobotState {
+            next: 0,
+            pos: home,
+            heading: Vec2::UNIT_X,
+            cur_start: 0.0,
+            cur_end: 0.0,
+            cur_from: home,
+            cur_moving: false,
+            queued: false,
+            pending: 0.0,
+            order: 0,
+            waiting_for: NOBODY,
+            finished: true,
+            completion: 0.0,
+            wait: 0.0,
+        }
+    }
+
+    /// In a motion at `t` (a motion that ends exactly at `t` does not count).
+    #[inline]
+    fn in_motion(&self, t: f64) -> bool {
+        t < self.cur_end
+    }
+
+    /// Finished and parked at `t`.
+    #[inline]
+    fn parked(&self, t: f64) -> bool {
+        self.finished && t >= self.cur_end
+    }
+}
+
+/// Receives the events of a simulation. The evaluation mode uses a recorder
+/// that does nothing, so both modes run the same code.
+trait Recorder {
+    /// An attempt of robot `k` to start its next motion at `t` was blocked by `blockers`.
+    fn blocked(&mut self, k: RobotIndex, t: f64, blockers: &[RobotIndex]);
+    /// Robot `k` started `motion` at `start`.
+    fn started(&mut self, k: RobotIndex, motion: &Motion, start: f64, end: f64, deadlock: bool);
+    /// A deadlock at `t` blocked robot `k`; `involved` lists the chain or the parked robot.
+    fn deadlock(&mut self, t: f64, k: RobotIndex, involved: &[RobotIndex]);
+}
+
+/// The recorder of the evaluation mode.
+struct NoRecord;
+
+impl Recorder for NoRecord {
+    #[inline(always)]
+    fn blocked(&mut self, _: RobotIndex, _: f64, _: &[RobotIndex]) {}
+    #[inline(always)]
+    fn started(&mut self, _: RobotIndex, _: &Motion, _: f64, _: f64, _: bool) {}
+    #[inline(always)]
+    fn deadlock(&mut self, _: f64, _: RobotIndex, _: &[RobotIndex]) {}
+}
+
+/// The recorder of the trace mode.
+struct TraceRecorder<'l> {
+    layout: &'l Layout,
+    first_fail: Vec<Option<f64>>,
+    waited_for: Vec<Vec<bool>>,
+    motions: Vec<MotionRecord>,
+    deadlocks: Vec<DeadlockEvent>,
+}
+
+impl<'l> TraceRecorder<'l> {
+    fn new(layout: &'l Layout) -> Self {
+        let n = layout.robots.len();
+        TraceRecorder {
+            layout,
+            first_fail: vec![None; n],
+            waited_for: vec![vec![false; n]; n],
+            motions: Vec::new(),
+            deadlocks: Vec::new(),
+        }
+    }
+
+    fn ids(&self, robots: impl Iterator<Item = RobotIndex>) -> Vec<String> {
+        robots.map(|r| self.layout.robots[r].id.clone()).collect()
+    }
+}
+
+impl Recorder for TraceRecorder<'_> {
+    fn blocked(&mut self, k: RobotIndex, t: f64, blockers: &[RobotIndex]) {
+        self.first_fail[k].get_or_insert(t);
+        for &b in blockers {
+            self.waited_for[k][b] = true;
+        }
+    }
+
+    fn started(&mut self, k: RobotIndex, motion: &Motion, start: f64, end: f64, deadlock: bool) {
+        let wait_before = self.first_fail[k].take().map_or(0.0, |t0| start - t0);
+        let waited: Vec<RobotIndex> = (0..self.waited_for[k].len()).filter(|&j| self.waited_for[k][j]).collect();
+        self.waited_for[k].iter_mut().for_each(|b| *b = false);
+        self.motions.push(MotionRecord {
+            robot: self.layout.robots[k].id.clone(),
+            weld: motion.weld_index().map(|w| self.layout.welds[w].id.clone()),
+            kind: motion.kind,
+            start,
+            end,
+            from: motion.from,
+            to: motion.to,
+            wait_before,
+            waited_for: self.ids(waited.into_iter()),
+            deadlock,
+            robot_index: k,
+        });
+    }
+
+    fn deadlock(&mut self, t: f64, k: RobotIndex, involved: &[RobotIndex]) {
+        self.deadlocks.push(DeadlockEvent {
+            time: t,
+            robot: self.layout.robots[k].id.clone(),
+            involved: self.ids(involved.iter().copied()),
+        });
+    }
+}
+
+/// A simulator for one layout. It owns reusable buffers: after the first
+/// call on a plan of a given size, [`Simulator::evaluate`] allocates nothing.
+pub struct Simulator<'l> {
+    layout: &'l Layout,
+    lambda: f64,
+    enabled: bool,
+    delta_along: f64,
+    delta_across: f64,
+    neighbours: Vec<Vec<RobotIndex>>,
+    motions: Vec<Vec<Motion>>,
+    last_deadlocks: u32,
+    states: Vec<RobotState>,
+    outcomes: Vec<RobotOutcome>,
+    blockers: Vec<RobotIndex>,
+    chain: Vec<RobotIndex>,
+}
+
+/// For each robot, the robots whose reach rectangles, each grown by the
+/// largest distance a region extends from its robot's segment, overlap its own.
+pub fn neighbour_lists(layout: &Layout) -> Vec<Vec<RobotIndex>> {
+    let margin = layout.interference.reach_margin();
+    let grown: Vec<_> = layout.robots.iter().map(|r| r.reach.grown(margin)).collect();
+    (0..grown.len())
+        .map(|k| (0..grown.len()).filter(|&j| j != k && grown[k].touches(&grown[j])).collect())
+        .collect()
+}
+
+impl<'l> Simulator<'l> {
+    /// Builds a simulator for `layout` with deadlock penalty `lambda`.
+    pub fn new(layout: &'l Layout, lambda: f64) -> Simulator<'l> {
+        Simulator::with_options(layout, lambda, SimulatorOptions::default())
+    }
+
+    /// Builds a simulator with explicit options.
+    pub fn with_options(layout: &'l Layout, lambda: f64, options: SimulatorOptions) -> Simulator<'l> {
+        let n = layout.robots.len();
+        let enabled = layout.interference.enabled;
+        let neighbours = if !enabled {
+            vec![Vec::new(); n]
+        } else if options.all_pairs {
+            (0..n).map(|k| (0..n).filter(|&j| j != k).collect()).collect()
+        } else {
+            neighbour_lists(layout)
+        };
+        Simulator {
+            layout,
+            lambda,
+            enabled,
+            delta_along: layout.interference.delta_along,
+            delta_across: layout.interference.delta_across,
+            neighbours,
+            motions: vec![Vec::new(); n],
+            last_deadlocks: 0,
+            states: vec![RobotState::parked_at_home(Vec2::UNIT_X); n],
+            outcomes: vec![RobotOutcome::default(); n],
+            blockers: Vec::with_capacity(n),
+            chain: Vec::with_capacity(n + 1),
+        }
+    }
+
+    /// The layout this simulator was built for.
+    pub fn layout(&self) -> &'l Layout {
+        self.layout
+    }
+
+    /// The deadlock penalty λ.
+    pub fn lambda(&self) -> f64 {
+        self.lambda
+    }
+
+    /// The precomputed neighbour lists of the broad phase.
+    pub fn neighbours(&self) -> &[Vec<RobotIndex>] {
+        &self.neighbours
+    }
+
+    /// Simulates `plan` and returns its summary figures. Per-robot figures are
+    /// then available from [`Simulator::robot_outcomes`].
+    pub fn evaluate(&mut self, plan: &Plan) -> Result<Outcome, SimulationError> {
+        self.load(plan)?;
+        self.run(&mut NoRecord)
+    }
+
+    /// Simulates `plan` with every motion's duration multiplied by a factor
+    /// drawn from `factor`, robot by robot in layout order and motion by motion
+    /// in sequence order. The plan's order and the priority rules are unchanged.
+    pub fn evaluate_perturbed(
+        &mut self,
+        plan: &Plan,
+        factor: &mut dyn FnMut() -> f64,
+    ) -> Result<Outcome, SimulationError> {
+        self.load(plan)?;
+        for motions in &mut self.motions {
+            for m in motions.iter_mut() {
+                let f = factor();
+                if !(f.is_finite() && f > 0.0) {
+                    return Err(SimulationError::BadFactor(f));
+                }
+                m.duration *= f;
+            }
+        }
+        self.run(&mut NoRecord)
+    }
+
+    /// Simulates `plan` and records every executed motion and deadlock.
+    pub fn trace(&mut self, plan: &Plan) -> Result<Trace, SimulationError> {
+        self.load(plan)?;
+        let mut rec = TraceRecorder::new(self.layout);
+        self.run(&mut rec)?;
+        Ok(Trace { summary: self.summary(), motions: rec.motions, deadlocks: rec.deadlocks })
+    }
+
+    /// Simulates `plan` and returns the full summary with per-robot figures.
+    pub fn summarize(&mut self, plan: &Plan) -> Result<Summary, SimulationError> {
+        self.evaluate(plan)?;
+        Ok(self.summary())
+    }
+
+    /// Per-robot figures of the last simulation, in layout order.
+    pub fn robot_outcomes(&self) -> &[RobotOutcome] {
+        &self.outcomes
+    }
+
+    /// The full summary of the last simulation.
+    pub fn summary(&self) -> Summary {
+        let robots: Vec<RobotSummary> = self
+            .layout
+            .robots
+            .iter()
+            .zip(&self.outcomes)
+            .map(|(r, o)| RobotSummary { id: r.id.clone(), completion_time: o.completion, wait_time: o.wait, welds: o.welds })
+            .collect();
+        let outcome = self.last_outcome();
+        Summary {
+            makespan: outcome.makespan,
+            deadlocks: outcome.deadlocks,
+            objective: outcome.objective,
+            total_wait: outcome.total_wait,
+            robots,
+        }
+    }
+
+    fn last_outcome(&self) -> Outcome {
+        let makespan = self.outcomes.iter().map(|o| o.completion).fold(0.0, f64::max);
+        let total_wait = self.outcomes.iter().map(|o| o.wait).sum();
+        let deadlocks = self.last_deadlocks;
+        Outcome { makespan, deadlocks, objective: makespan + self.lambda * f64::from(deadlocks), total_wait }
+    }
+
+    /// Expands the plan into motion buffers and resets the robot states.
+    fn load(&mut self, plan: &Plan) -> Result<(), SimulationError> {
+        let n = self.layout.robots.len();
+        if plan.sequences.len() != n {
+            return Err(SimulationError::PlanShape { plan: plan.sequences.len(), layout: n });
+        }
+        for (r, seq) in plan.sequences.iter().enumerate() {
+            build_motions(self.layout, r, seq, &mut self.motions[r]);
+            self.outcomes[r] = RobotOutcome { completion: 0.0, wait: 0.0, welds: seq.len() };
+        }
+        Ok(())
+    }
+}
+
+impl Simulator<'_> {
+    /// Upper bound on events before the loop gives up: far above anything a
+    /// terminating run needs, so it only guards against a defect.
+    fn event_limit(&self) -> u64 {
+        let motions: usize = self.motions.iter().map(Vec::len).sum();
+        let n = self.layout.robots.len() as u64;
+        1_000_000 + 64 * (motions as u64 + 1) * (n + 1)
+    }
+
+    /// Runs the event loop on the loaded motions.
+    fn run<R: Recorder>(&mut self, rec: &mut R) -> Result<Outcome, SimulationError> {
+        let mut order: u64 = 0;
+        for (r, robot) in self.layout.robots.iter().enumerate() {
+            let mut s = RobotState::parked_at_home(robot.home);
+            if !self.motions[r].is_empty() {
+                s.finished = false;
+                s.queued = true;
+                s.pending = 0.0;
+                s.order = order;
+                order += 1;
+            }
+            self.states[r] = s;
+        }
+        let mut deadlocks: u32 = 0;
+        let limit = self.event_limit();
+        let mut events: u64 = 0;
+        while let Some(k) = self.pop() {
+            events += 1;
+            if events > limit {
+                return Err(SimulationError::NoProgress(events));
+            }
+            let t = self.states[k].pending;
+            let dk = self.next_region(k);
+            self.collect_blockers(k, &dk, t);
+            if self.blockers.is_empty() {
+                self.start(k, t, false, &mut order, rec);
+                continue;
+            }
+            rec.blocked(k, t, &self.blockers);
+            if self.find_deadlock(k, t) {
+                deadlocks += 1;
+                rec.deadlock(t, k, &self.chain);
+                self.start(k, t, true, &mut order, rec);
+                continue;
+            }
+            let mut resume = t;
+            for i in 0..self.blockers.len() {
+                let m = self.blockers[i];
+                resume = resume.max(self.release_time(m, &dk, t));
+            }
+            let s = &mut self.states[k];
+            s.waiting_for = self.blockers[0];
+            s.wait += resume - t;
+            s.queued = true;
+            s.pending = resume;
+            s.order = order;
+            order += 1;
+        }
+        for (o, s) in self.outcomes.iter_mut().zip(&self.states) {
+            o.completion = s.completion;
+            o.wait = s.wait;
+        }
+        self.last_deadlocks = deadlocks;
+        Ok(self.last_outcome())
+    }
+
+    /// Removes and returns the robot with the smallest (time, insertion number).
+    #[inline]
+    fn pop(&mut self) -> Option<RobotIndex> {
+        let mut best: Option<RobotIndex> = None;
+        for (r, s) in self.states.iter().enumerate() {
+            if !s.queued {
+                continue;
+            }
+            match best {
+                Some(b) => {
+                    let bs = &self.states[b];
+                    if s.pending < bs.pending || (s.pending == bs.pending && s.order < bs.order) {
+                        best = Some(r);
+                    }
+                }
+                None => best = Some(r),
+            }
+        }
+        if let Some(b) = best {
+            self.states[b].queued = false;
+        }
+        best
+    }
+
+    /// D_k: the region of robot `k`'s next motion, starting from its current position.
+    #[inline]
+    fn next_region(&self, k: RobotIndex) -> Region {
+        let s = &self.states[k];
+        let m = &self.motions[k][s.next];
+        if m.is_move() {
+            Region::sweep(m.from, m.to, m.axis, self.delta_along, self.delta_across)
+        } else {
+            Region::stationary(s.pos, s.heading, self.delta_along, self.delta_across)
+        }
+    }
+
+    /// The region robot `m` occupies at time `t`.
+    #[inline]
+    fn region_at(&self, m: RobotIndex, t: f64) -> Region {
+        let s = &self.states[m];
+        if s.cur_moving && s.in_motion(t) {
+            Region::sweep(self.position_on_move(s, t), s.pos, s.heading, self.delta_along, self.delta_across)
+        } else {
+            Region::stationary(s.pos, s.heading, self.delta_along, self.delta_across)
+        }
+    }
+
+    /// Where a moving robot is at `t`: linear in time between its start and end.
+    #[inline]
+    fn position_on_move(&self, s: &RobotState, t: f64) -> Vec2 {
+        let f = ((t - s.cur_start) / (s.cur_end - s.cur_start)).clamp(0.0, 1.0);
+        s.cur_from.lerp(s.pos, f)
+    }
+
+    /// Fills `self.blockers` with the robots whose region at `t` interferes with `dk`, in layout order.
+    #[inline]
+    fn collect_blockers(&mut self, k: RobotIndex, dk: &Region, t: f64) {
+        self.blockers.clear();
+        if !self.enabled {
+            return;
+        }
+        for i in 0..self.neighbours[k].len() {
+            let m = self.neighbours[k][i];
+            if regions_interfere(dk, &self.region_at(m, t)) {
+                self.blockers.push(m);
+            }
+        }
+    }
+
+    /// Whether the blocked start of `k` at `t` is a deadlock; fills `self.chain`
+    /// with the robots involved.
+    fn find_deadlock(&mut self, k: RobotIndex, t: f64) -> bool {
+        self.chain.clear();
+        if let Some(&m) = self.blockers.iter().find(|&&m| self.states[m].parked(t)) {
+            self.chain.push(m);
+            return true;
+        }
+        for &m in &self.blockers {
+            self.chain.clear();
+            self.chain.push(m);
+            let mut x = m;
+            loop {
+                let y = self.states[x].waiting_for;
+                if y == NOBODY {
+                    break;
+                }
+                if y == k || self.chain.contains(&y) {
+                    return true;
+                }
+                self.chain.push(y);
+                x = y;
+            }
+        }
+        self.chain.clear();
+        false
+    }
+
+    /// The time from which blocker `m` no longer stands in the way of `dk`.
+    fn release_time(&self, m: RobotIndex, dk: &Region, t: f64) -> f64 {
+        let s = &self.states[m];
+        if !s.in_motion(t) {
+            // Waiting or between motions: its own pending start comes first.
+            return if s.queued { s.pending } else { t };
+        }
+        if !s.cur_moving {
+            return s.cur_end;
+        }
+        let end = s.cur_end;
+        let mut at = self.release_estimate(s, dk).clamp(t, end);
+        // Make the time one at which the test itself reports no interference.
+        let mut step = (at.abs() * f64::EPSILON).max(1e-12);
+        while at < end && regions_interfere(dk, &self.region_at(m, at)) {
+            at += step;
+            step *= 2.0;
+        }
+        at.min(end)
+    }
+
+    /// The earliest time at which the shrinking region of the moving robot `s`
+    /// stops interfering with `dk`, in closed form: per separating axis, the rear
+    /// edge's projection moves linearly, and the axis separates once the
+    /// penetration on it falls to the threshold.
+    fn release_estimate(&self, s: &RobotState, dk: &Region) -> f64 {
+        let u = s.heading;
+        let v = u.perp();
+        let ku = dk.axis;
+        let kv = ku.perp();
+        let length = s.pos.sub(s.cur_from).length();
+        let duration = s.cur_end - s.cur_start;
+        let rear0 = s.cur_from.sub(u.scale(self.delta_along));
+        let mut best = s.cur_end;
+        for n in [u, v, ku, kv] {
+            let nu = n.dot(u);
+            if nu.abs() < 1e-12 || length == 0.0 {
+                continue;
+            }
+            let centre = n.dot(dk.center);
+            let radius = dk.half_along * n.dot(ku).abs() + dk.half_across * n.dot(kv).abs();
+            let half_width = self.delta_across * n.dot(v).abs();
+            let p0 = n.dot(rear0);
+            let fraction = if nu > 0.0 {
+                (centre + radius - INTERFERENCE_EPSILON + half_width - p0) / (nu * length)
+            } else {
+                (centre - radius + INTERFERENCE_EPSILON - half_width - p0) / (nu * length)
+            };
+            if fraction.is_finite() {
+                best = best.min(s.cur_start + fraction.max(0.0) * duration);
+            }
+        }
+        best
+    }
+
+    /// Starts robot `k`'s next motion at `t`.
+    fn start<R: Recorder>(&mut self, k: RobotIndex, t: f64, deadlock: bool, order: &mut u64, rec: &mut R) {
+        let s = &mut self.states[k];
+        let m = self.motions[k][s.next];
+        let end = t + m.duration;
+        s.cur_start = t;
+        s.cur_end = end;
+        s.cur_from = m.from;
+        s.cur_moving = m.is_move();
+        if s.cur_moving {
+            s.heading = m.axis;
+        }
+        s.pos = m.to;
+        s.waiting_for = NOBODY;
+        s.next += 1;
+        if s.next < self.motions[k].len() {
+            s.queued = true;
+            s.pending = end;
+            s.order = *order;
+            *order += 1;
+        } else {
+            s.finished = true;
+            s.completion = end;
+        }
+        rec.started(k, &m, t, end, deadlock);
+    }
+}

@@ -1,0 +1,7 @@
+//! weldpath plans the welding paths of a multi-robot welding cell.
+//!
+//! The [`domain`] module holds the pure core: the layout model, plans, the
+//! exact event-driven interference simulator and the optimizer.
+
+pub mod domain;
+pub mod cli;
