@@ -6,6 +6,7 @@ pub mod geometry;
 pub mod layout;
 pub mod motion;
 pub mod naive;
+pub mod optimizer;
 pub mod plan;
 pub mod simulator;
 pub mod trace;

@@ -623,3 +623,7 @@ impl Simulator<'_> {
         rec.started(k, &m, t, end, deadlock);
     }
 }
+
+#[cfg(test)]
+#[path = "simulator_scenarios.rs"]
+mod scenarios;

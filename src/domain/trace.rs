@@ -76,8 +76,9 @@ pub struct DeadlockEvent {
 /// A full simulation trace: the summary, every executed motion and every deadlock.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Trace {
-    /// The summary, identical to evaluation mode's.
-    #[serde(flatten)]
+    /// The summary, identical to evaluation mode's. Nested, because the
+    /// summary's `deadlocks` count and the trace's `deadlocks` events would
+    /// otherwise share a key.
     pub summary: Summary,
     /// Every executed motion, in start order.
     pub motions: Vec<MotionRecord>,

@@ -1,0 +1,200 @@
+//! The optimizer's parameters, their defaults and bounds.
+
+use serde::{Deserialize, Serialize};
+
+use crate::domain::simulator::DEFAULT_LAMBDA;
+
+/// Which search runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Strategy {
+    /// The paper's GA plus heuristic seeding and memetic local search.
+    Memetic,
+    /// The plain GA of the paper: random initial population, no seeding, no local search.
+    Paper,
+}
+
+impl std::str::FromStr for Strategy {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "memetic" => Ok(Strategy::Memetic),
+            "paper" => Ok(Strategy::Paper),
+            other => Err(format!("unknown strategy {other:?}: expected \"memetic\" or \"paper\"")),
+        }
+    }
+}
+
+/// Every parameter of a run, with the chosen seed filled in.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Parameters {
+    /// Individuals per generation, in [2, 10 000].
+    pub population: usize,
+    /// Generation limit, in [1, 10⁷].
+    pub generations: u64,
+    /// Wall-time limit in seconds, > 0.
+    pub time_limit_s: Option<f64>,
+    /// Stop when the best has not improved for this many generations, >= 1.
+    pub stagnation_generations: u64,
+    /// Stop when the best objective reaches this value.
+    pub target_objective: Option<f64>,
+    /// Deadlock penalty λ, >= 0.
+    pub lambda: f64,
+    /// The seed of every random choice.
+    pub seed: u64,
+    /// Which search runs.
+    pub strategy: Strategy,
+    /// Whether memetic local search runs (only with the memetic strategy).
+    pub local_search: bool,
+    /// Threads used for fitness evaluation, >= 1.
+    pub threads: usize,
+}
+
+/// The parameters as a user gives them: every one optional.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParameterRequest {
+    /// See [`Parameters::population`].
+    pub population: Option<usize>,
+    /// See [`Parameters::generations`].
+    pub generations: Option<u64>,
+    /// See [`Parameters::time_limit_s`].
+    pub time_limit_s: Option<f64>,
+    /// See [`Parameters::stagnation_generations`].
+    pub stagnation_generations: Option<u64>,
+    /// See [`Parameters::target_objective`].
+    pub target_objective: Option<f64>,
+    /// See [`Parameters::lambda`].
+    pub lambda: Option<f64>,
+    /// See [`Parameters::seed`]; chosen at random when omitted.
+    pub seed: Option<u64>,
+    /// See [`Parameters::strategy`].
+    pub strategy: Option<Strategy>,
+    /// See [`Parameters::local_search`].
+    pub local_search: Option<bool>,
+    /// See [`Parameters::threads`].
+    pub threads: Option<usize>,
+}
+
+/// A parameter outside its bounds.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{name}: {message}")]
+pub struct ParameterError {
+    /// The parameter's name.
+    pub name: &'static str,
+    /// What is wrong.
+    pub message: String,
+}
+
+fn bad(name: &'static str, message: impl Into<String>) -> ParameterError {
+    ParameterError { name, message: message.into() }
+}
+
+/// Defaults.
+pub const DEFAULT_POPULATION: usize = 100;
+/// Default generation limit.
+pub const DEFAULT_GENERATIONS: u64 = 1000;
+/// Default stagnation limit.
+pub const DEFAULT_STAGNATION: u64 = 200;
+
+impl ParameterRequest {
+    /// Applies defaults and checks bounds, reporting every bad parameter.
+    /// `random_seed` is used when no seed is given; `default_threads` when no
+    /// thread count is.
+    pub fn resolve(&self, random_seed: u64, default_threads: usize) -> Result<Parameters, Vec<ParameterError>> {
+        let mut errors = Vec::new();
+        let population = self.population.unwrap_or(DEFAULT_POPULATION);
+        if !(2..=10_000).contains(&population) {
+            errors.push(bad("population", format!("must be in [2, 10000], got {population}")));
+        }
+        let generations = self.generations.unwrap_or(DEFAULT_GENERATIONS);
+        if !(1..=10_000_000).contains(&generations) {
+            errors.push(bad("generations", format!("must be in [1, 10000000], got {generations}")));
+        }
+        if let Some(t) = self.time_limit_s
+            && !(t.is_finite() && t > 0.0)
+        {
+            errors.push(bad("time_limit_s", format!("must be a number > 0, got {t}")));
+        }
+        let stagnation_generations = self.stagnation_generations.unwrap_or(DEFAULT_STAGNATION);
+        if stagnation_generations < 1 {
+            errors.push(bad("stagnation_generations", "must be >= 1"));
+        }
+        if let Some(t) = self.target_objective
+            && !t.is_finite()
+        {
+            errors.push(bad("target_objective", "must be a finite number"));
+        }
+        let lambda = self.lambda.unwrap_or(DEFAULT_LAMBDA);
+        if !(lambda.is_finite() && lambda >= 0.0) {
+            errors.push(bad("lambda", format!("must be a finite number >= 0, got {lambda}")));
+        }
+        let threads = self.threads.unwrap_or(default_threads.max(1));
+        if threads < 1 {
+            errors.push(bad("threads", "must be >= 1"));
+        }
+        let strategy = self.strategy.unwrap_or(Strategy::Memetic);
+        if !errors.is_empty() {
+            return Err(errors);
+        }
+        Ok(Parameters {
+            population,
+            generations,
+            time_limit_s: self.time_limit_s,
+            stagnation_generations,
+            target_objective: self.target_objective,
+            lambda,
+            seed: self.seed.unwrap_or(random_seed),
+            strategy,
+            local_search: self.local_search.unwrap_or(true),
+            threads,
+        })
+    }
+}
+
+impl Parameters {
+    /// Whether heuristic seeding runs.
+    pub fn seeding(&self) -> bool {
+        self.strategy == Strategy::Memetic
+    }
+
+    /// Whether memetic local search runs.
+    pub fn memetic(&self) -> bool {
+        self.strategy == Strategy::Memetic && self.local_search
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_match_the_documented_table() {
+        let p = ParameterRequest::default().resolve(42, 2).unwrap();
+        assert_eq!(p.population, 100);
+        assert_eq!(p.generations, 1000);
+        assert_eq!(p.time_limit_s, None);
+        assert_eq!(p.stagnation_generations, 200);
+        assert_eq!(p.lambda, 1000.0);
+        assert_eq!(p.seed, 42);
+        assert_eq!(p.strategy, Strategy::Memetic);
+        assert!(p.local_search);
+        assert_eq!(p.threads, 2);
+    }
+
+    #[test]
+    fn every_bad_parameter_is_reported() {
+        let req = ParameterRequest {
+            population: Some(1),
+            generations: Some(0),
+            time_limit_s: Some(-1.0),
+            stagnation_generations: Some(0),
+            lambda: Some(-5.0),
+            threads: Some(0),
+            ..Default::default()
+        };
+        let names: Vec<_> = req.resolve(1, 1).unwrap_err().into_iter().map(|e| e.name).collect();
+        assert_eq!(names, ["population", "generations", "time_limit_s", "stagnation_generations", "lambda", "threads"]);
+        assert!("genetic".parse::<Strategy>().is_err());
+    }
+}
