@@ -71,10 +71,11 @@ impl Vec2 {
         self.x * o.y - self.y * o.x
     }
 
-    /// The Euclidean length.
+    /// The Euclidean length. Table coordinates are far from overflow, so the
+    /// plain square root is used rather than the slower, overflow-safe `hypot`.
     #[inline]
     pub fn length(self) -> f64 {
-        self.x.hypot(self.y)
+        (self.x * self.x + self.y * self.y).sqrt()
     }
 
     /// The vector rotated by +90° (counter-clockwise).
@@ -160,6 +161,13 @@ impl Aabb {
         self.min.x <= o.max.x && o.min.x <= self.max.x && self.min.y <= o.max.y && o.min.y <= self.max.y
     }
 
+    /// The two boxes are apart or only touch: rectangles inside them cannot
+    /// have a positive penetration depth.
+    #[inline]
+    pub fn disjoint(&self, o: &Aabb) -> bool {
+        self.max.x <= o.min.x || o.max.x <= self.min.x || self.max.y <= o.min.y || o.max.y <= self.min.y
+    }
+
     /// The intersection of the two boxes, if it has positive area.
     pub fn intersection(&self, o: &Aabb) -> Option<Aabb> {
         self.overlaps_with_area(o).then(|| Aabb {
@@ -206,6 +214,17 @@ impl Region {
             axis,
             half_along: 0.5 * remaining + delta_along,
             half_across: delta_across,
+        }
+    }
+
+    /// The axis-aligned bounding box.
+    #[inline]
+    pub fn aabb(&self) -> Aabb {
+        let ex = self.half_along * self.axis.x.abs() + self.half_across * self.axis.y.abs();
+        let ey = self.half_along * self.axis.y.abs() + self.half_across * self.axis.x.abs();
+        Aabb {
+            min: Vec2::new(self.center.x - ex, self.center.y - ey),
+            max: Vec2::new(self.center.x + ex, self.center.y + ey),
         }
     }
 

@@ -10,7 +10,7 @@
 //! nothing once its buffers have grown; [`Simulator::trace`] runs the very same
 //! event loop with a recorder attached.
 
-use super::geometry::{INTERFERENCE_EPSILON, Region, Vec2, regions_interfere};
+use super::geometry::{Aabb, INTERFERENCE_EPSILON, Region, Vec2, regions_interfere};
 use super::layout::{Layout, RobotIndex};
 use super::motion::{Motion, build_motions};
 use super::plan::Plan;
@@ -86,16 +86,16 @@ struct RobotState {
     cur_end: f64,
     cur_from: Vec2,
     cur_moving: bool,
-    /// Pending start in the queue.
-    queued: bool,
-    pending: f64,
-    order: u64,
     /// The robot this one is waiting for, or [`NOBODY`].
     waiting_for: usize,
     /// Whether the last motion has been started.
     finished: bool,
     completion: f64,
     wait: f64,
+    /// Bounding box of the region at the last start. Regions only shrink
+    /// until the next start, so it covers every region the robot occupies
+    /// until then, parked or not.
+    envelope: Aabb,
 }
 
 impl RobotState {
@@ -108,13 +108,11 @@ impl RobotState {
             cur_end: 0.0,
             cur_from: home,
             cur_moving: false,
-            queued: false,
-            pending: 0.0,
-            order: 0,
             waiting_for: NOBODY,
             finished: true,
             completion: 0.0,
             wait: 0.0,
+            envelope: Aabb { min: home, max: home },
         }
     }
 
@@ -229,6 +227,10 @@ pub struct Simulator<'l> {
     last_deadlocks: u32,
     states: Vec<RobotState>,
     outcomes: Vec<RobotOutcome>,
+    /// The start queue: each robot's pending start as (time, insertion
+    /// number); time is +∞ when the robot has none. A robot has at most one
+    /// pending start, so a compact array scanned for its minimum beats a heap.
+    queue: Vec<(f64, u64)>,
     blockers: Vec<RobotIndex>,
     chain: Vec<RobotIndex>,
 }
@@ -271,6 +273,7 @@ impl<'l> Simulator<'l> {
             last_deadlocks: 0,
             states: vec![RobotState::parked_at_home(Vec2::UNIT_X); n],
             outcomes: vec![RobotOutcome::default(); n],
+            queue: vec![(f64::INFINITY, 0); n],
             blockers: Vec::with_capacity(n),
             chain: Vec::with_capacity(n + 1),
         }
@@ -378,6 +381,24 @@ impl<'l> Simulator<'l> {
     }
 }
 
+/// Where a moving robot is at `t`: linear in time between its start and end.
+#[inline]
+fn position_on_move(s: &RobotState, t: f64) -> Vec2 {
+    let f = ((t - s.cur_start) / (s.cur_end - s.cur_start)).clamp(0.0, 1.0);
+    s.cur_from.lerp(s.pos, f)
+}
+
+/// The region a robot in state `s` occupies at time `t`: its shrinking sweep
+/// while it moves, else the rectangle around its position along its heading.
+#[inline]
+fn region_of(s: &RobotState, t: f64, delta_along: f64, delta_across: f64) -> Region {
+    if s.cur_moving && s.in_motion(t) {
+        Region::sweep(position_on_move(s, t), s.pos, s.heading, delta_along, delta_across)
+    } else {
+        Region::stationary(s.pos, s.heading, delta_along, delta_across)
+    }
+}
+
 impl Simulator<'_> {
     /// Upper bound on events before the loop gives up: far above anything a
     /// terminating run needs, so it only guards against a defect.
@@ -392,11 +413,11 @@ impl Simulator<'_> {
         let mut order: u64 = 0;
         for (r, robot) in self.layout.robots.iter().enumerate() {
             let mut s = RobotState::parked_at_home(robot.home);
+            s.envelope = Region::stationary(robot.home, Vec2::UNIT_X, self.delta_along, self.delta_across).aabb();
+            self.queue[r] = (f64::INFINITY, 0);
             if !self.motions[r].is_empty() {
                 s.finished = false;
-                s.queued = true;
-                s.pending = 0.0;
-                s.order = order;
+                self.queue[r] = (0.0, order);
                 order += 1;
             }
             self.states[r] = s;
@@ -404,23 +425,22 @@ impl Simulator<'_> {
         let mut deadlocks: u32 = 0;
         let limit = self.event_limit();
         let mut events: u64 = 0;
-        while let Some(k) = self.pop() {
+        while let Some((k, t)) = self.pop() {
             events += 1;
             if events > limit {
                 return Err(SimulationError::NoProgress(events));
             }
-            let t = self.states[k].pending;
             let dk = self.next_region(k);
             self.collect_blockers(k, &dk, t);
             if self.blockers.is_empty() {
-                self.start(k, t, false, &mut order, rec);
+                self.start(k, t, &dk, false, &mut order, rec);
                 continue;
             }
             rec.blocked(k, t, &self.blockers);
             if self.find_deadlock(k, t) {
                 deadlocks += 1;
                 rec.deadlock(t, k, &self.chain);
-                self.start(k, t, true, &mut order, rec);
+                self.start(k, t, &dk, true, &mut order, rec);
                 continue;
             }
             let mut resume = t;
@@ -431,9 +451,7 @@ impl Simulator<'_> {
             let s = &mut self.states[k];
             s.waiting_for = self.blockers[0];
             s.wait += resume - t;
-            s.queued = true;
-            s.pending = resume;
-            s.order = order;
+            self.queue[k] = (resume, order);
             order += 1;
         }
         for (o, s) in self.outcomes.iter_mut().zip(&self.states) {
@@ -444,28 +462,27 @@ impl Simulator<'_> {
         Ok(self.last_outcome())
     }
 
-    /// Removes and returns the robot with the smallest (time, insertion number).
+    /// Removes and returns the robot with the smallest (time, insertion
+    /// number), with that time.
     #[inline]
-    fn pop(&mut self) -> Option<RobotIndex> {
-        let mut best: Option<RobotIndex> = None;
-        for (r, s) in self.states.iter().enumerate() {
-            if !s.queued {
-                continue;
-            }
-            match best {
-                Some(b) => {
-                    let bs = &self.states[b];
-                    if s.pending < bs.pending || (s.pending == bs.pending && s.order < bs.order) {
-                        best = Some(r);
-                    }
-                }
-                None => best = Some(r),
+    fn pop(&mut self) -> Option<(RobotIndex, f64)> {
+        // Times are never negative, so their IEEE bits order like the values
+        // and (time, insertion) packs into one integer key: a branch-free minimum.
+        let mut best = 0;
+        let mut key = u128::MAX;
+        for (r, &(t, o)) in self.queue.iter().enumerate() {
+            let k = (u128::from(t.to_bits()) << 64) | u128::from(o);
+            if k < key {
+                best = r;
+                key = k;
             }
         }
-        if let Some(b) = best {
-            self.states[b].queued = false;
+        let t = self.queue.get(best)?.0;
+        if t == f64::INFINITY {
+            return None;
         }
-        best
+        self.queue[best].0 = f64::INFINITY;
+        Some((best, t))
     }
 
     /// D_k: the region of robot `k`'s next motion, starting from its current position.
@@ -483,19 +500,7 @@ impl Simulator<'_> {
     /// The region robot `m` occupies at time `t`.
     #[inline]
     fn region_at(&self, m: RobotIndex, t: f64) -> Region {
-        let s = &self.states[m];
-        if s.cur_moving && s.in_motion(t) {
-            Region::sweep(self.position_on_move(s, t), s.pos, s.heading, self.delta_along, self.delta_across)
-        } else {
-            Region::stationary(s.pos, s.heading, self.delta_along, self.delta_across)
-        }
-    }
-
-    /// Where a moving robot is at `t`: linear in time between its start and end.
-    #[inline]
-    fn position_on_move(&self, s: &RobotState, t: f64) -> Vec2 {
-        let f = ((t - s.cur_start) / (s.cur_end - s.cur_start)).clamp(0.0, 1.0);
-        s.cur_from.lerp(s.pos, f)
+        region_of(&self.states[m], t, self.delta_along, self.delta_across)
     }
 
     /// Fills `self.blockers` with the robots whose region at `t` interferes with `dk`, in layout order.
@@ -505,9 +510,14 @@ impl Simulator<'_> {
         if !self.enabled {
             return;
         }
-        for i in 0..self.neighbours[k].len() {
-            let m = self.neighbours[k][i];
-            if regions_interfere(dk, &self.region_at(m, t)) {
+        let bounds = dk.aabb();
+        let (d1, d2) = (self.delta_along, self.delta_across);
+        for &m in &self.neighbours[k] {
+            let s = &self.states[m];
+            if bounds.disjoint(&s.envelope) {
+                continue;
+            }
+            if regions_interfere(dk, &region_of(s, t, d1, d2)) {
                 self.blockers.push(m);
             }
         }
@@ -546,7 +556,8 @@ impl Simulator<'_> {
         let s = &self.states[m];
         if !s.in_motion(t) {
             // Waiting or between motions: its own pending start comes first.
-            return if s.queued { s.pending } else { t };
+            let pending = self.queue[m].0;
+            return if pending.is_finite() { pending } else { t };
         }
         if !s.cur_moving {
             return s.cur_end;
@@ -597,8 +608,9 @@ impl Simulator<'_> {
     }
 
     /// Starts robot `k`'s next motion at `t`.
-    fn start<R: Recorder>(&mut self, k: RobotIndex, t: f64, deadlock: bool, order: &mut u64, rec: &mut R) {
+    fn start<R: Recorder>(&mut self, k: RobotIndex, t: f64, dk: &Region, deadlock: bool, order: &mut u64, rec: &mut R) {
         let s = &mut self.states[k];
+        s.envelope = dk.aabb();
         let m = self.motions[k][s.next];
         let end = t + m.duration;
         s.cur_start = t;
@@ -612,9 +624,7 @@ impl Simulator<'_> {
         s.waiting_for = NOBODY;
         s.next += 1;
         if s.next < self.motions[k].len() {
-            s.queued = true;
-            s.pending = end;
-            s.order = *order;
+            self.queue[k] = (end, *order);
             *order += 1;
         } else {
             s.finished = true;
