@@ -3,8 +3,9 @@
 //! reports bad input as `PATH: message` lines with exit code 2.
 
 pub mod input;
-pub mod simulate;
 pub mod naive;
+pub mod simulate;
+pub mod solve;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use std::io::IsTerminal;
@@ -35,6 +36,8 @@ pub enum LogFormat {
 pub enum Command {
     /// Simulate a plan on a layout and print its summary as JSON.
     Simulate(simulate::SimulateArgs),
+    /// Optimize a layout's weld orders and print the result summary as JSON.
+    Solve(solve::SolveArgs),
     /// Print the naive baseline plan of a layout as JSON.
     Naive(naive::NaiveArgs),
 }
@@ -85,6 +88,7 @@ pub fn init_logging(format: LogFormat) {
 pub fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::Simulate(args) => simulate::run(args),
+        Command::Solve(args) => solve::run(args),
         Command::Naive(args) => naive::run(args),
     }
 }

@@ -3,3 +3,9 @@
 
 pub mod params;
 pub mod proxy;
+pub mod local_search;
+pub mod operators;
+pub mod bound;
+pub mod seeding;
+pub mod solver;
+pub mod report;

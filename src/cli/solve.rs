@@ -1,0 +1,191 @@
+//! `weldpath solve LAYOUT`: runs the optimizer and prints the result summary.
+
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::fs::File;
+use std::io::{BufWriter, IsTerminal, Write};
+use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+use std::time::{Duration, Instant};
+
+use super::CliError;
+use super::input::{print_json, read_layout, read_plan, write_json};
+use crate::domain::optimizer::params::{ParameterRequest, Strategy};
+use crate::domain::optimizer::report::{result_details, result_summary};
+use crate::domain::optimizer::solver::{GenerationRecord, Observer, Solver, SolverState};
+
+/// Arguments of `weldpath solve`.
+#[derive(Debug, Args)]
+pub struct SolveArgs {
+    /// The layout JSON file.
+    pub layout: PathBuf,
+    /// A plan to warm-start from; the result is reported against it.
+    #[arg(long)]
+    pub plan: Option<PathBuf>,
+    /// Seed of every random choice (random when omitted, and reported).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Generation limit [1, 10^7] (default 1000).
+    #[arg(long)]
+    pub generations: Option<u64>,
+    /// Individuals per generation [2, 10000] (default 100).
+    #[arg(long)]
+    pub population: Option<usize>,
+    /// Wall-time limit in seconds (> 0).
+    #[arg(long = "time-limit", allow_negative_numbers = true)]
+    pub time_limit: Option<f64>,
+    /// Stop after this many generations without improvement (default 200).
+    #[arg(long)]
+    pub stagnation: Option<u64>,
+    /// Stop once the best objective reaches this value.
+    #[arg(long, allow_negative_numbers = true)]
+    pub target: Option<f64>,
+    /// Deadlock penalty λ in seconds (default 1000).
+    #[arg(long, allow_negative_numbers = true)]
+    pub lambda: Option<f64>,
+    /// Search strategy: memetic (default) or paper.
+    #[arg(long, value_parser = |s: &str| s.parse::<Strategy>())]
+    pub strategy: Option<Strategy>,
+    /// Switch off memetic local search.
+    #[arg(long)]
+    pub no_local_search: bool,
+    /// Threads for fitness evaluation (default: available cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Write the summary plus per-robot figures to this file.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Write one CSV row per generation to this file.
+    #[arg(long)]
+    pub history: Option<PathBuf>,
+}
+
+/// A seed for runs that did not give one. Only the CLI and the service pick
+/// seeds; the domain always receives one.
+pub fn random_seed() -> u64 {
+    use std::hash::{BuildHasher, Hasher};
+    let mut h = std::collections::hash_map::RandomState::new().build_hasher();
+    h.write_u128(std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos()));
+    h.write_u32(std::process::id());
+    h.finish() >> 11 // 53 bits: exact in a JSON number
+}
+
+/// The number of cores, the default thread count.
+pub fn available_cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// Shows progress: a bar on a terminal, log lines otherwise; writes history rows.
+struct Progress {
+    bar: Option<ProgressBar>,
+    history: Option<BufWriter<File>>,
+    last_log: Instant,
+    error: Option<std::io::Error>,
+}
+
+impl Observer for Progress {
+    fn on_generation(&mut self, r: &GenerationRecord, _: &SolverState) {
+        if let Some(bar) = &self.bar {
+            bar.set_position(r.generation);
+            bar.set_message(format!("best J {:.1}  deadlocks {}  {:.1}s", r.best_objective, r.best_deadlocks, r.elapsed_s));
+        } else if self.last_log.elapsed() >= Duration::from_secs(2) || r.generation == 0 {
+            self.last_log = Instant::now();
+            tracing::info!(
+                generation = r.generation,
+                best_objective = r.best_objective,
+                best_makespan = r.best_makespan,
+                best_deadlocks = r.best_deadlocks,
+                elapsed_s = r.elapsed_s,
+                "progress"
+            );
+        }
+        if let Some(w) = &mut self.history {
+            let row = writeln!(
+                w,
+                "{},{},{},{},{},{},{},{}",
+                r.generation,
+                r.elapsed_s,
+                r.evaluations,
+                r.best_objective,
+                r.best_makespan,
+                r.best_deadlocks,
+                r.mean_objective,
+                r.worst_objective
+            );
+            if let Err(e) = row {
+                self.error.get_or_insert(e);
+            }
+        }
+    }
+}
+
+/// Runs `weldpath solve`.
+pub fn run(args: SolveArgs) -> Result<(), CliError> {
+    let request = ParameterRequest {
+        population: args.population,
+        generations: args.generations,
+        time_limit_s: args.time_limit,
+        stagnation_generations: args.stagnation,
+        target_objective: args.target,
+        lambda: args.lambda,
+        seed: args.seed,
+        strategy: args.strategy,
+        local_search: args.no_local_search.then_some(false),
+        threads: args.threads,
+    };
+    let params = request
+        .resolve(random_seed(), available_cores())
+        .map_err(|errors| CliError::Invalid(errors.iter().map(|e| format!("--{}: {}", flag_name(e.name), e.message)).collect()))?;
+    let layout = read_layout(&args.layout)?;
+    let warm = args.plan.as_ref().map(|p| read_plan(&layout, p)).transpose()?;
+    let history = match &args.history {
+        Some(path) => {
+            let mut w = BufWriter::new(
+                File::create(path).map_err(|e| CliError::Invalid(vec![format!("/: cannot write {}: {e}", path.display())]))?,
+            );
+            writeln!(w, "generation,elapsed_s,evaluations,best_objective,best_makespan,best_deadlocks,mean_objective,worst_objective")
+                .map_err(|e| CliError::Internal(e.to_string()))?;
+            Some(w)
+        }
+        None => None,
+    };
+    let bar = std::io::stderr().is_terminal().then(|| {
+        let bar = ProgressBar::new(params.generations);
+        bar.set_style(
+            ProgressStyle::with_template("{spinner} gen {pos}/{len} {wide_bar} {msg}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        bar
+    });
+    tracing::info!(seed = params.seed, population = params.population, threads = params.threads, "solving");
+    let internal = |e: crate::domain::optimizer::solver::SolverError| CliError::Internal(e.to_string());
+    let mut solver = Solver::new(&layout, params, warm).map_err(internal)?;
+    let mut progress = Progress { bar, history, last_log: Instant::now(), error: None };
+    let cancel = AtomicBool::new(false);
+    let reason = solver.run(&mut progress, &cancel).map_err(internal)?;
+    if let Some(bar) = &progress.bar {
+        bar.finish_and_clear();
+    }
+    if let Some(mut w) = progress.history.take() {
+        w.flush().map_err(|e| CliError::Internal(format!("cannot write history: {e}")))?;
+    }
+    if let Some(e) = progress.error {
+        return Err(CliError::Internal(format!("cannot write history: {e}")));
+    }
+    let result = solver.result(reason).map_err(internal)?;
+    tracing::info!(stop_reason = reason.as_str(), objective = result.objective, generations = result.generations, "done");
+    if let Some(path) = &args.out {
+        write_json(path, &result_details(&layout, &result))?;
+    }
+    print_json(&result_summary(&layout, &result))
+}
+
+/// The command-line flag for a parameter name.
+fn flag_name(name: &str) -> &str {
+    match name {
+        "time_limit_s" => "time-limit",
+        "stagnation_generations" => "stagnation",
+        "target_objective" => "target",
+        other => other,
+    }
+}

@@ -1,0 +1,47 @@
+//! The JSON shape of a solve result, shared by the CLI and the service.
+
+use serde_json::{Value, json};
+
+use super::solver::{BaselineSource, SolveResult};
+use crate::domain::layout::Layout;
+
+impl BaselineSource {
+    /// The name used in JSON.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            BaselineSource::Naive => "naive",
+            BaselineSource::WarmStart => "warm_start",
+        }
+    }
+}
+
+/// The summary of a run, as `weldpath solve` prints it.
+pub fn result_summary(layout: &Layout, r: &SolveResult) -> Value {
+    json!({
+        "objective": r.objective,
+        "makespan": r.makespan,
+        "deadlocks": r.deadlocks,
+        "lower_bound": r.lower_bound,
+        "gap": r.gap,
+        "baseline": {
+            "source": r.baseline.source.as_str(),
+            "objective": r.baseline.objective,
+            "makespan": r.baseline.makespan,
+            "deadlocks": r.baseline.deadlocks,
+        },
+        "improvement": r.improvement,
+        "generations": r.generations,
+        "evaluations": r.evaluations,
+        "elapsed_s": r.elapsed_s,
+        "seed": r.seed,
+        "stop_reason": r.stop_reason.as_str(),
+        "plan": r.plan.to_value(layout),
+    })
+}
+
+/// The summary plus each robot's completion, wait, welds and travel distance.
+pub fn result_details(layout: &Layout, r: &SolveResult) -> Value {
+    let mut v = result_summary(layout, r);
+    v["robots"] = serde_json::to_value(&r.robots).unwrap_or(Value::Null);
+    v
+}
