@@ -3,5 +3,5 @@
 //! The [`domain`] module holds the pure core: the layout model, plans, the
 //! exact event-driven interference simulator and the optimizer.
 
-pub mod domain;
 pub mod cli;
+pub mod domain;

@@ -73,7 +73,8 @@ fn simulate_writes_a_trace_and_repeat_gives_the_same_summary() {
 #[test]
 fn a_solve_result_is_accepted_as_a_plan() {
     let dir = tempfile::tempdir().unwrap();
-    let plan: Value = serde_json::from_str(&std::fs::read_to_string(example("trans-panel.plan.json")).unwrap()).unwrap();
+    let plan: Value =
+        serde_json::from_str(&std::fs::read_to_string(example("trans-panel.plan.json")).unwrap()).unwrap();
     let wrapped = serde_json::json!({"objective": 1.0, "plan": plan});
     let p = temp_file(&dir, "result.json", &wrapped.to_string());
     let o = weldpath(&["simulate", &example("trans-panel.json"), &p]);

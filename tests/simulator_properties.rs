@@ -19,7 +19,7 @@ fn region_from_trace(layout: &Layout, trace: &Trace, r: usize, t: f64, before: u
     let mut last: Option<&MotionRecord> = None;
     for m in trace.motions[..before].iter().filter(|m| m.robot_index == r) {
         if m.kind.is_move() {
-            heading = m.to.sub(m.from).scale(1.0 / m.to.sub(m.from).length());
+            heading = m.to.minus(m.from).scale(1.0 / m.to.minus(m.from).length());
         }
         last = Some(m);
     }
@@ -65,7 +65,7 @@ proptest! {
             }
             let k = m.robot_index;
             let dk = if m.kind.is_move() {
-                let axis = m.to.sub(m.from).scale(1.0 / m.to.sub(m.from).length());
+                let axis = m.to.minus(m.from).scale(1.0 / m.to.minus(m.from).length());
                 Region::sweep(m.from, m.to, axis, d1, d2)
             } else {
                 region_from_trace(&layout, &trace, k, m.start, i)

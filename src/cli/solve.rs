@@ -87,7 +87,10 @@ impl Observer for Progress {
     fn on_generation(&mut self, r: &GenerationRecord, _: &SolverState) {
         if let Some(bar) = &self.bar {
             bar.set_position(r.generation);
-            bar.set_message(format!("best J {:.1}  deadlocks {}  {:.1}s", r.best_objective, r.best_deadlocks, r.elapsed_s));
+            bar.set_message(format!(
+                "best J {:.1}  deadlocks {}  {:.1}s",
+                r.best_objective, r.best_deadlocks, r.elapsed_s
+            ));
         } else if self.last_log.elapsed() >= Duration::from_secs(2) || r.generation == 0 {
             self.last_log = Instant::now();
             tracing::info!(
@@ -133,15 +136,16 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
         local_search: args.no_local_search.then_some(false),
         threads: args.threads,
     };
-    let params = request
-        .resolve(random_seed(), available_cores())
-        .map_err(|errors| CliError::Invalid(errors.iter().map(|e| format!("--{}: {}", flag_name(e.name), e.message)).collect()))?;
+    let params = request.resolve(random_seed(), available_cores()).map_err(|errors| {
+        CliError::Invalid(errors.iter().map(|e| format!("--{}: {}", flag_name(e.name), e.message)).collect())
+    })?;
     let layout = read_layout(&args.layout)?;
     let warm = args.plan.as_ref().map(|p| read_plan(&layout, p)).transpose()?;
     let history = match &args.history {
         Some(path) => {
             let mut w = BufWriter::new(
-                File::create(path).map_err(|e| CliError::Invalid(vec![format!("/: cannot write {}: {e}", path.display())]))?,
+                File::create(path)
+                    .map_err(|e| CliError::Invalid(vec![format!("/: cannot write {}: {e}", path.display())]))?,
             );
             writeln!(w, "generation,elapsed_s,evaluations,best_objective,best_makespan,best_deadlocks,mean_objective,worst_objective")
                 .map_err(|e| CliError::Internal(e.to_string()))?;
@@ -173,7 +177,12 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
         return Err(CliError::Internal(format!("cannot write history: {e}")));
     }
     let result = solver.result(reason).map_err(internal)?;
-    tracing::info!(stop_reason = reason.as_str(), objective = result.objective, generations = result.generations, "done");
+    tracing::info!(
+        stop_reason = reason.as_str(),
+        objective = result.objective,
+        generations = result.generations,
+        "done"
+    );
     if let Some(path) = &args.out {
         write_json(path, &result_details(&layout, &result))?;
     }

@@ -43,13 +43,13 @@ impl Vec2 {
 
     /// The sum `self + o`.
     #[inline]
-    pub fn add(self, o: Vec2) -> Vec2 {
+    pub fn plus(self, o: Vec2) -> Vec2 {
         Vec2::new(self.x + o.x, self.y + o.y)
     }
 
     /// The difference `self - o`.
     #[inline]
-    pub fn sub(self, o: Vec2) -> Vec2 {
+    pub fn minus(self, o: Vec2) -> Vec2 {
         Vec2::new(self.x - o.x, self.y - o.y)
     }
 
@@ -105,7 +105,7 @@ impl Vec2 {
 /// Euclidean distance between two points.
 #[inline]
 pub fn distance(a: Vec2, b: Vec2) -> f64 {
-    b.sub(a).length()
+    b.minus(a).length()
 }
 
 /// Sine and cosine of an angle in degrees, exact for multiples of 90° so that
@@ -195,12 +195,7 @@ impl Region {
     /// ±`delta_along` along the heading and ±`delta_across` across it.
     #[inline]
     pub fn stationary(position: Vec2, heading: Vec2, delta_along: f64, delta_across: f64) -> Region {
-        Region {
-            center: position,
-            axis: heading,
-            half_along: delta_along,
-            half_across: delta_across,
-        }
+        Region { center: position, axis: heading, half_along: delta_along, half_across: delta_across }
     }
 
     /// The region of a robot at `current` on a move towards `target` along the
@@ -208,9 +203,9 @@ impl Region {
     /// `target + delta_along·axis`, ±`delta_across` across.
     #[inline]
     pub fn sweep(current: Vec2, target: Vec2, axis: Vec2, delta_along: f64, delta_across: f64) -> Region {
-        let remaining = target.sub(current).dot(axis).max(0.0);
+        let remaining = target.minus(current).dot(axis).max(0.0);
         Region {
-            center: current.add(target).scale(0.5),
+            center: current.plus(target).scale(0.5),
             axis,
             half_along: 0.5 * remaining + delta_along,
             half_across: delta_across,
@@ -233,10 +228,10 @@ impl Region {
         let u = self.axis.scale(self.half_along);
         let v = self.axis.perp().scale(self.half_across);
         [
-            self.center.sub(u).sub(v),
-            self.center.add(u).sub(v),
-            self.center.add(u).add(v),
-            self.center.sub(u).add(v),
+            self.center.minus(u).minus(v),
+            self.center.plus(u).minus(v),
+            self.center.plus(u).plus(v),
+            self.center.minus(u).plus(v),
         ]
     }
 }
@@ -250,7 +245,7 @@ pub fn penetration_depth(a: &Region, b: &Region) -> f64 {
     let va = ua.perp();
     let ub = b.axis;
     let vb = ub.perp();
-    let d = b.center.sub(a.center);
+    let d = b.center.minus(a.center);
     // |ua·ub| = |va·vb| and |ua·vb| = |va·ub|.
     let c = ua.dot(ub).abs();
     let s = ua.cross(ub).abs();
@@ -273,11 +268,8 @@ pub fn regions_interfere(a: &Region, b: &Region) -> bool {
 pub fn clip_segment_to_aabb(a: Vec2, b: Vec2, aabb: &Aabb) -> Option<(f64, f64)> {
     let mut t0: f64 = 0.0;
     let mut t1: f64 = 1.0;
-    let d = b.sub(a);
-    for (p, dp, lo, hi) in [
-        (a.x, d.x, aabb.min.x, aabb.max.x),
-        (a.y, d.y, aabb.min.y, aabb.max.y),
-    ] {
+    let d = b.minus(a);
+    for (p, dp, lo, hi) in [(a.x, d.x, aabb.min.x, aabb.max.x), (a.y, d.y, aabb.min.y, aabb.max.y)] {
         if dp == 0.0 {
             if p < lo || p > hi {
                 return None;

@@ -162,7 +162,8 @@ pub struct Layout {
 }
 
 /// The keys of `defaults`, which robots may override as flat keys.
-const PARAM_KEYS: [&str; 6] = ["travel_speed", "weld_speed", "descend_time", "sense_time", "ascend_time", "service_time"];
+const PARAM_KEYS: [&str; 6] =
+    ["travel_speed", "weld_speed", "descend_time", "sense_time", "ascend_time", "service_time"];
 
 impl Layout {
     /// Parses and validates a layout from JSON text, reporting every problem.
@@ -181,12 +182,9 @@ impl Layout {
         let table = top.required("table", &mut c).and_then(|v| read_table(v, &mut c));
         let defaults = top.required("defaults", &mut c).and_then(|v| read_defaults(v, &mut c));
         let interference = top.required("interference", &mut c).and_then(|v| read_interference(v, &mut c));
-        let robots = top
-            .required("robots", &mut c)
-            .and_then(|v| read_robots(v, defaults.as_ref(), &mut c))
-            .unwrap_or_default();
-        let robot_ids: HashMap<&str, RobotIndex> =
-            robots.iter().enumerate().map(|(i, r)| (r.id.as_str(), i)).collect();
+        let robots =
+            top.required("robots", &mut c).and_then(|v| read_robots(v, defaults.as_ref(), &mut c)).unwrap_or_default();
+        let robot_ids: HashMap<&str, RobotIndex> = robots.iter().enumerate().map(|(i, r)| (r.id.as_str(), i)).collect();
         let (workpieces, welds) = top
             .required("workpieces", &mut c)
             .and_then(|v| read_workpieces(v, &robots, &robot_ids, table, &mut c))
@@ -194,16 +192,9 @@ impl Layout {
         top.finish(&mut c);
 
         match (table, defaults, interference) {
-            (Some(table), Some(defaults), Some(interference)) if c.is_empty() => Ok(Layout {
-                name,
-                table,
-                defaults,
-                interference,
-                robots,
-                workpieces,
-                welds,
-                document: doc.clone(),
-            }),
+            (Some(table), Some(defaults), Some(interference)) if c.is_empty() => {
+                Ok(Layout { name, table, defaults, interference, robots, workpieces, welds, document: doc.clone() })
+            }
             _ => c.finish(unreachable_layout()),
         }
     }
@@ -468,7 +459,7 @@ fn read_weld(
     let pin = r.optional("robot").and_then(|v| read_id(v, &format!("{path}/robot"), c));
     r.finish(c);
     let (id, start, end, (origin, rotation)) = (id?, start?, end?, placement?);
-    let world = |p: Vec2| origin.add(p.rotated_deg(rotation));
+    let world = |p: Vec2| origin.plus(p.rotated_deg(rotation));
     let (start, end) = (world(start), world(end));
     if !(start.is_finite() && end.is_finite()) {
         c.push(path, "world coordinates are not finite");
@@ -489,7 +480,9 @@ fn read_weld(
     let reachable: Vec<RobotIndex> = robots
         .iter()
         .enumerate()
-        .filter(|(_, rb)| rb.reach.contains(start, CONTAINMENT_TOLERANCE) && rb.reach.contains(end, CONTAINMENT_TOLERANCE))
+        .filter(|(_, rb)| {
+            rb.reach.contains(start, CONTAINMENT_TOLERANCE) && rb.reach.contains(end, CONTAINMENT_TOLERANCE)
+        })
         .map(|(i, _)| i)
         .collect();
     if reachable.is_empty() && on_table && !robots.is_empty() {
@@ -502,7 +495,10 @@ fn read_weld(
                 None
             }
             Some(&ri) if !reachable.contains(&ri) => {
-                c.push(&format!("{path}/robot"), format!("weld {id:?} is pinned to robot {pin:?}, which cannot reach it"));
+                c.push(
+                    &format!("{path}/robot"),
+                    format!("weld {id:?} is pinned to robot {pin:?}, which cannot reach it"),
+                );
                 None
             }
             Some(&ri) => Some(ri),
@@ -602,7 +598,10 @@ pub(crate) mod tests {
         doc["robots"][0]["reach"]["max"] = json!([700, 1000]);
         doc["workpieces"][0]["welds"][0]["robot"] = json!("R2");
         doc["workpieces"][0]["welds"][2]["robot"] = json!("R9");
-        doc["workpieces"][0]["welds"].as_array_mut().unwrap().push(json!({"id": "W4", "start": [750, 10], "end": [790, 10]}));
+        doc["workpieces"][0]["welds"]
+            .as_array_mut()
+            .unwrap()
+            .push(json!({"id": "W4", "start": [750, 10], "end": [790, 10]}));
         let got = paths(doc);
         assert!(got.iter().any(|(p, m)| p == "/workpieces/0/welds/0/robot" && m.contains("cannot reach")), "{got:?}");
         assert!(got.iter().any(|(p, m)| p == "/workpieces/0/welds/2/robot" && m.contains("unknown robot")), "{got:?}");

@@ -99,7 +99,7 @@ fn push_move(out: &mut Vec<Motion>, kind: MotionKind, weld: u32, from: Vec2, to:
     let length = distance(from, to);
     let duration = length / speed;
     if duration > 0.0 {
-        let axis = to.sub(from).scale(1.0 / length);
+        let axis = to.minus(from).scale(1.0 / length);
         out.push(Motion { kind, weld, from, to, axis, duration });
     }
     to

@@ -240,9 +240,7 @@ pub struct Simulator<'l> {
 pub fn neighbour_lists(layout: &Layout) -> Vec<Vec<RobotIndex>> {
     let margin = layout.interference.reach_margin();
     let grown: Vec<_> = layout.robots.iter().map(|r| r.reach.grown(margin)).collect();
-    (0..grown.len())
-        .map(|k| (0..grown.len()).filter(|&j| j != k && grown[k].touches(&grown[j])).collect())
-        .collect()
+    (0..grown.len()).map(|k| (0..grown.len()).filter(|&j| j != k && grown[k].touches(&grown[j])).collect()).collect()
 }
 
 impl<'l> Simulator<'l> {
@@ -348,7 +346,12 @@ impl<'l> Simulator<'l> {
             .robots
             .iter()
             .zip(&self.outcomes)
-            .map(|(r, o)| RobotSummary { id: r.id.clone(), completion_time: o.completion, wait_time: o.wait, welds: o.welds })
+            .map(|(r, o)| RobotSummary {
+                id: r.id.clone(),
+                completion_time: o.completion,
+                wait_time: o.wait,
+                welds: o.welds,
+            })
             .collect();
         let outcome = self.last_outcome();
         Summary {
@@ -582,9 +585,9 @@ impl Simulator<'_> {
         let v = u.perp();
         let ku = dk.axis;
         let kv = ku.perp();
-        let length = s.pos.sub(s.cur_from).length();
+        let length = s.pos.minus(s.cur_from).length();
         let duration = s.cur_end - s.cur_start;
-        let rear0 = s.cur_from.sub(u.scale(self.delta_along));
+        let rear0 = s.cur_from.minus(u.scale(self.delta_along));
         let mut best = s.cur_end;
         for n in [u, v, ku, kv] {
             let nu = n.dot(u);

@@ -42,11 +42,8 @@ pub fn random_layout(seed: u64, interference: bool) -> Layout {
         let min_x = (r as f64 * cell - band).max(0.0);
         let max_x = ((r + 1) as f64 * cell + band).min(width);
         let start = [rng.random_range(min_x..max_x), rng.random_range(0.0..1000.0)];
-        let end = if rng.random_bool(0.2) {
-            start
-        } else {
-            [rng.random_range(min_x..max_x), rng.random_range(0.0..1000.0)]
-        };
+        let end =
+            if rng.random_bool(0.2) { start } else { [rng.random_range(min_x..max_x), rng.random_range(0.0..1000.0)] };
         welds.push(json!({"id": format!("W{w}"), "start": start, "end": end}));
     }
     let mut t = || if rng.random_bool(0.2) { 0.0 } else { rng.random_range(0.1..5.0) };

@@ -34,7 +34,8 @@ pub fn lower_bound(layout: &Layout, proxy: &Proxy) -> f64 {
         |w: WeldIndex| layout.welds[w].candidates().iter().map(|&r| proxy.fixed(r, w)).fold(f64::INFINITY, f64::min);
     let mut bound: f64 = 0.0;
     for r in 0..robots {
-        let doable: Vec<WeldIndex> = (0..layout.welds.len()).filter(|&w| layout.welds[w].candidates().contains(&r)).collect();
+        let doable: Vec<WeldIndex> =
+            (0..layout.welds.len()).filter(|&w| layout.welds[w].candidates().contains(&r)).collect();
         let own: Vec<WeldIndex> = doable.iter().copied().filter(|&w| layout.welds[w].candidates() == [r]).collect();
         if own.is_empty() {
             continue;

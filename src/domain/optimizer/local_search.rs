@@ -15,6 +15,10 @@ use crate::domain::plan::Plan;
 /// Smallest improvement, in seconds, that counts.
 const IMPROVEMENT: f64 = 1e-9;
 
+/// A relocation candidate: the pair's new key, the target robot, the
+/// position there, and both robots' new times.
+type Relocation = ((f64, f64), RobotIndex, usize, f64, f64);
+
 /// Maximum Or-opt block length.
 const OR_OPT_MAX: usize = 3;
 
@@ -109,7 +113,8 @@ impl<'a> LocalSearch<'a> {
                 for j in i + 1..n {
                     let next = (j + 1 < n).then(|| seq[j + 1]);
                     let old = into_i + (self.fwd[j] - self.fwd[i]) + self.out(r, seq[j], next);
-                    let new = self.proxy.edge(r, prev, seq[j]) + (self.rev[j] - self.rev[i]) + self.out(r, seq[i], next);
+                    let new =
+                        self.proxy.edge(r, prev, seq[j]) + (self.rev[j] - self.rev[i]) + self.out(r, seq[i], next);
                     if new < old - IMPROVEMENT {
                         seq[i..=j].reverse();
                         self.times[r] += new - old;
@@ -179,7 +184,7 @@ impl<'a> LocalSearch<'a> {
             while i < plan.sequences[a].len() {
                 let w = plan.sequences[a][i];
                 // Among the robots that improve their pair with `a`, the one whose pair ends best.
-                let mut best: Option<((f64, f64), RobotIndex, usize, f64, f64)> = None;
+                let mut best: Option<Relocation> = None;
                 let saving = self.proxy.removal_saving(a, &plan.sequences[a], i);
                 for &b in self.layout.welds[w].candidates() {
                     if b == a {
@@ -269,7 +274,11 @@ mod tests {
     use serde_json::json;
 
     fn tsp_layout(points: &[(f64, f64)], robots: usize) -> Layout {
-        let welds: Vec<_> = points.iter().enumerate().map(|(i, &(x, y))| json!({"id": format!("C{i}"), "start": [x, y], "end": [x, y]})).collect();
+        let welds: Vec<_> = points
+            .iter()
+            .enumerate()
+            .map(|(i, &(x, y))| json!({"id": format!("C{i}"), "start": [x, y], "end": [x, y]}))
+            .collect();
         let robots: Vec<_> = (0..robots)
             .map(|r| json!({"id": format!("R{r}"), "home": [0, 0], "reach": {"min": [0, 0], "max": [1000, 1000]}, "return_home": true}))
             .collect();

@@ -131,7 +131,13 @@ pub fn inversion_mutation(plan: &mut Plan, rng: &mut GaRng) -> bool {
 
 /// Moves a random shared weld to another robot that may do it, chosen at
 /// random, at that robot's cheapest position under the proxy.
-pub fn reassignment_mutation(layout: &Layout, proxy: &Proxy, shared: &[WeldIndex], plan: &mut Plan, rng: &mut GaRng) -> bool {
+pub fn reassignment_mutation(
+    layout: &Layout,
+    proxy: &Proxy,
+    shared: &[WeldIndex],
+    plan: &mut Plan,
+    rng: &mut GaRng,
+) -> bool {
     if shared.is_empty() {
         return false;
     }
@@ -175,7 +181,13 @@ mod tests {
             let y = 100.0 + ((seed.wrapping_mul(17).wrapping_add(i * 613)) % 800) as f64;
             let mut weld = json!({"id": format!("W{i}"), "start": [x, y], "end": [x, y + 50.0]});
             if i % 5 == 0 {
-                weld["robot"] = json!(if x < 1000.0 { "R1" } else if x < 2000.0 { "R2" } else { "R3" });
+                weld["robot"] = json!(if x < 1000.0 {
+                    "R1"
+                } else if x < 2000.0 {
+                    "R2"
+                } else {
+                    "R3"
+                });
             }
             welds.push(weld);
         }

@@ -31,8 +31,9 @@ impl Proxy {
                         if !layout.welds[w].candidates().contains(&r) {
                             return f64::NAN;
                         }
-                        let retreat =
-                            robot.service_position.map_or(0.0, |s| distance(layout.welds[w].end, s) / robot.params.travel_speed);
+                        let retreat = robot
+                            .service_position
+                            .map_or(0.0, |s| distance(layout.welds[w].end, s) / robot.params.travel_speed);
                         layout.fixed_work(r, w) + retreat
                     })
                     .collect()

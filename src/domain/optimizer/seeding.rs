@@ -41,7 +41,8 @@ fn jitter(rng: &mut Option<&mut GaRng>, amplitude: f64) -> f64 {
 pub fn regret_insertion(layout: &Layout, proxy: &Proxy, mut rng: Option<&mut GaRng>, noise: f64) -> Plan {
     let mut plan = fixed_part(layout);
     let mut times: Vec<f64> = (0..plan.sequences.len()).map(|r| proxy.route_time(r, &plan.sequences[r])).collect();
-    let mut left: Vec<WeldIndex> = (0..layout.welds.len()).filter(|&w| layout.welds[w].candidates().len() > 1).collect();
+    let mut left: Vec<WeldIndex> =
+        (0..layout.welds.len()).filter(|&w| layout.welds[w].candidates().len() > 1).collect();
     if left.len() > REGRET_LIMIT {
         return greedy_from(layout, proxy, plan, times, left, rng, noise);
     }
@@ -91,9 +92,8 @@ fn greedy_from(
     mut rng: Option<&mut GaRng>,
     noise: f64,
 ) -> Plan {
-    let work = |w: WeldIndex| {
-        layout.welds[w].candidates().iter().map(|&r| proxy.fixed(r, w)).fold(f64::INFINITY, f64::min)
-    };
+    let work =
+        |w: WeldIndex| layout.welds[w].candidates().iter().map(|&r| proxy.fixed(r, w)).fold(f64::INFINITY, f64::min);
     left.sort_by(|&a, &b| work(b).total_cmp(&work(a)).then(a.cmp(&b)));
     for w in left {
         let mut best = (f64::INFINITY, 0, 0, 0.0);
@@ -134,7 +134,11 @@ mod tests {
         let greedy = greedy_balance(&layout, &proxy, None, 0.0);
         regret.validate(&layout).unwrap();
         greedy.validate(&layout).unwrap();
-        assert!(proxy_makespan(&proxy, &regret) <= naive, "regret {} vs naive {naive}", proxy_makespan(&proxy, &regret));
+        assert!(
+            proxy_makespan(&proxy, &regret) <= naive,
+            "regret {} vs naive {naive}",
+            proxy_makespan(&proxy, &regret)
+        );
         assert!(proxy_makespan(&proxy, &greedy) <= naive);
         let mut rng = GaRng::seed_from_u64(3);
         let noisy = regret_insertion(&layout, &proxy, Some(&mut rng), 0.1);

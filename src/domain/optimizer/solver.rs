@@ -293,7 +293,10 @@ struct Context<'a> {
 
 impl Context<'_> {
     fn workspace(&self) -> Workspace<'_> {
-        Workspace { sim: Simulator::new(self.layout, self.params.lambda), ls: LocalSearch::new(self.layout, self.proxy) }
+        Workspace {
+            sim: Simulator::new(self.layout, self.params.lambda),
+            ls: LocalSearch::new(self.layout, self.proxy),
+        }
     }
 
     /// Evaluates a plan on the simulator; returns the member and the evaluations used.
@@ -319,7 +322,13 @@ impl Context<'_> {
     }
 
     /// Offspring `i` of generation `g` from the ranked `parents`.
-    fn offspring(&self, ws: &mut Workspace<'_>, parents: &[Member], g: u64, i: u64) -> Result<(Member, u64), SimulationError> {
+    fn offspring(
+        &self,
+        ws: &mut Workspace<'_>,
+        parents: &[Member],
+        g: u64,
+        i: u64,
+    ) -> Result<(Member, u64), SimulationError> {
         let mut rng = stream(self.params.seed, g, i);
         let a = &parents[rank_pick(parents.len(), &mut rng)];
         let crossed = rng.random_bool(CROSSOVER_RATE);
