@@ -23,31 +23,69 @@ fn least_approach(layout: &Layout, proxy: &Proxy, r: RobotIndex, w: WeldIndex, d
     best / speed
 }
 
+/// Robots up to which groups of three are tried in [`group_bound`].
+const TRIPLES_UP_TO: usize = 24;
+
+/// The group bound: for a set S of robots, the welds that only robots of S
+/// may do must be shared among them, so some robot of S works at least the
+/// sum, over those welds, of the least work (and least approach) any robot of
+/// S needs for it, divided by |S|. Tried for every pair, and every triple on
+/// cells of up to [`TRIPLES_UP_TO`] robots. It generalises bound (a) from one
+/// robot to groups that share boundary bands.
+fn group_bound(layout: &Layout, cost: &[Vec<f64>]) -> f64 {
+    let n = layout.robots.len();
+    let mut best: f64 = 0.0;
+    let mut groups: Vec<Vec<RobotIndex>> = Vec::new();
+    for a in 0..n {
+        for b in a + 1..n {
+            groups.push(vec![a, b]);
+            if n <= TRIPLES_UP_TO {
+                for c in b + 1..n {
+                    groups.push(vec![a, b, c]);
+                }
+            }
+        }
+    }
+    for group in groups {
+        let mut total = 0.0;
+        let mut any = false;
+        for (w, weld) in layout.welds.iter().enumerate() {
+            if weld.candidates().iter().all(|r| group.contains(r)) {
+                any = true;
+                total += weld.candidates().iter().map(|&r| cost[r][w]).fold(f64::INFINITY, f64::min);
+            }
+        }
+        if any {
+            best = best.max(total / group.len() as f64);
+        }
+    }
+    best
+}
+
 /// The lower bound: the maximum of
 /// (a) per robot, the work of the welds only it may do plus the least travel
 ///     to each of them (and home, if it returns);
+/// (a') the same for groups of two or three robots ([`group_bound`]);
 /// (b) the least total work of all welds divided by the number of robots;
 /// (c) the least work of the longest single weld.
 pub fn lower_bound(layout: &Layout, proxy: &Proxy) -> f64 {
     let robots = layout.robots.len();
-    let least_work =
-        |w: WeldIndex| layout.welds[w].candidates().iter().map(|&r| proxy.fixed(r, w)).fold(f64::INFINITY, f64::min);
     let mut bound: f64 = 0.0;
+    // cost[r][w]: the least time robot r spends on weld w, its approach included.
+    let mut cost = vec![vec![f64::INFINITY; layout.welds.len()]; robots];
     for r in 0..robots {
         let doable: Vec<WeldIndex> =
             (0..layout.welds.len()).filter(|&w| layout.welds[w].candidates().contains(&r)).collect();
+        let with_travel = doable.len().saturating_mul(doable.len()) <= TRAVEL_PAIRS_LIMIT;
+        for &w in &doable {
+            let approach = if with_travel { least_approach(layout, proxy, r, w, &doable) } else { 0.0 };
+            cost[r][w] = proxy.fixed(r, w) + approach;
+        }
         let own: Vec<WeldIndex> = doable.iter().copied().filter(|&w| layout.welds[w].candidates() == [r]).collect();
         if own.is_empty() {
             continue;
         }
-        let with_travel = own.len().saturating_mul(doable.len()) <= TRAVEL_PAIRS_LIMIT;
-        let mut total = 0.0;
-        for &w in &own {
-            total += proxy.fixed(r, w);
-            if with_travel {
-                total += least_approach(layout, proxy, r, w, &doable);
-            }
-        }
+        let mut total: f64 = own.iter().map(|&w| cost[r][w]).sum();
         if layout.robots[r].return_home && with_travel {
             let home = layout.robots[r].home;
             let back = doable.iter().map(|&p| distance(proxy.after(r, p), home)).fold(f64::INFINITY, f64::min);
@@ -55,6 +93,9 @@ pub fn lower_bound(layout: &Layout, proxy: &Proxy) -> f64 {
         }
         bound = bound.max(total);
     }
+    bound = bound.max(group_bound(layout, &cost));
+    let least_work =
+        |w: WeldIndex| layout.welds[w].candidates().iter().map(|&r| proxy.fixed(r, w)).fold(f64::INFINITY, f64::min);
     let works: Vec<f64> = (0..layout.welds.len()).map(least_work).collect();
     if robots > 0 {
         bound = bound.max(works.iter().sum::<f64>() / robots as f64);
