@@ -73,19 +73,19 @@ pub fn lower_bound(layout: &Layout, proxy: &Proxy) -> f64 {
     let mut bound: f64 = 0.0;
     // cost[r][w]: the least time robot r spends on weld w, its approach included.
     let mut cost = vec![vec![f64::INFINITY; layout.welds.len()]; robots];
-    for r in 0..robots {
+    for (r, cost_r) in cost.iter_mut().enumerate() {
         let doable: Vec<WeldIndex> =
             (0..layout.welds.len()).filter(|&w| layout.welds[w].candidates().contains(&r)).collect();
         let with_travel = doable.len().saturating_mul(doable.len()) <= TRAVEL_PAIRS_LIMIT;
         for &w in &doable {
             let approach = if with_travel { least_approach(layout, proxy, r, w, &doable) } else { 0.0 };
-            cost[r][w] = proxy.fixed(r, w) + approach;
+            cost_r[w] = proxy.fixed(r, w) + approach;
         }
         let own: Vec<WeldIndex> = doable.iter().copied().filter(|&w| layout.welds[w].candidates() == [r]).collect();
         if own.is_empty() {
             continue;
         }
-        let mut total: f64 = own.iter().map(|&w| cost[r][w]).sum();
+        let mut total: f64 = own.iter().map(|&w| cost_r[w]).sum();
         if layout.robots[r].return_home && with_travel {
             let home = layout.robots[r].home;
             let back = doable.iter().map(|&p| distance(proxy.after(r, p), home)).fold(f64::INFINITY, f64::min);
