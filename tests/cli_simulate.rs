@@ -131,3 +131,28 @@ fn naive_reproduces_the_bundled_plan() {
         serde_json::from_str(&std::fs::read_to_string(example("trans-panel.plan.json")).unwrap()).unwrap();
     assert_eq!(got, bundled);
 }
+
+#[test]
+fn every_trace_format_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    for (format, check) in
+        [("json", "\"occupancy\""), ("chrome", "\"traceEvents\""), ("csv", "robot,weld,kind,start,end")]
+    {
+        let path = dir.path().join(format!("t.{format}"));
+        let o = weldpath(&[
+            "simulate",
+            &example("tiny-wait.json"),
+            &example("tiny-wait.plan.json"),
+            "--trace",
+            path.to_str().unwrap(),
+            "--trace-format",
+            format,
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(text.contains(check), "{format}: {text}");
+    }
+    let o =
+        weldpath(&["simulate", &example("tiny-wait.json"), &example("tiny-wait.plan.json"), "--trace-format", "xml"]);
+    assert_eq!(o.status.code(), Some(2));
+}

@@ -5,7 +5,8 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use super::CliError;
-use super::input::{print_json, read_layout, read_plan, write_json};
+use super::input::{print_json, read_layout, read_plan};
+use crate::domain::export::{TraceFormat, render_trace};
 use crate::domain::simulator::{DEFAULT_LAMBDA, Simulator};
 
 /// Arguments of `weldpath simulate`.
@@ -18,9 +19,13 @@ pub struct SimulateArgs {
     /// Deadlock penalty λ in seconds.
     #[arg(long, default_value_t = DEFAULT_LAMBDA, value_parser = parse_lambda)]
     pub lambda: f64,
-    /// Write the full trace (summary, motions, deadlocks) as JSON to this file.
+    /// Write the trace to this file: the summary, every motion and deadlock,
+    /// and (json) everything a viewer needs to draw the cell.
     #[arg(long)]
     pub trace: Option<PathBuf>,
+    /// Format of the trace file: json (native), chrome (Perfetto / chrome://tracing) or csv.
+    #[arg(long, default_value = "json", value_parser = |s: &str| s.parse::<TraceFormat>())]
+    pub trace_format: TraceFormat,
     /// Run the evaluation this many times, for timing; the summary is the same.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
     pub repeat: u64,
@@ -55,8 +60,8 @@ pub fn run(args: SimulateArgs) -> Result<(), CliError> {
     }
     let summary = sim.summary();
     if let Some(path) = &args.trace {
-        let trace = sim.trace(&plan).map_err(internal)?;
-        write_json(path, &trace)?;
+        let text = render_trace(&layout, &plan, args.lambda, args.trace_format).map_err(internal)?;
+        std::fs::write(path, text).map_err(|e| CliError::Internal(format!("cannot write {}: {e}", path.display())))?;
     }
     print_json(&summary)
 }

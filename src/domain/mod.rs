@@ -2,6 +2,8 @@
 //! optimizer and robustness. Nothing here does I/O or uses an async runtime;
 //! randomness is always passed in as a seeded generator.
 
+pub mod boundary;
+pub mod export;
 pub mod geometry;
 pub mod layout;
 pub mod motion;

@@ -1,0 +1,188 @@
+//! The native JSON trace: the simulator's trace plus everything a viewer
+//! needs to draw the cell.
+
+use serde::{Deserialize, Serialize};
+
+use crate::domain::boundary::{BoundaryRegion, Occupancy, boundary_regions, occupancy};
+use crate::domain::geometry::Vec2;
+use crate::domain::layout::Layout;
+use crate::domain::plan::Plan;
+use crate::domain::trace::Trace;
+
+/// Identifies the format in the file.
+pub const FORMAT: &str = "weldpath-trace";
+/// The format's version.
+pub const VERSION: u32 = 1;
+
+/// The table's extent.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TableView {
+    /// Extent along x, mm.
+    pub width: f64,
+    /// Extent along y, mm.
+    pub height: f64,
+}
+
+/// A robot as drawn.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RobotView {
+    /// Id.
+    pub id: String,
+    /// Home position.
+    pub home: Vec2,
+    /// Reach rectangle, lower-left corner.
+    pub reach_min: Vec2,
+    /// Reach rectangle, upper-right corner.
+    pub reach_max: Vec2,
+    /// Service position, if any.
+    pub service_position: Option<Vec2>,
+}
+
+/// A workpiece as drawn.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WorkpieceView {
+    /// Id.
+    pub id: String,
+    /// Placement origin.
+    pub origin: Vec2,
+    /// Rotation, degrees counter-clockwise.
+    pub rotation_deg: f64,
+    /// Bounding box of its welds, lower-left corner.
+    pub min: Vec2,
+    /// Bounding box of its welds, upper-right corner.
+    pub max: Vec2,
+}
+
+/// A weld line in world coordinates.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WeldView {
+    /// Id.
+    pub id: String,
+    /// The workpiece's id.
+    pub workpiece: String,
+    /// World start.
+    pub start: Vec2,
+    /// World end.
+    pub end: Vec2,
+    /// Unit welding direction; (0, 0) for a spot weld.
+    pub direction: Vec2,
+    /// Length, mm.
+    pub length: f64,
+    /// The robot the plan gives it to.
+    pub robot: Option<String>,
+}
+
+/// The cell as drawn.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CellView {
+    /// The layout's name.
+    pub name: Option<String>,
+    /// The table.
+    pub table: TableView,
+    /// δ1, mm.
+    pub delta_along: f64,
+    /// δ2, mm.
+    pub delta_across: f64,
+    /// Robots in layout order.
+    pub robots: Vec<RobotView>,
+    /// Workpieces in layout order.
+    pub workpieces: Vec<WorkpieceView>,
+    /// Weld lines in layout order.
+    pub welds: Vec<WeldView>,
+}
+
+/// The native JSON trace.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ViewerTrace {
+    /// Always [`FORMAT`].
+    pub format: String,
+    /// Always [`VERSION`].
+    pub version: u32,
+    /// The cell.
+    pub cell: CellView,
+    /// Boundary regions.
+    pub boundary_regions: Vec<BoundaryRegion>,
+    /// Occupancy intervals per region and robot.
+    pub occupancy: Vec<Occupancy>,
+    /// The simulator's trace: summary, motions and deadlocks.
+    #[serde(flatten)]
+    pub trace: Trace,
+}
+
+impl CellView {
+    /// The cell of `layout`, with welds labelled by the robot `plan` gives them to.
+    pub fn new(layout: &Layout, plan: &Plan) -> CellView {
+        let robots = layout
+            .robots
+            .iter()
+            .map(|r| RobotView {
+                id: r.id.clone(),
+                home: r.home,
+                reach_min: r.reach.min,
+                reach_max: r.reach.max,
+                service_position: r.service_position,
+            })
+            .collect();
+        let workpieces = layout
+            .workpieces
+            .iter()
+            .map(|wp| {
+                let mut min = Vec2::new(f64::INFINITY, f64::INFINITY);
+                let mut max = Vec2::new(f64::NEG_INFINITY, f64::NEG_INFINITY);
+                for w in &layout.welds[wp.welds.clone()] {
+                    for p in [w.start, w.end] {
+                        min = Vec2::new(min.x.min(p.x), min.y.min(p.y));
+                        max = Vec2::new(max.x.max(p.x), max.y.max(p.y));
+                    }
+                }
+                if wp.welds.is_empty() {
+                    (min, max) = (wp.origin, wp.origin);
+                }
+                WorkpieceView { id: wp.id.clone(), origin: wp.origin, rotation_deg: wp.rotation_deg, min, max }
+            })
+            .collect();
+        let welds = layout
+            .welds
+            .iter()
+            .enumerate()
+            .map(|(i, w)| {
+                let length = w.length();
+                let direction = if length > 0.0 { w.end.minus(w.start).scale(1.0 / length) } else { Vec2::default() };
+                WeldView {
+                    id: w.id.clone(),
+                    workpiece: layout.workpieces[w.workpiece].id.clone(),
+                    start: w.start,
+                    end: w.end,
+                    direction,
+                    length,
+                    robot: plan.robot_of(i).map(|r| layout.robots[r].id.clone()),
+                }
+            })
+            .collect();
+        CellView {
+            name: layout.name.clone(),
+            table: TableView { width: layout.table.width, height: layout.table.height },
+            delta_along: layout.interference.delta_along,
+            delta_across: layout.interference.delta_across,
+            robots,
+            workpieces,
+            welds,
+        }
+    }
+}
+
+impl ViewerTrace {
+    /// The full trace of `plan` on `layout`, from its simulator trace.
+    pub fn new(layout: &Layout, plan: &Plan, trace: Trace) -> ViewerTrace {
+        let regions = boundary_regions(layout);
+        let occupancy = occupancy(layout, &regions, &trace);
+        ViewerTrace {
+            format: FORMAT.to_string(),
+            version: VERSION,
+            cell: CellView::new(layout, plan),
+            boundary_regions: regions,
+            occupancy,
+            trace,
+        }
+    }
+}
