@@ -4,6 +4,7 @@
 
 pub mod input;
 pub mod naive;
+pub mod robustness;
 pub mod simulate;
 pub mod solve;
 
@@ -38,6 +39,8 @@ pub enum Command {
     Simulate(simulate::SimulateArgs),
     /// Optimize a layout's weld orders and print the result summary as JSON.
     Solve(solve::SolveArgs),
+    /// Monte Carlo robustness and slack of a plan, as JSON.
+    Robustness(robustness::RobustnessArgs),
     /// Print the naive baseline plan of a layout as JSON.
     Naive(naive::NaiveArgs),
 }
@@ -89,6 +92,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::Simulate(args) => simulate::run(args),
         Command::Solve(args) => solve::run(args),
+        Command::Robustness(args) => robustness::run(args),
         Command::Naive(args) => naive::run(args),
     }
 }

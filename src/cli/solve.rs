@@ -10,9 +10,11 @@ use std::time::{Duration, Instant};
 
 use super::CliError;
 use super::input::{print_json, read_layout, read_plan, write_json};
-use crate::domain::optimizer::params::{ParameterRequest, Strategy};
+use crate::domain::optimizer::params::{Distribution, Objective, ParameterRequest, Robustness, Strategy};
 use crate::domain::optimizer::report::{result_details, result_summary};
 use crate::domain::optimizer::solver::{GenerationRecord, Observer, Solver, SolverState};
+use crate::domain::robust::report::robust_summary;
+use crate::domain::robust::solver::{RobustObserver, RobustRecord, RobustSolver, RobustState};
 
 /// Arguments of `weldpath solve`.
 #[derive(Debug, Args)]
@@ -58,6 +60,24 @@ pub struct SolveArgs {
     /// Write one CSV row per generation to this file.
     #[arg(long)]
     pub history: Option<PathBuf>,
+    /// What to optimize: makespan (default) or robust (a Pareto front of J against robustness).
+    #[arg(long, value_parser = |s: &str| s.parse::<Objective>())]
+    pub objective: Option<Objective>,
+    /// Robustness measure of a robust run: slack (default) or monte_carlo.
+    #[arg(long, value_parser = |s: &str| s.parse::<Robustness>())]
+    pub robustness: Option<Robustness>,
+    /// Monte Carlo scenarios per individual during a robust search (default 30).
+    #[arg(long)]
+    pub mc_samples: Option<usize>,
+    /// Monte Carlo scenarios for the final front (default 500).
+    #[arg(long)]
+    pub final_samples: Option<usize>,
+    /// Perturbation of a robust run as a percentage (default 10%).
+    #[arg(long, value_parser = super::robustness::parse_percentage)]
+    pub perturbation: Option<f64>,
+    /// Perturbation distribution: uniform (default) or normal.
+    #[arg(long, value_parser = |s: &str| s.parse::<Distribution>())]
+    pub distribution: Option<Distribution>,
 }
 
 /// A seed for runs that did not give one. Only the CLI and the service pick
@@ -135,6 +155,13 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
         strategy: args.strategy,
         local_search: args.no_local_search.then_some(false),
         threads: args.threads,
+        objective: args.objective,
+        robustness: args.robustness,
+        mc_samples: args.mc_samples,
+        final_samples: args.final_samples,
+        perturbation: args.perturbation,
+        distribution: args.distribution,
+        archive_size: None,
     };
     let params = request.resolve(random_seed(), available_cores()).map_err(|errors| {
         CliError::Invalid(errors.iter().map(|e| format!("--{}: {}", flag_name(e.name), e.message)).collect())
@@ -163,6 +190,9 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
     });
     tracing::info!(seed = params.seed, population = params.population, threads = params.threads, "solving");
     let internal = |e: crate::domain::optimizer::solver::SolverError| CliError::Internal(e.to_string());
+    if params.objective == Objective::Robust {
+        return run_robust(&layout, params, warm, bar, args.out.as_deref());
+    }
     let mut solver = Solver::new(&layout, params, warm).map_err(internal)?;
     let mut progress = Progress { bar, history, last_log: Instant::now(), error: None };
     let cancel = AtomicBool::new(false);
@@ -197,4 +227,52 @@ fn flag_name(name: &str) -> &str {
         "target_objective" => "target",
         other => other,
     }
+}
+
+/// Progress of a robust run: a bar on a terminal, log lines otherwise.
+struct RobustProgress {
+    bar: Option<ProgressBar>,
+    last_log: Instant,
+}
+
+impl RobustObserver for RobustProgress {
+    fn on_generation(&mut self, r: &RobustRecord, _: &RobustState) {
+        if let Some(bar) = &self.bar {
+            bar.set_position(r.generation);
+            bar.set_message(format!("front {}  hypervolume {:.4e}  {:.1}s", r.front.len(), r.hypervolume, r.elapsed_s));
+        } else if self.last_log.elapsed() >= Duration::from_secs(2) || r.generation == 0 {
+            self.last_log = Instant::now();
+            tracing::info!(
+                generation = r.generation,
+                front_size = r.front.len(),
+                hypervolume = r.hypervolume,
+                best_makespan = r.best_makespan,
+                elapsed_s = r.elapsed_s,
+                "progress"
+            );
+        }
+    }
+}
+
+/// Runs a robust (two-objective) solve and prints its summary.
+fn run_robust(
+    layout: &crate::domain::layout::Layout,
+    params: crate::domain::optimizer::params::Parameters,
+    warm: Option<crate::domain::plan::Plan>,
+    bar: Option<ProgressBar>,
+    out: Option<&std::path::Path>,
+) -> Result<(), CliError> {
+    let internal = |e: crate::domain::optimizer::solver::SolverError| CliError::Internal(e.to_string());
+    let mut solver = RobustSolver::new(layout, params, warm).map_err(internal)?;
+    let mut progress = RobustProgress { bar, last_log: Instant::now() };
+    let reason = solver.run(&mut progress, &AtomicBool::new(false)).map_err(internal)?;
+    if let Some(bar) = &progress.bar {
+        bar.finish_and_clear();
+    }
+    let result = solver.result(reason).map_err(internal)?;
+    let summary = robust_summary(layout, &result);
+    if let Some(path) = out {
+        write_json(path, &summary)?;
+    }
+    print_json(&summary)
 }

@@ -5,7 +5,8 @@ use serde::{Deserialize, Serialize};
 
 use super::geometry::{Aabb, clip_segment_to_aabb};
 use super::layout::{Layout, RobotIndex};
-use super::trace::{MotionRecord, Trace};
+use super::simulator::Span;
+use super::trace::Trace;
 
 /// A positive-area intersection of two robots' reach rectangles.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -67,69 +68,87 @@ pub fn boundary_regions(layout: &Layout) -> Vec<BoundaryRegion> {
     regions
 }
 
-/// The interval of `m` during which the robot is inside `bounds`, if any: a
-/// move is clipped against the rectangle, a static motion counts whole.
-fn motion_inside(m: &MotionRecord, bounds: &Aabb) -> Option<(f64, f64)> {
+/// The interval of a span during which the robot is inside `bounds`, if
+/// any: a move is clipped against the rectangle, a static motion counts whole.
+fn span_inside(m: &Span, bounds: &Aabb) -> Option<(f64, f64)> {
     let (f0, f1) = clip_segment_to_aabb(m.from, m.to, bounds)?;
     let d = m.end - m.start;
     Some((m.start + f0 * d, m.start + f1 * d))
 }
 
-/// The occupancy intervals of every robot in every region, from a trace.
-/// The robot's position counts, not its interference rectangle: during its
+/// One occupancy interval by indices: region, robot, start, end.
+pub type Interval = (usize, RobotIndex, f64, f64);
+
+/// The occupancy intervals of every robot in every region, from a timeline
+/// in start order, appended to `out` sorted by region, robot and start. The
+/// robot's position counts, not its interference rectangle: during its
 /// motions, and while it waits between them, until its completion. Intervals
-/// of one robot in one region that touch are merged. Sorted by region, robot
-/// and start time.
-pub fn occupancy(layout: &Layout, regions: &[BoundaryRegion], trace: &Trace) -> Vec<Occupancy> {
-    let n = layout.robots.len();
-    let mut per_robot: Vec<Vec<&MotionRecord>> = vec![Vec::new(); n];
-    for m in &trace.motions {
-        per_robot[m.robot_index].push(m);
-    }
-    let mut out = Vec::new();
+/// of one robot in one region that touch are merged.
+pub fn occupancy_intervals(layout: &Layout, regions: &[BoundaryRegion], spans: &[Span], out: &mut Vec<Interval>) {
+    let mut scratch: Vec<(f64, f64)> = Vec::new();
     for (ri, region) in regions.iter().enumerate() {
         let Some(bounds) = region.bounds else { continue };
-        for (r, motions) in per_robot.iter().enumerate() {
-            let mut intervals: Vec<(f64, f64)> = Vec::new();
+        for (r, robot) in layout.robots.iter().enumerate() {
+            // Only a robot whose reach meets the region can ever be inside it.
+            if !robot.reach.touches(&bounds) {
+                continue;
+            }
+            scratch.clear();
             let mut clock = 0.0;
-            let mut position = layout.robots[r].home;
-            for m in motions {
+            let mut position = robot.home;
+            for m in spans.iter().filter(|m| m.robot == r) {
                 // Standing still (waiting) from the last motion's end to this start.
                 if m.start > clock && bounds.contains(position, 0.0) {
-                    intervals.push((clock, m.start));
+                    scratch.push((clock, m.start));
                 }
-                if let Some(iv) = motion_inside(m, &bounds) {
-                    intervals.push(iv);
+                if let Some(iv) = span_inside(m, &bounds) {
+                    scratch.push(iv);
                 }
                 clock = m.end;
                 position = m.to;
             }
-            for (start, end) in merge_touching(intervals) {
-                out.push(Occupancy {
-                    region: region.id.clone(),
-                    robot: layout.robots[r].id.clone(),
-                    start,
-                    end,
-                    region_index: ri,
-                    robot_index: r,
-                });
-            }
+            merge_touching(&mut scratch);
+            out.extend(scratch.iter().map(|&(s, e)| (ri, r, s, e)));
         }
     }
-    out
 }
 
-/// Sorts intervals and merges those that overlap or touch.
-fn merge_touching(mut intervals: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+/// The occupancy intervals of a trace, with ids; see [`occupancy_intervals`].
+pub fn occupancy(layout: &Layout, regions: &[BoundaryRegion], trace: &Trace) -> Vec<Occupancy> {
+    let spans: Vec<Span> = trace
+        .motions
+        .iter()
+        .map(|m| Span { robot: m.robot_index, from: m.from, to: m.to, start: m.start, end: m.end })
+        .collect();
+    let mut intervals = Vec::new();
+    occupancy_intervals(layout, regions, &spans, &mut intervals);
+    intervals
+        .into_iter()
+        .map(|(ri, r, start, end)| Occupancy {
+            region: regions[ri].id.clone(),
+            robot: layout.robots[r].id.clone(),
+            start,
+            end,
+            region_index: ri,
+            robot_index: r,
+        })
+        .collect()
+}
+
+/// Sorts intervals and merges, in place, those that overlap or touch.
+fn merge_touching(intervals: &mut Vec<(f64, f64)>) {
     intervals.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut merged: Vec<(f64, f64)> = Vec::with_capacity(intervals.len());
-    for (s, e) in intervals {
-        match merged.last_mut() {
-            Some(last) if s <= last.1 => last.1 = last.1.max(e),
-            _ => merged.push((s, e)),
+    let mut kept = 0;
+    for i in 0..intervals.len() {
+        let (s, e) = intervals[i];
+        if kept > 0 && s <= intervals[kept - 1].1 {
+            intervals[kept - 1].1 = intervals[kept - 1].1.max(e);
+        } else {
+            intervals[kept] = (s, e);
+            kept += 1;
         }
     }
-    merged
+    intervals.truncate(kept);
 }
 
 #[cfg(test)]
@@ -183,6 +202,8 @@ mod tests {
 
     #[test]
     fn merging_keeps_gaps_and_joins_touching() {
-        assert_eq!(merge_touching(vec![(3.0, 4.0), (0.0, 1.0), (1.0, 2.0)]), vec![(0.0, 2.0), (3.0, 4.0)]);
+        let mut v = vec![(3.0, 4.0), (0.0, 1.0), (1.0, 2.0)];
+        merge_touching(&mut v);
+        assert_eq!(v, vec![(0.0, 2.0), (3.0, 4.0)]);
     }
 }

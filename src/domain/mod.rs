@@ -10,6 +10,7 @@ pub mod motion;
 pub mod naive;
 pub mod optimizer;
 pub mod plan;
+pub mod robust;
 pub mod simulator;
 pub mod trace;
 pub mod validation;

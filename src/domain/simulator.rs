@@ -152,6 +152,37 @@ impl Recorder for NoRecord {
     fn deadlock(&mut self, _: f64, _: RobotIndex, _: &[RobotIndex]) {}
 }
 
+/// One executed motion on the timeline: who, where and when.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Span {
+    /// The robot.
+    pub robot: RobotIndex,
+    /// Position at the start.
+    pub from: Vec2,
+    /// Position at the end.
+    pub to: Vec2,
+    /// Start time, s.
+    pub start: f64,
+    /// End time, s.
+    pub end: f64,
+}
+
+/// The recorder of the timeline mode.
+struct SpanRecorder {
+    spans: Vec<Span>,
+}
+
+impl Recorder for SpanRecorder {
+    #[inline(always)]
+    fn blocked(&mut self, _: RobotIndex, _: f64, _: &[RobotIndex]) {}
+    #[inline]
+    fn started(&mut self, k: RobotIndex, motion: &Motion, start: f64, end: f64, _: bool) {
+        self.spans.push(Span { robot: k, from: motion.from, to: motion.to, start, end });
+    }
+    #[inline(always)]
+    fn deadlock(&mut self, _: f64, _: RobotIndex, _: &[RobotIndex]) {}
+}
+
 /// The recorder of the trace mode.
 struct TraceRecorder<'l> {
     layout: &'l Layout,
@@ -299,25 +330,53 @@ impl<'l> Simulator<'l> {
         self.run(&mut NoRecord)
     }
 
-    /// Simulates `plan` with every motion's duration multiplied by a factor
-    /// drawn from `factor`, robot by robot in layout order and motion by motion
-    /// in sequence order. The plan's order and the priority rules are unchanged.
+    /// Simulates `plan` with every motion's duration multiplied by
+    /// `factor(robot, motion)`. The plan's order and the priority rules are
+    /// unchanged: it is the same simulator with perturbed durations.
     pub fn evaluate_perturbed(
         &mut self,
         plan: &Plan,
-        factor: &mut dyn FnMut() -> f64,
+        factor: &mut dyn FnMut(RobotIndex, &Motion) -> f64,
     ) -> Result<Outcome, SimulationError> {
         self.load(plan)?;
-        for motions in &mut self.motions {
+        self.perturb(factor)?;
+        self.run(&mut NoRecord)
+    }
+
+    /// Like [`Simulator::evaluate_perturbed`], also filling `spans` with every
+    /// executed motion in start order (reusing its allocation).
+    pub fn timeline_perturbed(
+        &mut self,
+        plan: &Plan,
+        factor: &mut dyn FnMut(RobotIndex, &Motion) -> f64,
+        spans: &mut Vec<Span>,
+    ) -> Result<Outcome, SimulationError> {
+        self.load(plan)?;
+        self.perturb(factor)?;
+        spans.clear();
+        let mut rec = SpanRecorder { spans: std::mem::take(spans) };
+        let out = self.run(&mut rec);
+        *spans = rec.spans;
+        out
+    }
+
+    /// Simulates `plan` and fills `spans` with every executed motion in start
+    /// order, reusing its allocation: the timeline without the trace's ids.
+    pub fn timeline(&mut self, plan: &Plan, spans: &mut Vec<Span>) -> Result<Outcome, SimulationError> {
+        self.timeline_perturbed(plan, &mut |_, _| 1.0, spans)
+    }
+
+    fn perturb(&mut self, factor: &mut dyn FnMut(RobotIndex, &Motion) -> f64) -> Result<(), SimulationError> {
+        for (r, motions) in self.motions.iter_mut().enumerate() {
             for m in motions.iter_mut() {
-                let f = factor();
+                let f = factor(r, m);
                 if !(f.is_finite() && f > 0.0) {
                     return Err(SimulationError::BadFactor(f));
                 }
                 m.duration *= f;
             }
         }
-        self.run(&mut NoRecord)
+        Ok(())
     }
 
     /// Simulates `plan` and records every executed motion and deadlock.

@@ -25,6 +25,108 @@ impl std::str::FromStr for Strategy {
     }
 }
 
+/// What the run optimizes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Objective {
+    /// J = makespan + λ·deadlocks, one objective.
+    #[default]
+    Makespan,
+    /// The Pareto front of J against robustness.
+    Robust,
+}
+
+/// The robustness measure of a robust run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Robustness {
+    /// The smallest time gap between different robots on a boundary region (maximised).
+    #[default]
+    Slack,
+    /// The 95th-percentile makespan plus λ × deadlock probability under perturbed durations (minimised).
+    MonteCarlo,
+}
+
+/// How motion durations are perturbed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Distribution {
+    /// Factor uniform in [1 − p, 1 + p].
+    #[default]
+    Uniform,
+    /// Factor 1 + σ·z, z standard normal truncated to [−3, 3], at least 0.05.
+    Normal,
+}
+
+impl std::str::FromStr for Objective {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "makespan" => Ok(Objective::Makespan),
+            "robust" => Ok(Objective::Robust),
+            other => Err(format!("unknown objective {other:?}: expected \"makespan\" or \"robust\"")),
+        }
+    }
+}
+
+impl std::str::FromStr for Robustness {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "slack" => Ok(Robustness::Slack),
+            "monte_carlo" => Ok(Robustness::MonteCarlo),
+            other => Err(format!("unknown robustness {other:?}: expected \"slack\" or \"monte_carlo\"")),
+        }
+    }
+}
+
+impl std::str::FromStr for Distribution {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "uniform" => Ok(Distribution::Uniform),
+            "normal" => Ok(Distribution::Normal),
+            other => Err(format!("unknown distribution {other:?}: expected \"uniform\" or \"normal\"")),
+        }
+    }
+}
+
+impl Distribution {
+    /// The name used in JSON.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Distribution::Uniform => "uniform",
+            Distribution::Normal => "normal",
+        }
+    }
+}
+
+/// The robust-scheduling settings of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RobustSettings {
+    /// The robustness measure.
+    pub robustness: Robustness,
+    /// Monte Carlo scenarios per individual during the search, >= 1.
+    pub mc_samples: usize,
+    /// Monte Carlo scenarios for the final front, >= 1.
+    pub final_samples: usize,
+    /// Perturbation amount: p for uniform, σ for normal, in [0, 1].
+    pub perturbation: f64,
+    /// Perturbation distribution.
+    pub distribution: Distribution,
+    /// Archive capacity, >= 1.
+    pub archive_size: usize,
+}
+
+/// Default Monte Carlo scenarios per individual during the search.
+pub const DEFAULT_MC_SAMPLES: usize = 30;
+/// Default Monte Carlo scenarios for the final front.
+pub const DEFAULT_FINAL_SAMPLES: usize = 500;
+/// Default perturbation (±10 %).
+pub const DEFAULT_PERTURBATION: f64 = 0.1;
+/// Default archive capacity.
+pub const DEFAULT_ARCHIVE: usize = 100;
+
 /// Every parameter of a run, with the chosen seed filled in.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Parameters {
@@ -48,6 +150,26 @@ pub struct Parameters {
     pub local_search: bool,
     /// Threads used for fitness evaluation, >= 1.
     pub threads: usize,
+    /// What the run optimizes.
+    #[serde(default)]
+    pub objective: Objective,
+    /// Robust-scheduling settings (used when `objective` is `robust`).
+    #[serde(default = "RobustSettings::defaults")]
+    pub robust: RobustSettings,
+}
+
+impl RobustSettings {
+    /// The defaults.
+    pub fn defaults() -> RobustSettings {
+        RobustSettings {
+            robustness: Robustness::Slack,
+            mc_samples: DEFAULT_MC_SAMPLES,
+            final_samples: DEFAULT_FINAL_SAMPLES,
+            perturbation: DEFAULT_PERTURBATION,
+            distribution: Distribution::Uniform,
+            archive_size: DEFAULT_ARCHIVE,
+        }
+    }
 }
 
 /// The parameters as a user gives them: every one optional.
@@ -74,6 +196,20 @@ pub struct ParameterRequest {
     pub local_search: Option<bool>,
     /// See [`Parameters::threads`].
     pub threads: Option<usize>,
+    /// `makespan` (default) or `robust`.
+    pub objective: Option<Objective>,
+    /// `slack` (default) or `monte_carlo`.
+    pub robustness: Option<Robustness>,
+    /// Monte Carlo scenarios per individual during a robust search (default 30).
+    pub mc_samples: Option<usize>,
+    /// Monte Carlo scenarios for the final front (default 500).
+    pub final_samples: Option<usize>,
+    /// Perturbation amount, p or σ as a fraction (default 0.1).
+    pub perturbation: Option<f64>,
+    /// `uniform` (default) or `normal`.
+    pub distribution: Option<Distribution>,
+    /// Archive capacity of a robust run (default 100).
+    pub archive_size: Option<usize>,
 }
 
 /// A parameter outside its bounds.
@@ -134,6 +270,27 @@ impl ParameterRequest {
             errors.push(bad("threads", "must be >= 1"));
         }
         let strategy = self.strategy.unwrap_or(Strategy::Memetic);
+        let d = RobustSettings::defaults();
+        let robust = RobustSettings {
+            robustness: self.robustness.unwrap_or(d.robustness),
+            mc_samples: self.mc_samples.unwrap_or(d.mc_samples),
+            final_samples: self.final_samples.unwrap_or(d.final_samples),
+            perturbation: self.perturbation.unwrap_or(d.perturbation),
+            distribution: self.distribution.unwrap_or(d.distribution),
+            archive_size: self.archive_size.unwrap_or(d.archive_size),
+        };
+        if !(1..=100_000).contains(&robust.mc_samples) {
+            errors.push(bad("mc_samples", format!("must be in [1, 100000], got {}", robust.mc_samples)));
+        }
+        if !(1..=1_000_000).contains(&robust.final_samples) {
+            errors.push(bad("final_samples", format!("must be in [1, 1000000], got {}", robust.final_samples)));
+        }
+        if !(robust.perturbation.is_finite() && (0.0..=1.0).contains(&robust.perturbation)) {
+            errors.push(bad("perturbation", format!("must be in [0, 1], got {}", robust.perturbation)));
+        }
+        if !(1..=10_000).contains(&robust.archive_size) {
+            errors.push(bad("archive_size", format!("must be in [1, 10000], got {}", robust.archive_size)));
+        }
         if !errors.is_empty() {
             return Err(errors);
         }
@@ -148,6 +305,8 @@ impl ParameterRequest {
             strategy,
             local_search: self.local_search.unwrap_or(true),
             threads,
+            objective: self.objective.unwrap_or_default(),
+            robust,
         })
     }
 }

@@ -38,7 +38,7 @@ const MUTATION_RATE: f64 = 0.4;
 /// Selection pressure of linear ranking, in (1, 2].
 const RANK_PRESSURE: f64 = 1.8;
 /// Local-search passes per offspring.
-const LS_PASSES: usize = 25;
+pub(crate) const LS_PASSES: usize = 25;
 /// Share of the initial population made of jittered heuristic seeds.
 const SEED_SHARE: f64 = 0.25;
 
@@ -247,7 +247,7 @@ pub struct SolveResult {
 }
 
 /// The per-offspring generator for generation `g`, offspring `i`.
-fn stream(seed: u64, g: u64, i: u64) -> GaRng {
+pub(crate) fn stream(seed: u64, g: u64, i: u64) -> GaRng {
     let mut x = seed ^ 0x6a09_e667_f3bc_c908;
     for v in [g, i] {
         x = splitmix(x ^ splitmix(v.wrapping_add(0x9e37_79b9_7f4a_7c15)));
@@ -264,7 +264,7 @@ fn splitmix(mut z: u64) -> u64 {
 }
 
 /// Linear-ranking index in `0..n` (0 is best).
-fn rank_pick(n: usize, rng: &mut GaRng) -> usize {
+pub(crate) fn rank_pick(n: usize, rng: &mut GaRng) -> usize {
     if n <= 1 {
         return 0;
     }
@@ -330,22 +330,95 @@ impl Context<'_> {
         i: u64,
     ) -> Result<(Member, u64), SimulationError> {
         let mut rng = stream(self.params.seed, g, i);
-        let a = &parents[rank_pick(parents.len(), &mut rng)];
-        let crossed = rng.random_bool(CROSSOVER_RATE);
-        let mut child = if crossed {
-            let b = &parents[rank_pick(parents.len(), &mut rng)];
-            order_crossover(self.layout, self.shared, &a.plan(), &b.plan(), &mut rng)
-        } else {
-            a.plan()
-        };
-        if !crossed || rng.random_bool(MUTATION_RATE) {
-            mutate(self.layout, self.proxy, self.shared, &mut child, &mut rng);
-            while rng.random_bool(0.3) {
-                mutate(self.layout, self.proxy, self.shared, &mut child, &mut rng);
-            }
-        }
+        let child = breed(self.layout, self.proxy, self.shared, parents, &mut rng);
         self.judged(ws, child, &mut rng)
     }
+}
+
+/// Anything that carries one weld sequence per robot.
+pub(crate) trait Genome {
+    /// The sequences.
+    fn sequences(&self) -> &[Vec<WeldIndex>];
+}
+
+impl Genome for Member {
+    fn sequences(&self) -> &[Vec<WeldIndex>] {
+        &self.sequences
+    }
+}
+
+/// A child of `parents` (ranked best first): rank-based selection of one or
+/// two parents, order crossover, then mutations.
+pub(crate) fn breed<T: Genome>(
+    layout: &Layout,
+    proxy: &Proxy,
+    shared: &[WeldIndex],
+    parents: &[T],
+    rng: &mut GaRng,
+) -> Plan {
+    let plan_of = |m: &T| Plan { sequences: m.sequences().to_vec() };
+    let a = &parents[rank_pick(parents.len(), rng)];
+    let crossed = rng.random_bool(CROSSOVER_RATE);
+    let mut child = if crossed {
+        let b = &parents[rank_pick(parents.len(), rng)];
+        order_crossover(layout, shared, &plan_of(a), &plan_of(b), rng)
+    } else {
+        plan_of(a)
+    };
+    if !crossed || rng.random_bool(MUTATION_RATE) {
+        mutate(layout, proxy, shared, &mut child, rng);
+        while rng.random_bool(0.3) {
+            mutate(layout, proxy, shared, &mut child, rng);
+        }
+    }
+    child
+}
+
+/// The initial plans, in a fixed order: the warm start, then (memetic) the
+/// naive plan, the regret and greedy seeds, jittered variants and their
+/// local-search improvements, then random plans up to the population size.
+pub(crate) fn initial_plans(
+    layout: &Layout,
+    proxy: &Proxy,
+    params: &Parameters,
+    warm_start: Option<&Plan>,
+    master: &mut GaRng,
+) -> Vec<Plan> {
+    let mut plans: Vec<Plan> = Vec::with_capacity(params.population);
+    if let Some(p) = warm_start {
+        plans.push(p.clone());
+    }
+    if params.strategy == Strategy::Memetic {
+        plans.push(naive_plan(layout));
+        plans.push(regret_insertion(layout, proxy, None, 0.0));
+        plans.push(greedy_balance(layout, proxy, None, 0.0));
+        let jittered = ((params.population as f64 * SEED_SHARE) as usize).max(1);
+        for k in 0..jittered {
+            let mut rng = stream(params.seed, u64::MAX, k as u64);
+            plans.push(if k % 2 == 0 {
+                regret_insertion(layout, proxy, Some(&mut rng), 0.15)
+            } else {
+                greedy_balance(layout, proxy, Some(&mut rng), 0.15)
+            });
+        }
+        if params.local_search {
+            let mut ls = LocalSearch::new(layout, proxy);
+            let improved: Vec<Plan> = plans
+                .iter()
+                .map(|p| {
+                    let mut q = p.clone();
+                    ls.improve(&mut q, LS_PASSES);
+                    q
+                })
+                .collect();
+            plans.extend(improved);
+        }
+    }
+    plans.truncate(params.population);
+    while plans.len() < params.population {
+        plans.push(random_plan(layout, master));
+    }
+    plans
 }
 
 /// A run of the optimizer on one layout.
@@ -390,41 +463,7 @@ impl<'l> Solver<'l> {
             None => (BaselineSource::Naive, naive_plan(layout)),
         };
 
-        // The initial plans, in a fixed order.
-        let mut plans: Vec<Plan> = Vec::with_capacity(params.population);
-        if let Some(p) = &warm_start {
-            plans.push(p.clone());
-        }
-        if params.strategy == Strategy::Memetic {
-            plans.push(naive_plan(layout));
-            plans.push(regret_insertion(layout, &proxy, None, 0.0));
-            plans.push(greedy_balance(layout, &proxy, None, 0.0));
-            let jittered = ((params.population as f64 * SEED_SHARE) as usize).max(1);
-            for k in 0..jittered {
-                let mut rng = stream(params.seed, u64::MAX, k as u64);
-                plans.push(if k % 2 == 0 {
-                    regret_insertion(layout, &proxy, Some(&mut rng), 0.15)
-                } else {
-                    greedy_balance(layout, &proxy, Some(&mut rng), 0.15)
-                });
-            }
-            if params.local_search {
-                let mut ls = LocalSearch::new(layout, &proxy);
-                let improved: Vec<Plan> = plans
-                    .iter()
-                    .map(|p| {
-                        let mut q = p.clone();
-                        ls.improve(&mut q, LS_PASSES);
-                        q
-                    })
-                    .collect();
-                plans.extend(improved);
-            }
-        }
-        plans.truncate(params.population);
-        while plans.len() < params.population {
-            plans.push(random_plan(layout, &mut master));
-        }
+        let plans = initial_plans(layout, &proxy, &params, warm_start.as_ref(), &mut master);
 
         let mut solver = Solver {
             layout,

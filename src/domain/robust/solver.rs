@@ -1,0 +1,642 @@
+//! The two-objective GA: minimum J against maximum robustness, NSGA-II
+//! selection (non-dominated sorting, crowding distance) with an external
+//! archive that keeps every non-dominated schedule found: the paper's Pareto
+//! preservation strategy. It shares operators, seeding and local search with
+//! the single-objective solver, and is deterministic and resumable the same way.
+
+use rand::SeedableRng;
+use serde::{Deserialize, Serialize};
+use std::collections::HashSet;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use super::monte_carlo::{MonteCarloFigures, Perturbation, monte_carlo};
+use super::pareto::{Archive, Point, crowding_distances, hypervolume, non_dominated_fronts};
+use super::slack::SlackMeter;
+use crate::domain::layout::{Layout, WeldIndex};
+use crate::domain::naive::naive_plan;
+use crate::domain::optimizer::bound::lower_bound;
+use crate::domain::optimizer::local_search::LocalSearch;
+use crate::domain::optimizer::operators::{GaRng, shared_welds};
+use crate::domain::optimizer::params::{Parameters, Robustness};
+use crate::domain::optimizer::proxy::Proxy;
+use crate::domain::optimizer::solver::{
+    Baseline, BaselineSource, Genome, LS_PASSES, SolverError, StopReason, breed, initial_plans, stream,
+};
+use crate::domain::plan::Plan;
+use crate::domain::simulator::{SimulationError, Simulator};
+
+/// Version of the serialised state.
+pub const ROBUST_STATE_VERSION: u32 = 1;
+/// First scenario number of the final front's Monte Carlo evaluation, apart
+/// from the search's scenarios so the final figures are not fitted to them.
+const FINAL_SCENARIOS: u64 = 1 << 40;
+/// Probability of local search on an offspring.
+const LS_RATE: f64 = 0.2;
+
+/// One evaluated schedule.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RobustMember {
+    /// Each robot's weld sequence.
+    pub sequences: Vec<Vec<WeldIndex>>,
+    /// J.
+    pub objective: f64,
+    /// Makespan.
+    pub makespan: f64,
+    /// Deadlocks.
+    pub deadlocks: u32,
+    /// The robustness in its natural sense: slack in s (larger is better), or
+    /// p95 makespan + λ × deadlock probability (smaller is better).
+    pub robustness: f64,
+}
+
+impl Genome for RobustMember {
+    fn sequences(&self) -> &[Vec<WeldIndex>] {
+        &self.sequences
+    }
+}
+
+impl RobustMember {
+    /// The two minimised objectives: J, and the robustness loss.
+    pub fn point(&self, measure: Robustness) -> Point {
+        match measure {
+            Robustness::Slack => [self.objective, -self.robustness],
+            Robustness::MonteCarlo => [self.objective, self.robustness],
+        }
+    }
+
+    /// The schedule as a plan.
+    pub fn plan(&self) -> Plan {
+        Plan { sequences: self.sequences.clone() }
+    }
+}
+
+/// The complete, serialisable state of a robust run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RobustState {
+    /// [`ROBUST_STATE_VERSION`] of the writer.
+    pub version: u32,
+    /// The run's parameters.
+    pub parameters: Parameters,
+    /// Generations completed.
+    pub generation: u64,
+    /// The population, by front then crowding distance.
+    pub population: Vec<RobustMember>,
+    /// The generator of tie-breaking choices.
+    pub rng: GaRng,
+    /// Every non-dominated schedule found.
+    pub archive: Archive<RobustMember>,
+    /// The hypervolume reference point, fixed at generation 0.
+    pub reference: Point,
+    /// The archive's hypervolume.
+    pub hypervolume: f64,
+    /// Generations since the hypervolume last grew.
+    pub stagnation: u64,
+    /// Simulations so far (a Monte Carlo scenario counts as one).
+    pub evaluations: u64,
+    /// Wall time so far, s.
+    pub elapsed_s: f64,
+    /// The baseline's figures.
+    pub baseline: Baseline,
+    /// The makespan lower bound.
+    pub lower_bound: f64,
+}
+
+/// One generation of a robust run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RobustRecord {
+    /// Generation number (0 is the initial population).
+    pub generation: u64,
+    /// Wall time, s.
+    pub elapsed_s: f64,
+    /// Simulations so far.
+    pub evaluations: u64,
+    /// The archive's front as (J, robustness) pairs, by J.
+    pub front: Vec<[f64; 2]>,
+    /// Its hypervolume against the fixed reference point.
+    pub hypervolume: f64,
+    /// The smallest makespan of a deadlock-free schedule in the archive, if any.
+    pub best_makespan: Option<f64>,
+    /// Best J in the archive.
+    pub best_objective: f64,
+    /// Mean J of the population.
+    pub mean_objective: f64,
+    /// Worst J of the population.
+    pub worst_objective: f64,
+}
+
+/// Receives each generation's record.
+pub trait RobustObserver {
+    /// Called after every generation, and once for the initial population.
+    fn on_generation(&mut self, record: &RobustRecord, state: &RobustState);
+}
+
+/// Ignores everything.
+pub struct NoRobustObserver;
+
+impl RobustObserver for NoRobustObserver {
+    fn on_generation(&mut self, _: &RobustRecord, _: &RobustState) {}
+}
+
+/// A point of the final front.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrontPoint {
+    /// Position in the front, sorted by makespan.
+    pub index: usize,
+    /// The schedule.
+    pub plan: Plan,
+    /// Its makespan.
+    pub makespan: f64,
+    /// Its deadlocks.
+    pub deadlocks: u32,
+    /// Its J.
+    pub objective: f64,
+    /// Its robustness in the run's measure.
+    pub robustness: f64,
+    /// Monte Carlo figures with `final_samples` scenarios.
+    pub monte_carlo: MonteCarloFigures,
+}
+
+/// The outcome of a robust run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobustResult {
+    /// The measure used.
+    pub measure: Robustness,
+    /// The final front, sorted by makespan.
+    pub front: Vec<FrontPoint>,
+    /// Index of the fastest deadlock-free point (or the fastest, if none is).
+    pub fastest: usize,
+    /// Index of the knee point.
+    pub knee: usize,
+    /// Index of the most robust point.
+    pub most_robust: usize,
+    /// Hypervolume of the final front.
+    pub hypervolume: f64,
+    /// The reference point.
+    pub reference: Point,
+    /// The baseline.
+    pub baseline: Baseline,
+    /// The makespan lower bound.
+    pub lower_bound: f64,
+    /// Generations completed.
+    pub generations: u64,
+    /// Simulations.
+    pub evaluations: u64,
+    /// Wall time, s.
+    pub elapsed_s: f64,
+    /// The seed.
+    pub seed: u64,
+    /// Why it stopped.
+    pub stop_reason: StopReason,
+}
+
+/// Per-thread working memory.
+struct Workspace<'a> {
+    sim: Simulator<'a>,
+    slack: SlackMeter<'a>,
+    ls: LocalSearch<'a>,
+}
+
+/// Shared read-only inputs of a generation.
+struct Context<'a> {
+    layout: &'a Layout,
+    proxy: &'a Proxy,
+    shared: &'a [WeldIndex],
+    params: &'a Parameters,
+}
+
+impl Context<'_> {
+    fn workspace(&self) -> Workspace<'_> {
+        Workspace {
+            sim: Simulator::new(self.layout, self.params.lambda),
+            slack: SlackMeter::new(self.layout),
+            ls: LocalSearch::new(self.layout, self.proxy),
+        }
+    }
+
+    fn perturbation(&self) -> Perturbation {
+        Perturbation { distribution: self.params.robust.distribution, amount: self.params.robust.perturbation }
+    }
+
+    /// Evaluates both objectives; returns the member and the simulations used.
+    fn member(&self, ws: &mut Workspace<'_>, plan: Plan) -> Result<(RobustMember, u64), SimulationError> {
+        let lambda = self.params.lambda;
+        let (out, robustness, used) = match self.params.robust.robustness {
+            Robustness::Slack => {
+                let (out, slack) = ws.slack.measure(&mut ws.sim, &plan)?;
+                (out, slack, 1)
+            }
+            Robustness::MonteCarlo => {
+                let samples = self.params.robust.mc_samples;
+                let f = monte_carlo(&mut ws.sim, &plan, self.perturbation(), self.params.seed, 0, samples)?;
+                let out = ws.sim.evaluate(&plan)?;
+                (out, f.objective(lambda), samples as u64 + 2)
+            }
+        };
+        let m = RobustMember {
+            sequences: plan.sequences,
+            objective: out.objective,
+            makespan: out.makespan,
+            deadlocks: out.deadlocks,
+            robustness,
+        };
+        Ok((m, used))
+    }
+
+    fn offspring(
+        &self,
+        ws: &mut Workspace<'_>,
+        parents: &[RobustMember],
+        g: u64,
+        i: u64,
+    ) -> Result<(Vec<RobustMember>, u64), SimulationError> {
+        use rand::RngExt;
+        let mut rng = stream(self.params.seed, g, i);
+        let child = breed(self.layout, self.proxy, self.shared, parents, &mut rng);
+        let improve = self.params.memetic() && rng.random_bool(LS_RATE);
+        let mut improved = improve.then(|| child.clone());
+        let (first, mut used) = self.member(ws, child)?;
+        let mut out = vec![first];
+        if let Some(mut p) = improved.take()
+            && ws.ls.improve(&mut p, LS_PASSES)
+        {
+            let (second, more) = self.member(ws, p)?;
+            used += more;
+            out.push(second);
+        }
+        Ok((out, used))
+    }
+}
+
+/// A robust run on one layout.
+pub struct RobustSolver<'l> {
+    layout: &'l Layout,
+    proxy: Proxy,
+    shared: Vec<WeldIndex>,
+    state: RobustState,
+    pool: Option<rayon::ThreadPool>,
+    started: Instant,
+    elapsed_before: f64,
+}
+
+/// NSGA-II survivor selection: fills `n` from fronts, the last by crowding
+/// distance; returns them ordered by front then crowding distance, which is
+/// the rank order parent selection uses.
+fn nsga_select(pool: Vec<RobustMember>, n: usize, measure: Robustness) -> Vec<RobustMember> {
+    let points: Vec<Point> = pool.iter().map(|m| m.point(measure)).collect();
+    let mut chosen: Vec<usize> = Vec::with_capacity(n);
+    for front in non_dominated_fronts(&points) {
+        let d = crowding_distances(&points, &front);
+        let mut order: Vec<usize> = (0..front.len()).collect();
+        order.sort_by(|&a, &b| d[b].total_cmp(&d[a]).then(front[a].cmp(&front[b])));
+        for k in order {
+            if chosen.len() == n {
+                break;
+            }
+            chosen.push(front[k]);
+        }
+        if chosen.len() == n {
+            break;
+        }
+    }
+    let mut slots: Vec<Option<RobustMember>> = pool.into_iter().map(Some).collect();
+    chosen.into_iter().filter_map(|i| slots[i].take()).collect()
+}
+
+impl<'l> RobustSolver<'l> {
+    /// Starts a robust run.
+    pub fn new(
+        layout: &'l Layout,
+        params: Parameters,
+        warm_start: Option<Plan>,
+    ) -> Result<RobustSolver<'l>, SolverError> {
+        let started = Instant::now();
+        if let Some(p) = &warm_start {
+            p.validate(layout).map_err(|e| SolverError::InvalidPlan(e.to_string()))?;
+        }
+        let proxy = Proxy::new(layout);
+        let shared = shared_welds(layout);
+        let mut master = GaRng::seed_from_u64(params.seed);
+        let plans = initial_plans(layout, &proxy, &params, warm_start.as_ref(), &mut master);
+        let (source, base_plan) = match &warm_start {
+            Some(p) => (BaselineSource::WarmStart, p.clone()),
+            None => (BaselineSource::Naive, naive_plan(layout)),
+        };
+        let base = Simulator::new(layout, params.lambda).evaluate(&base_plan)?;
+        let lb = lower_bound(layout, &proxy);
+        let capacity = params.robust.archive_size;
+        let mut solver = RobustSolver {
+            layout,
+            proxy,
+            shared,
+            pool: pool(params.threads)?,
+            state: RobustState {
+                version: ROBUST_STATE_VERSION,
+                parameters: params,
+                generation: 0,
+                population: Vec::new(),
+                rng: master,
+                archive: Archive::new(capacity),
+                reference: [0.0, 0.0],
+                hypervolume: 0.0,
+                stagnation: 0,
+                evaluations: 1,
+                elapsed_s: 0.0,
+                baseline: Baseline {
+                    source,
+                    objective: base.objective,
+                    makespan: base.makespan,
+                    deadlocks: base.deadlocks,
+                },
+                lower_bound: lb,
+            },
+            started,
+            elapsed_before: 0.0,
+        };
+        let (members, used) = solver.evaluate_all(plans)?;
+        solver.state.evaluations += used;
+        let measure = solver.state.parameters.robust.robustness;
+        let points: Vec<Point> = members.iter().map(|m| m.point(measure)).collect();
+        solver.state.reference = [
+            points.iter().map(|p| p[0]).fold(f64::NEG_INFINITY, f64::max),
+            points.iter().map(|p| p[1]).fold(f64::NEG_INFINITY, f64::max),
+        ];
+        for m in &members {
+            solver.offer(m.clone());
+        }
+        let n = solver.state.parameters.population;
+        solver.state.population = nsga_select(members, n, measure);
+        solver.state.hypervolume = hypervolume(&solver.state.archive.points(), solver.state.reference);
+        solver.state.elapsed_s = solver.elapsed();
+        Ok(solver)
+    }
+
+    /// Resumes from a serialised state.
+    pub fn resume(layout: &'l Layout, state: RobustState) -> Result<RobustSolver<'l>, SolverError> {
+        if state.version != ROBUST_STATE_VERSION {
+            return Err(SolverError::BadState(format!(
+                "state version {} is not {ROBUST_STATE_VERSION}",
+                state.version
+            )));
+        }
+        for m in state.population.iter().chain(state.archive.entries.iter().map(|e| &e.item)) {
+            m.plan().validate(layout).map_err(|e| SolverError::InvalidPlan(e.to_string()))?;
+        }
+        Ok(RobustSolver {
+            layout,
+            proxy: Proxy::new(layout),
+            shared: shared_welds(layout),
+            pool: pool(state.parameters.threads)?,
+            started: Instant::now(),
+            elapsed_before: state.elapsed_s,
+            state,
+        })
+    }
+
+    /// The current state.
+    pub fn state(&self) -> &RobustState {
+        &self.state
+    }
+
+    /// Wall time since the run first started, s.
+    pub fn elapsed(&self) -> f64 {
+        self.elapsed_before + self.started.elapsed().as_secs_f64()
+    }
+
+    fn context(&self) -> Context<'_> {
+        Context { layout: self.layout, proxy: &self.proxy, shared: &self.shared, params: &self.state.parameters }
+    }
+
+    fn offer(&mut self, m: RobustMember) {
+        let point = m.point(self.state.parameters.robust.robustness);
+        self.state.archive.offer(point, m, |a, b| a.sequences == b.sequences);
+    }
+
+    fn evaluate_all(&self, plans: Vec<Plan>) -> Result<(Vec<RobustMember>, u64), SolverError> {
+        let ctx = self.context();
+        let out: Result<Vec<(RobustMember, u64)>, SimulationError> = match &self.pool {
+            Some(pool) => pool.install(|| {
+                use rayon::prelude::*;
+                plans.into_par_iter().map_init(|| ctx.workspace(), |ws, p| ctx.member(ws, p)).collect()
+            }),
+            None => {
+                let mut ws = ctx.workspace();
+                plans.into_iter().map(|p| ctx.member(&mut ws, p)).collect()
+            }
+        };
+        let out = out?;
+        let used = out.iter().map(|(_, u)| u).sum();
+        Ok((out.into_iter().map(|(m, _)| m).collect(), used))
+    }
+
+    /// The record of the current generation.
+    pub fn record(&self) -> RobustRecord {
+        let front: Vec<[f64; 2]> =
+            self.state.archive.entries.iter().map(|e| [e.item.objective, e.item.robustness]).collect();
+        let best_makespan = self
+            .state
+            .archive
+            .entries
+            .iter()
+            .filter(|e| e.item.deadlocks == 0)
+            .map(|e| e.item.makespan)
+            .reduce(f64::min);
+        let js: Vec<f64> = self.state.population.iter().map(|m| m.objective).collect();
+        RobustRecord {
+            generation: self.state.generation,
+            elapsed_s: self.state.elapsed_s,
+            evaluations: self.state.evaluations,
+            front,
+            hypervolume: self.state.hypervolume,
+            best_makespan,
+            best_objective: self.state.archive.entries.iter().map(|e| e.item.objective).fold(f64::INFINITY, f64::min),
+            mean_objective: js.iter().sum::<f64>() / js.len().max(1) as f64,
+            worst_objective: js.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        }
+    }
+
+    /// Runs one generation.
+    pub fn step(&mut self) -> Result<RobustRecord, SolverError> {
+        let g = self.state.generation + 1;
+        let n = self.state.parameters.population;
+        let children: Vec<(Vec<RobustMember>, u64)> = {
+            let ctx = self.context();
+            let parents = &self.state.population;
+            let r: Result<Vec<_>, SimulationError> = match &self.pool {
+                Some(pool) => pool.install(|| {
+                    use rayon::prelude::*;
+                    (0..n as u64)
+                        .into_par_iter()
+                        .map_init(|| ctx.workspace(), |ws, i| ctx.offspring(ws, parents, g, i))
+                        .collect()
+                }),
+                None => {
+                    let mut ws = ctx.workspace();
+                    (0..n as u64).map(|i| ctx.offspring(&mut ws, parents, g, i)).collect()
+                }
+            };
+            r?
+        };
+        let mut pool: Vec<RobustMember> = std::mem::take(&mut self.state.population);
+        for (members, used) in children {
+            self.state.evaluations += used;
+            for m in members {
+                self.offer(m.clone());
+                pool.push(m);
+            }
+        }
+        let mut seen: HashSet<Vec<Vec<WeldIndex>>> = HashSet::with_capacity(pool.len());
+        let (mut unique, mut duplicates): (Vec<RobustMember>, Vec<RobustMember>) = (Vec::new(), Vec::new());
+        for m in pool {
+            if seen.insert(m.sequences.clone()) { unique.push(m) } else { duplicates.push(m) }
+        }
+        let measure = self.state.parameters.robust.robustness;
+        let mut next = nsga_select(unique, n, measure);
+        let mut fill = duplicates.into_iter();
+        while next.len() < n {
+            match fill.next() {
+                Some(m) => next.push(m),
+                None => next.push(next[0].clone()),
+            }
+        }
+        self.state.population = next;
+        let hv = hypervolume(&self.state.archive.points(), self.state.reference);
+        if hv > self.state.hypervolume * (1.0 + 1e-12) + 1e-12 {
+            self.state.stagnation = 0;
+        } else {
+            self.state.stagnation += 1;
+        }
+        self.state.hypervolume = hv;
+        self.state.generation = g;
+        self.state.elapsed_s = self.elapsed();
+        Ok(self.record())
+    }
+
+    /// Why the run should stop now, if it should.
+    pub fn stop_reason(&self, cancel: &AtomicBool) -> Option<StopReason> {
+        let p = &self.state.parameters;
+        let best = self.record().best_objective;
+        if cancel.load(Ordering::Relaxed) {
+            Some(StopReason::Cancelled)
+        } else if p.target_objective.is_some_and(|t| best <= t) {
+            Some(StopReason::Target)
+        } else if self.state.generation >= p.generations {
+            Some(StopReason::Generations)
+        } else if p.time_limit_s.is_some_and(|t| self.elapsed() >= t) {
+            Some(StopReason::TimeLimit)
+        } else if self.state.stagnation >= p.stagnation_generations {
+            Some(StopReason::Stagnation)
+        } else {
+            None
+        }
+    }
+
+    /// Runs until a limit is reached or `cancel` is set.
+    pub fn run(&mut self, observer: &mut dyn RobustObserver, cancel: &AtomicBool) -> Result<StopReason, SolverError> {
+        if self.state.generation == 0 {
+            observer.on_generation(&self.record(), &self.state);
+        }
+        loop {
+            if let Some(reason) = self.stop_reason(cancel) {
+                return Ok(reason);
+            }
+            let record = self.step()?;
+            observer.on_generation(&record, &self.state);
+        }
+    }
+
+    /// The final front with Monte Carlo figures, its fastest, knee and most robust points.
+    pub fn result(&self, stop_reason: StopReason) -> Result<RobustResult, SolverError> {
+        let params = &self.state.parameters;
+        let measure = params.robust.robustness;
+        let perturbation =
+            Perturbation { distribution: params.robust.distribution, amount: params.robust.perturbation };
+        let mut entries: Vec<&RobustMember> = self.state.archive.entries.iter().map(|e| &e.item).collect();
+        entries.sort_by(|a, b| a.makespan.total_cmp(&b.makespan).then(a.objective.total_cmp(&b.objective)));
+        let ctx = self.context();
+        let evaluate = |m: &RobustMember| -> Result<FrontPoint, SimulationError> {
+            let mut sim = Simulator::new(ctx.layout, params.lambda);
+            let plan = m.plan();
+            let mc =
+                monte_carlo(&mut sim, &plan, perturbation, params.seed, FINAL_SCENARIOS, params.robust.final_samples)?;
+            Ok(FrontPoint {
+                index: 0,
+                plan,
+                makespan: m.makespan,
+                deadlocks: m.deadlocks,
+                objective: m.objective,
+                robustness: m.robustness,
+                monte_carlo: mc,
+            })
+        };
+        let points: Result<Vec<FrontPoint>, SimulationError> = match &self.pool {
+            Some(pool) => pool.install(|| {
+                use rayon::prelude::*;
+                entries.par_iter().map(|m| evaluate(m)).collect()
+            }),
+            None => entries.iter().map(|m| evaluate(m)).collect(),
+        };
+        let mut front = points?;
+        for (i, p) in front.iter_mut().enumerate() {
+            p.index = i;
+        }
+        let fastest = front.iter().position(|p| p.deadlocks == 0).unwrap_or(0);
+        let loss = |p: &FrontPoint| match measure {
+            Robustness::Slack => -p.robustness,
+            Robustness::MonteCarlo => p.robustness,
+        };
+        let most_robust = (0..front.len()).min_by(|&a, &b| loss(&front[a]).total_cmp(&loss(&front[b]))).unwrap_or(0);
+        let knee = knee_point(&front.iter().map(|p| [p.objective, loss(p)]).collect::<Vec<_>>());
+        let hv = hypervolume(&self.state.archive.points(), self.state.reference);
+        Ok(RobustResult {
+            measure,
+            front,
+            fastest,
+            knee,
+            most_robust,
+            hypervolume: hv,
+            reference: self.state.reference,
+            baseline: self.state.baseline.clone(),
+            lower_bound: self.state.lower_bound,
+            generations: self.state.generation,
+            evaluations: self.state.evaluations,
+            elapsed_s: self.elapsed(),
+            seed: params.seed,
+            stop_reason,
+        })
+    }
+}
+
+/// The knee of a front sorted by the first objective: the point farthest
+/// from the line through the two extreme points, in normalised coordinates.
+pub fn knee_point(points: &[Point]) -> usize {
+    if points.len() <= 2 {
+        return 0;
+    }
+    let (lo0, hi0) = points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| (l.min(p[0]), h.max(p[0])));
+    let (lo1, hi1) = points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| (l.min(p[1]), h.max(p[1])));
+    let norm = |p: &Point| [(p[0] - lo0) / (hi0 - lo0).max(1e-12), (p[1] - lo1) / (hi1 - lo1).max(1e-12)];
+    let a = norm(&points[0]);
+    let b = norm(&points[points.len() - 1]);
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let len = dx.hypot(dy).max(1e-12);
+    (0..points.len())
+        .max_by(|&i, &j| {
+            let di = ((norm(&points[i])[0] - a[0]) * dy - (norm(&points[i])[1] - a[1]) * dx).abs() / len;
+            let dj = ((norm(&points[j])[0] - a[0]) * dy - (norm(&points[j])[1] - a[1]) * dx).abs() / len;
+            di.total_cmp(&dj).then(j.cmp(&i))
+        })
+        .unwrap_or(0)
+}
+
+fn pool(threads: usize) -> Result<Option<rayon::ThreadPool>, SolverError> {
+    if threads <= 1 {
+        return Ok(None);
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .thread_name(|i| format!("weldpath-robust-{i}"))
+        .build()
+        .map(Some)
+        .map_err(|_| SolverError::Threads(threads))
+}
