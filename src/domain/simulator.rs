@@ -255,6 +255,10 @@ pub struct Simulator<'l> {
     delta_across: f64,
     neighbours: Vec<Vec<RobotIndex>>,
     motions: Vec<Vec<Motion>>,
+    /// D_k of every motion and its bounding box. A move's region at its start
+    /// spans its whole segment; a static motion's uses the heading of the last
+    /// move before it. Both are known once the plan is loaded.
+    regions: Vec<Vec<(Region, Aabb)>>,
     last_deadlocks: u32,
     states: Vec<RobotState>,
     outcomes: Vec<RobotOutcome>,
@@ -299,6 +303,7 @@ impl<'l> Simulator<'l> {
             delta_across: layout.interference.delta_across,
             neighbours,
             motions: vec![Vec::new(); n],
+            regions: vec![Vec::new(); n],
             last_deadlocks: 0,
             states: vec![RobotState::parked_at_home(Vec2::UNIT_X); n],
             outcomes: vec![RobotOutcome::default(); n],
@@ -435,8 +440,21 @@ impl<'l> Simulator<'l> {
         if plan.sequences.len() != n {
             return Err(SimulationError::PlanShape { plan: plan.sequences.len(), layout: n });
         }
+        let (d1, d2) = (self.delta_along, self.delta_across);
         for (r, seq) in plan.sequences.iter().enumerate() {
             build_motions(self.layout, r, seq, &mut self.motions[r]);
+            let regions = &mut self.regions[r];
+            regions.clear();
+            let mut heading = Vec2::UNIT_X;
+            for m in &self.motions[r] {
+                let region = if m.is_move() {
+                    heading = m.axis;
+                    Region::sweep(m.from, m.to, m.axis, d1, d2)
+                } else {
+                    Region::stationary(m.from, heading, d1, d2)
+                };
+                regions.push((region, region.aabb()));
+            }
             self.outcomes[r] = RobotOutcome { completion: 0.0, wait: 0.0, welds: seq.len() };
         }
         Ok(())
@@ -492,17 +510,17 @@ impl Simulator<'_> {
             if events > limit {
                 return Err(SimulationError::NoProgress(events));
             }
-            let dk = self.next_region(k);
-            self.collect_blockers(k, &dk, t);
+            let (dk, dk_bounds) = self.regions[k][self.states[k].next];
+            self.collect_blockers(k, &dk, &dk_bounds, t);
             if self.blockers.is_empty() {
-                self.start(k, t, &dk, false, &mut order, rec);
+                self.start(k, t, &dk_bounds, false, &mut order, rec);
                 continue;
             }
             rec.blocked(k, t, &self.blockers);
             if self.find_deadlock(k, t) {
                 deadlocks += 1;
                 rec.deadlock(t, k, &self.chain);
-                self.start(k, t, &dk, true, &mut order, rec);
+                self.start(k, t, &dk_bounds, true, &mut order, rec);
                 continue;
             }
             let mut resume = t;
@@ -547,18 +565,6 @@ impl Simulator<'_> {
         Some((best, t))
     }
 
-    /// D_k: the region of robot `k`'s next motion, starting from its current position.
-    #[inline]
-    fn next_region(&self, k: RobotIndex) -> Region {
-        let s = &self.states[k];
-        let m = &self.motions[k][s.next];
-        if m.is_move() {
-            Region::sweep(m.from, m.to, m.axis, self.delta_along, self.delta_across)
-        } else {
-            Region::stationary(s.pos, s.heading, self.delta_along, self.delta_across)
-        }
-    }
-
     /// The region robot `m` occupies at time `t`.
     #[inline]
     fn region_at(&self, m: RobotIndex, t: f64) -> Region {
@@ -567,12 +573,11 @@ impl Simulator<'_> {
 
     /// Fills `self.blockers` with the robots whose region at `t` interferes with `dk`, in layout order.
     #[inline]
-    fn collect_blockers(&mut self, k: RobotIndex, dk: &Region, t: f64) {
+    fn collect_blockers(&mut self, k: RobotIndex, dk: &Region, bounds: &Aabb, t: f64) {
         self.blockers.clear();
         if !self.enabled {
             return;
         }
-        let bounds = dk.aabb();
         let (d1, d2) = (self.delta_along, self.delta_across);
         for &m in &self.neighbours[k] {
             let s = &self.states[m];
@@ -670,9 +675,17 @@ impl Simulator<'_> {
     }
 
     /// Starts robot `k`'s next motion at `t`.
-    fn start<R: Recorder>(&mut self, k: RobotIndex, t: f64, dk: &Region, deadlock: bool, order: &mut u64, rec: &mut R) {
+    fn start<R: Recorder>(
+        &mut self,
+        k: RobotIndex,
+        t: f64,
+        dk_bounds: &Aabb,
+        deadlock: bool,
+        order: &mut u64,
+        rec: &mut R,
+    ) {
         let s = &mut self.states[k];
-        s.envelope = dk.aabb();
+        s.envelope = *dk_bounds;
         let m = self.motions[k][s.next];
         let end = t + m.duration;
         s.cur_start = t;
