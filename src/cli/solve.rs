@@ -5,7 +5,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::fs::File;
 use std::io::{BufWriter, IsTerminal, Write};
 use std::path::PathBuf;
-use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use super::CliError;
@@ -88,6 +89,23 @@ pub fn random_seed() -> u64 {
     h.write_u128(std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos()));
     h.write_u32(std::process::id());
     h.finish() >> 11 // 53 bits: exact in a JSON number
+}
+
+/// A flag that the first Ctrl-C (or SIGTERM) sets, so the run stops at the
+/// next generation and still reports its best plan; a second one exits.
+pub fn cancel_on_interrupt() -> Arc<AtomicBool> {
+    let flag = Arc::new(AtomicBool::new(false));
+    let handler = flag.clone();
+    let installed = ctrlc::set_handler(move || {
+        if handler.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+        eprintln!("interrupted: stopping after this generation (press Ctrl-C again to quit now)");
+    });
+    if let Err(e) = installed {
+        tracing::warn!(error = %e, "cannot install the interrupt handler");
+    }
+    flag
 }
 
 /// The number of cores, the default thread count.
@@ -195,7 +213,7 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
     }
     let mut solver = Solver::new(&layout, params, warm).map_err(internal)?;
     let mut progress = Progress { bar, history, last_log: Instant::now(), error: None };
-    let cancel = AtomicBool::new(false);
+    let cancel = cancel_on_interrupt();
     let reason = solver.run(&mut progress, &cancel).map_err(internal)?;
     if let Some(bar) = &progress.bar {
         bar.finish_and_clear();
@@ -265,7 +283,7 @@ fn run_robust(
     let internal = |e: crate::domain::optimizer::solver::SolverError| CliError::Internal(e.to_string());
     let mut solver = RobustSolver::new(layout, params, warm).map_err(internal)?;
     let mut progress = RobustProgress { bar, last_log: Instant::now() };
-    let reason = solver.run(&mut progress, &AtomicBool::new(false)).map_err(internal)?;
+    let reason = solver.run(&mut progress, &cancel_on_interrupt()).map_err(internal)?;
     if let Some(bar) = &progress.bar {
         bar.finish_and_clear();
     }
