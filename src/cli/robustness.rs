@@ -20,19 +20,19 @@ pub struct RobustnessArgs {
     /// The plan JSON file (a `weldpath solve` result is accepted too).
     pub plan: PathBuf,
     /// Perturbed scenarios to simulate.
-    #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u64).range(1..=1_000_000), env = "WELDPATH_SAMPLES")]
     pub samples: u64,
     /// Perturbation as a percentage: p for uniform, σ for normal (`10%` or `10`).
-    #[arg(long, default_value = "10%", value_parser = parse_percentage)]
+    #[arg(long, default_value = "10%", value_parser = parse_percentage, env = "WELDPATH_PERTURBATION")]
     pub perturbation: f64,
     /// Distribution of the duration factors.
-    #[arg(long, default_value = "uniform", value_parser = |s: &str| s.parse::<Distribution>())]
+    #[arg(long, default_value = "uniform", value_parser = |s: &str| s.parse::<Distribution>(), env = "WELDPATH_DISTRIBUTION")]
     pub distribution: Distribution,
     /// Seed of the scenarios.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, env = "WELDPATH_SEED")]
     pub seed: u64,
     /// Deadlock penalty λ in seconds.
-    #[arg(long, default_value_t = DEFAULT_LAMBDA, value_parser = parse_lambda)]
+    #[arg(long, default_value_t = DEFAULT_LAMBDA, value_parser = parse_lambda, env = "WELDPATH_LAMBDA")]
     pub lambda: f64,
 }
 

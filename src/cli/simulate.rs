@@ -17,17 +17,17 @@ pub struct SimulateArgs {
     /// The plan JSON file (a `weldpath solve` result is accepted too).
     pub plan: PathBuf,
     /// Deadlock penalty λ in seconds.
-    #[arg(long, default_value_t = DEFAULT_LAMBDA, value_parser = parse_lambda)]
+    #[arg(long, default_value_t = DEFAULT_LAMBDA, value_parser = parse_lambda, env = "WELDPATH_LAMBDA")]
     pub lambda: f64,
     /// Write the trace to this file: the summary, every motion and deadlock,
     /// and (json) everything a viewer needs to draw the cell.
-    #[arg(long)]
+    #[arg(long, env = "WELDPATH_TRACE")]
     pub trace: Option<PathBuf>,
     /// Format of the trace file: json (native), chrome (Perfetto / chrome://tracing) or csv.
-    #[arg(long, default_value = "json", value_parser = |s: &str| s.parse::<TraceFormat>())]
+    #[arg(long, default_value = "json", value_parser = |s: &str| s.parse::<TraceFormat>(), env = "WELDPATH_TRACE_FORMAT")]
     pub trace_format: TraceFormat,
     /// Run the evaluation this many times, for timing; the summary is the same.
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..), env = "WELDPATH_REPEAT")]
     pub repeat: u64,
 }
 

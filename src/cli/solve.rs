@@ -23,61 +23,61 @@ pub struct SolveArgs {
     /// The layout JSON file.
     pub layout: PathBuf,
     /// A plan to warm-start from; the result is reported against it.
-    #[arg(long)]
+    #[arg(long, env = "WELDPATH_PLAN")]
     pub plan: Option<PathBuf>,
     /// Seed of every random choice (random when omitted, and reported).
-    #[arg(long)]
+    #[arg(long, env = "WELDPATH_SEED")]
     pub seed: Option<u64>,
     /// Generation limit [1, 10^7] (default 1000).
-    #[arg(long)]
+    #[arg(long, env = "WELDPATH_GENERATIONS")]
     pub generations: Option<u64>,
     /// Individuals per generation [2, 10000] (default 100).
-    #[arg(long)]
+    #[arg(long, env = "WELDPATH_POPULATION")]
     pub population: Option<usize>,
     /// Wall-time limit in seconds (> 0).
-    #[arg(long = "time-limit", allow_negative_numbers = true)]
+    #[arg(long = "time-limit", allow_negative_numbers = true, env = "WELDPATH_TIME_LIMIT")]
     pub time_limit: Option<f64>,
     /// Stop after this many generations without improvement (default 200).
-    #[arg(long)]
+    #[arg(long, env = "WELDPATH_STAGNATION")]
     pub stagnation: Option<u64>,
     /// Stop once the best objective reaches this value.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, env = "WELDPATH_TARGET")]
     pub target: Option<f64>,
     /// Deadlock penalty λ in seconds (default 1000).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, env = "WELDPATH_LAMBDA")]
     pub lambda: Option<f64>,
     /// Search strategy: memetic (default) or paper.
-    #[arg(long, value_parser = |s: &str| s.parse::<Strategy>())]
+    #[arg(long, value_parser = |s: &str| s.parse::<Strategy>(), env = "WELDPATH_STRATEGY")]
     pub strategy: Option<Strategy>,
     /// Switch off memetic local search.
-    #[arg(long)]
+    #[arg(long, env = "WELDPATH_NO_LOCAL_SEARCH")]
     pub no_local_search: bool,
     /// Threads for fitness evaluation (default: available cores).
-    #[arg(long)]
+    #[arg(long, env = "WELDPATH_THREADS")]
     pub threads: Option<usize>,
     /// Write the summary plus per-robot figures to this file.
-    #[arg(long)]
+    #[arg(long, env = "WELDPATH_OUT")]
     pub out: Option<PathBuf>,
     /// Write one CSV row per generation to this file.
-    #[arg(long)]
+    #[arg(long, env = "WELDPATH_HISTORY")]
     pub history: Option<PathBuf>,
     /// What to optimize: makespan (default) or robust (a Pareto front of J against robustness).
-    #[arg(long, value_parser = |s: &str| s.parse::<Objective>())]
+    #[arg(long, value_parser = |s: &str| s.parse::<Objective>(), env = "WELDPATH_OBJECTIVE")]
     pub objective: Option<Objective>,
     /// Robustness measure of a robust run: slack (default) or monte_carlo.
-    #[arg(long, value_parser = |s: &str| s.parse::<Robustness>())]
+    #[arg(long, value_parser = |s: &str| s.parse::<Robustness>(), env = "WELDPATH_ROBUSTNESS")]
     pub robustness: Option<Robustness>,
     /// Monte Carlo scenarios per individual during a robust search (default 30).
-    #[arg(long)]
+    #[arg(long, env = "WELDPATH_MC_SAMPLES")]
     pub mc_samples: Option<usize>,
     /// Monte Carlo scenarios for the final front (default 500).
-    #[arg(long)]
+    #[arg(long, env = "WELDPATH_FINAL_SAMPLES")]
     pub final_samples: Option<usize>,
     /// Perturbation of a robust run as a percentage (default 10%).
-    #[arg(long, value_parser = super::robustness::parse_percentage)]
+    #[arg(long, value_parser = super::robustness::parse_percentage, env = "WELDPATH_PERTURBATION")]
     pub perturbation: Option<f64>,
     /// Perturbation distribution: uniform (default) or normal.
-    #[arg(long, value_parser = |s: &str| s.parse::<Distribution>())]
+    #[arg(long, value_parser = |s: &str| s.parse::<Distribution>(), env = "WELDPATH_DISTRIBUTION")]
     pub distribution: Option<Distribution>,
 }
 
