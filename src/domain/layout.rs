@@ -176,7 +176,8 @@ impl Layout {
     pub fn from_value(doc: &Value) -> Result<Layout, Problems> {
         let mut c = Collector::default();
         let Some(mut top) = ObjectReader::new(doc, "", &mut c) else {
-            return c.finish(unreachable_layout());
+            c.into_result()?;
+            return Err(Problems::single("", "must be an object"));
         };
         let name = top.optional("name").and_then(|v| read_string(v, "/name", &mut c));
         let table = top.required("table", &mut c).and_then(|v| read_table(v, &mut c));
@@ -191,12 +192,12 @@ impl Layout {
             .unwrap_or_default();
         top.finish(&mut c);
 
-        match (table, defaults, interference) {
-            (Some(table), Some(defaults), Some(interference)) if c.is_empty() => {
-                Ok(Layout { name, table, defaults, interference, robots, workpieces, welds, document: doc.clone() })
-            }
-            _ => c.finish(unreachable_layout()),
-        }
+        c.into_result()?;
+        // Every missing part recorded a problem above, so all are present here.
+        let (Some(table), Some(defaults), Some(interference)) = (table, defaults, interference) else {
+            return Err(Problems::single("", "incomplete layout"));
+        };
+        Ok(Layout { name, table, defaults, interference, robots, workpieces, welds, document: doc.clone() })
     }
 
     /// The validated input document.
@@ -237,26 +238,17 @@ impl Layout {
     }
 }
 
-/// Placeholder used only when returning `Err`: never observed by callers.
-fn unreachable_layout() -> Layout {
-    Layout {
-        name: None,
-        table: Table { width: 0.0, height: 0.0 },
-        defaults: MotionParams {
-            travel_speed: 1.0,
-            weld_speed: 1.0,
-            descend_time: 0.0,
-            sense_time: 0.0,
-            ascend_time: 0.0,
-            service_time: 0.0,
-        },
-        interference: Interference { enabled: false, delta_along: 0.0, delta_across: 0.0 },
-        robots: Vec::new(),
-        workpieces: Vec::new(),
-        welds: Vec::new(),
-        document: Value::Null,
-    }
-}
+/// Motion parameters used for a robot's own checks when `defaults` itself is
+/// invalid: the layout is rejected either way, and this keeps the robot's
+/// other problems reported too.
+const FALLBACK_PARAMS: MotionParams = MotionParams {
+    travel_speed: 1.0,
+    weld_speed: 1.0,
+    descend_time: 0.0,
+    sense_time: 0.0,
+    ascend_time: 0.0,
+    service_time: 0.0,
+};
 
 fn read_table(v: &Value, c: &mut Collector) -> Option<Table> {
     let mut r = ObjectReader::new(v, "/table", c)?;
@@ -285,7 +277,7 @@ fn set_param(p: &mut MotionParams, key: &str, x: f64) {
 
 fn read_defaults(v: &Value, c: &mut Collector) -> Option<MotionParams> {
     let mut r = ObjectReader::new(v, "/defaults", c)?;
-    let mut p = unreachable_layout().defaults;
+    let mut p = FALLBACK_PARAMS;
     let mut ok = true;
     for key in PARAM_KEYS {
         let path = r.field_path(key);
@@ -354,7 +346,7 @@ fn read_robot(v: &Value, path: &str, defaults: Option<&MotionParams>, c: &mut Co
     };
     // With invalid defaults the layout is rejected anyway; a placeholder keeps
     // the robot's own checks running so every problem is reported.
-    let mut params = defaults.copied().unwrap_or(unreachable_layout().defaults);
+    let mut params = defaults.copied().unwrap_or(FALLBACK_PARAMS);
     for key in PARAM_KEYS {
         let p = format!("{path}/{key}");
         if let Some(x) = r.optional(key).and_then(|v| read_param(key, v, &p, c)) {

@@ -65,7 +65,12 @@ impl Collector {
 
     /// Ends collection: `Ok(value)` when nothing was recorded.
     pub fn finish<T>(self, value: T) -> Result<T, Problems> {
-        if self.problems.is_empty() { Ok(value) } else { Err(Problems(self.problems)) }
+        self.into_result().map(|()| value)
+    }
+
+    /// Ends collection: `Ok(())` when nothing was recorded, else every problem.
+    pub fn into_result(self) -> Result<(), Problems> {
+        if self.problems.is_empty() { Ok(()) } else { Err(Problems(self.problems)) }
     }
 }
 
