@@ -195,7 +195,7 @@ fn the_record_ranks_the_whole_population() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(60))]
+    #![proptest_config(ProptestConfig::with_cases(150))]
 
     #[test]
     fn the_lower_bound_never_exceeds_any_plans_makespan(seed in any::<u64>()) {
