@@ -1,0 +1,483 @@
+// Browser test of the weldpath viewer in real headless Chromium.
+//
+// Drives Debian's /usr/bin/chromium with playwright-core (no downloaded
+// browser). Reads the viewer's state through window.weldpathViewer hooks,
+// never from pixels, and saves screenshots.
+//
+// Modes:
+//   server  WELDPATH_URL=http://127.0.0.1:PORT [WELDPATH_JOB_ID=...]
+//           against a running `weldpath serve`; without a job id it uses the
+//           newest succeeded job, or submits a small one and waits for it.
+//   static  WELDPATH_STATIC_DIR=../../src/http/viewer WELDPATH_SAMPLE_TRACE=FILE
+//           serves the viewer directory and a mock /v1 API itself.
+//
+// Other environment: SCREENSHOT_DIR (default ../../target/browser),
+// WELDPATH_API_TOKEN (server with auth), WELDPATH_FRAME_TRACE (trace file for
+// the frame-time run; default the job's trace), FRAME_P95_LIMIT_MS (default 16),
+// CHROMIUM_PATH (default /usr/bin/chromium).
+
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { access, mkdir, mkdtemp, readFile, rm, writeFile } from 'node:fs/promises';
+import { tmpdir } from 'node:os';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
+import { startStaticServer } from './static-server.mjs';
+
+const HERE = path.dirname(fileURLToPath(import.meta.url));
+const REPO = path.resolve(HERE, '../..');
+const CHROMIUM = process.env.CHROMIUM_PATH || '/usr/bin/chromium';
+const SHOTS = process.env.SCREENSHOT_DIR
+  ? path.resolve(process.env.SCREENSHOT_DIR)
+  : path.resolve(HERE, '../../target/browser');
+const TOKEN = process.env.WELDPATH_API_TOKEN || null;
+const FRAME_LIMIT = Number(process.env.FRAME_P95_LIMIT_MS || 16);
+const CHROMIUM_ARGS = [
+  '--headless',
+  '--no-sandbox',
+  '--disable-gpu',
+  '--disable-quic',
+  '--no-first-run',
+  '--disable-background-networking',
+  '--disable-component-update',
+  '--disable-sync',
+];
+const VIEWPORT = { width: 1366, height: 768 };
+const LIVE_GENERATIONS = 30;
+const STATIC = Boolean(process.env.WELDPATH_STATIC_DIR);
+
+let mode;
+let base;
+let jobId;
+let trace;
+let frameTrace;
+let server;
+let context;
+let userDataDir;
+
+/** GET (or POST) JSON from the server under test, with the token when set. */
+async function http(pathname, { method = 'GET', body } = {}) {
+  const headers = { Accept: 'application/json' };
+  if (TOKEN) headers.Authorization = `Bearer ${TOKEN}`;
+  if (body !== undefined) headers['Content-Type'] = 'application/json';
+  const res = await fetch(`${base}${pathname}`, {
+    method,
+    headers,
+    body: body === undefined ? undefined : typeof body === 'string' ? body : JSON.stringify(body),
+  });
+  const text = await res.text();
+  if (!res.ok) throw new Error(`${method} ${pathname}: ${res.status} ${text.slice(0, 300)}`);
+  return text ? JSON.parse(text) : null;
+}
+
+/** The newest succeeded job, or a small trans-panel job submitted and awaited. */
+async function findOrRunJob() {
+  const list = await http('/v1/jobs?status=succeeded&page_size=1');
+  if (list?.items?.length) return list.items[0].id;
+  const layout = await readFile(path.join(REPO, 'examples/trans-panel.json'), 'utf8');
+  const created = await http('/v1/layouts', { method: 'POST', body: layout });
+  const job = await http('/v1/jobs', {
+    method: 'POST',
+    body: { layout_id: created.id, parameters: { population: 16, generations: 5, seed: 7 } },
+  });
+  for (const deadline = Date.now() + 180_000; Date.now() < deadline;) {
+    const j = await http(`/v1/jobs/${encodeURIComponent(job.id)}`);
+    if (j.status === 'succeeded') return j.id;
+    if (j.status === 'failed' || j.status === 'cancelled')
+      throw new Error(`job ${j.id} ended ${j.status}: ${j.error ?? ''}`);
+    await new Promise((r) => setTimeout(r, 500));
+  }
+  throw new Error(`job ${job.id} did not finish in 180 s`);
+}
+
+/** A robot's position at time t, computed here from the trace (the documented rule). */
+function expectedPositions(tr, t) {
+  const out = {};
+  for (const r of tr.cell.robots) {
+    const ms = tr.motions.filter((m) => m.robot === r.id).sort((a, b) => a.start - b.start);
+    let pos = r.home;
+    for (const m of ms) {
+      if (m.start > t) break;
+      if (t < m.end) {
+        const f = m.end > m.start ? (t - m.start) / (m.end - m.start) : 1;
+        pos = [m.from[0] + (m.to[0] - m.from[0]) * f, m.from[1] + (m.to[1] - m.from[1]) * f];
+        break;
+      }
+      pos = m.to;
+    }
+    out[r.id] = pos;
+  }
+  return out;
+}
+
+/** The largest distance between matching robots of two position maps. */
+function maxDistance(a, b) {
+  let d = 0;
+  for (const id of Object.keys(a)) d = Math.max(d, Math.hypot(a[id][0] - b[id][0], a[id][1] - b[id][1]));
+  return d;
+}
+
+/** Opens a page with console-error and page-error collection. */
+async function open(url) {
+  const page = await context.newPage();
+  const errors = [];
+  page.on('console', (m) => {
+    if (m.type() === 'error') errors.push(`console: ${m.text()}`);
+  });
+  page.on('pageerror', (e) => errors.push(`pageerror: ${e.message}`));
+  page.collectedErrors = errors;
+  await page.goto(url);
+  await page.waitForFunction(() => Boolean(window.weldpathViewer));
+  return { page, errors };
+}
+
+/** page.waitForFunction that, on timeout, reports the page's errors too. */
+async function waitFor(page, fn, arg, timeout = 30_000) {
+  try {
+    await page.waitForFunction(fn, arg, { timeout });
+  } catch (err) {
+    const errors = page.collectedErrors?.length ? `; page errors: ${page.collectedErrors.join(' | ')}` : '';
+    throw new Error(`${err.message.split('\n')[0]}${errors}`);
+  }
+}
+
+/** Waits for two animation frames. */
+function frames(page) {
+  return page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+}
+
+/** Sets the time slider like a user (value + input event) and returns the robot positions. */
+async function slide(page, t) {
+  await page.evaluate((v) => {
+    const s = document.getElementById('time-slider');
+    s.value = String(v);
+    s.dispatchEvent(new Event('input', { bubbles: true }));
+  }, t);
+  await frames(page);
+  return page.evaluate(() => ({
+    t: window.weldpathViewer.currentTime(),
+    positions: window.weldpathViewer.robotPositions(),
+  }));
+}
+
+/** A screenshot of the whole scrolling page (the app scrolls inside a fixed body). */
+async function shootFull(page, file) {
+  const h = await page.evaluate(
+    () => document.querySelector('.topbar').offsetHeight + document.getElementById('app').scrollHeight,
+  );
+  await page.setViewportSize({ width: VIEWPORT.width, height: Math.max(VIEWPORT.height, Math.min(4000, h)) });
+  await frames(page);
+  await page.waitForTimeout(150);
+  await page.screenshot({ path: path.join(SHOTS, file) });
+  await page.setViewportSize(VIEWPORT);
+}
+
+/** The checks shared by the job playback and file mode: table, slider, Gantt. */
+async function checkPlayback(page, tr) {
+  await waitFor(page, () => window.weldpathViewer.tableDrawn(), null, 30_000);
+  const duration = await page.evaluate(() => window.weldpathViewer.duration());
+  assert.ok(duration > 0, 'the trace has a duration');
+  const a = await slide(page, duration * 0.05);
+  const b = await slide(page, duration * 0.6);
+  assert.ok(Math.abs(b.t - duration * 0.6) < 1e-6, `slider sets the time (${b.t})`);
+  assert.ok(maxDistance(a.positions, b.positions) > 1, 'moving the slider moves the robots');
+  assert.ok(maxDistance(b.positions, expectedPositions(tr, b.t)) < 1e-6, 'positions match the trace');
+  const bars = await page.evaluate(() => window.weldpathViewer.ganttBarCount());
+  assert.equal(bars, tr.occupancy.length, 'one Gantt bar per occupancy interval');
+  return duration;
+}
+
+before(async () => {
+  await access(CHROMIUM).catch(() => {
+    throw new Error(
+      `Chromium not found at ${CHROMIUM}; install it with: apt-get update && apt-get install -y chromium chromium-driver`,
+    );
+  });
+  await mkdir(SHOTS, { recursive: true });
+  if (process.env.WELDPATH_STATIC_DIR) {
+    mode = 'static';
+    const tracePath = path.resolve(
+      process.env.WELDPATH_SAMPLE_TRACE || path.join(REPO, 'target/browser/trans-panel.trace.json'),
+    );
+    server = await startStaticServer({
+      dir: path.resolve(process.env.WELDPATH_STATIC_DIR),
+      tracePath,
+      runningGenerations: LIVE_GENERATIONS,
+    });
+    base = server.url;
+    jobId = server.jobs.done;
+  } else {
+    mode = 'server';
+    base = (process.env.WELDPATH_URL || '').replace(/\/$/, '');
+    if (!base) throw new Error('Set WELDPATH_URL (server mode) or WELDPATH_STATIC_DIR (static mode); see README.md.');
+    jobId = process.env.WELDPATH_JOB_ID || (await findOrRunJob());
+  }
+  // Static mode loads the sample trace the static server serves; server mode the job's trace.
+  trace = await http(
+    mode === 'static' ? '/sample.trace.json' : `/v1/jobs/${encodeURIComponent(jobId)}/trace?format=json`,
+  );
+  frameTrace = process.env.WELDPATH_FRAME_TRACE
+    ? JSON.parse(await readFile(path.resolve(process.env.WELDPATH_FRAME_TRACE), 'utf8'))
+    : trace;
+  userDataDir = await mkdtemp(path.join(tmpdir(), 'weldpath-chromium-'));
+  context = await chromium.launchPersistentContext(userDataDir, {
+    executablePath: CHROMIUM,
+    headless: true,
+    args: CHROMIUM_ARGS,
+    viewport: VIEWPORT,
+  });
+  if (TOKEN) await context.addInitScript((t) => sessionStorage.setItem('weldpath.apiToken', t), TOKEN);
+  console.log(`# mode ${mode}, base ${base}, job ${jobId}, screenshots in ${SHOTS}`);
+});
+
+after(async () => {
+  await context?.close();
+  await server?.close();
+  if (userDataDir) await rm(userDataDir, { recursive: true, force: true });
+});
+
+test('playback of the job trace: table drawn, slider moves robots, Gantt bars, no console errors', async () => {
+  const { page, errors } = await open(`${base}/viewer#/jobs/${encodeURIComponent(jobId)}/play`);
+  const duration = await checkPlayback(page, trace);
+  // Jump buttons.
+  const waits = trace.motions
+    .filter((m) => m.wait_before > 0)
+    .map((m) => m.start - m.wait_before)
+    .sort((x, y) => x - y);
+  if (waits.length) {
+    await slide(page, 0);
+    await page.click('#next-wait');
+    const t = await page.evaluate(() => window.weldpathViewer.currentTime());
+    assert.ok(Math.abs(t - waits[0]) < 0.01, `next wait jumps to ${waits[0]} (got ${t})`);
+  }
+  // A moment with activity for the screenshot: the first deadlock, else 40 %.
+  await slide(page, trace.deadlocks?.length ? trace.deadlocks[0].time + 0.5 : duration * 0.4);
+  await page.screenshot({ path: path.join(SHOTS, 'playback.png') });
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('file mode: loadTrace() shows playback and Gantt without a server job', async () => {
+  const url = mode === 'static' ? `${base}/index.html#/file` : `${base}/viewer#/file`;
+  const { page, errors } = await open(url);
+  const summary = await page.evaluate((t) => window.weldpathViewer.loadTrace(t), trace);
+  assert.equal(summary.motions, trace.motions.length);
+  assert.equal(summary.occupancy, trace.occupancy.length);
+  await checkPlayback(page, trace);
+  if (trace.deadlocks?.length) {
+    const first = [...trace.deadlocks].sort((x, y) => x.time - y.time)[0];
+    await slide(page, 0);
+    await page.click('#next-deadlock');
+    await frames(page);
+    const t = await page.evaluate(() => window.weldpathViewer.currentTime());
+    assert.ok(Math.abs(t - first.time) < 0.01, `next deadlock jumps to ${first.time} (got ${t})`);
+    const states = await page.evaluate(() => window.weldpathViewer.robotStates());
+    assert.equal(states[first.robot].deadlock, true, 'the deadlocked robot is flagged');
+  }
+  await page.click('#play');
+  await page.waitForTimeout(300);
+  assert.equal(await page.evaluate(() => window.weldpathViewer.isPlaying()), true);
+  await page.click('#play');
+  await page.screenshot({ path: path.join(SHOTS, 'file-mode.png') });
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('jobs page lists jobs', async () => {
+  const { page, errors } = await open(`${base}/viewer#/jobs`);
+  await waitFor(page, () => window.weldpathViewer.jobsListed() > 0, null, 20_000);
+  await page.screenshot({ path: path.join(SHOTS, 'jobs.png') });
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('job page: convergence, ranked heat map and result', async () => {
+  const { page, errors } = await open(`${base}/viewer#/jobs/${encodeURIComponent(jobId)}`);
+  await waitFor(page, () => {
+    const c = window.weldpathViewer.jobChart();
+    return c && c.result && c.generations > 0;
+  });
+  const chart = await page.evaluate(() => window.weldpathViewer.jobChart());
+  assert.ok(['succeeded', 'cancelled'].includes(chart.status), chart.status);
+  await shootFull(page, 'job.png');
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test(
+  'static mode: submit a layout and follow the job live over SSE',
+  { skip: !STATIC && 'static mode only' },
+  async () => {
+    const { page, errors } = await open(`${base}/viewer#/jobs`);
+    await page.setInputFiles('#layout-file', path.join(REPO, 'examples/trans-panel.json'));
+    await page.fill('input[name=population]', '40');
+    await page.fill('input[name=seed]', '18446744073709551615');
+    await page.click('#submit-job');
+    await waitFor(page, () => /^#\/jobs\/job-new-/.test(location.hash), null, 10_000);
+    await waitFor(
+      page,
+      () => window.weldpathViewer.jobChart()?.status === 'running' && window.weldpathViewer.jobChart().generations > 0,
+      null,
+      10_000,
+    );
+    await waitFor(page, () => window.weldpathViewer.jobChart()?.result === true, null, 20_000);
+    const chart = await page.evaluate(() => window.weldpathViewer.jobChart());
+    assert.equal(chart.status, 'succeeded');
+    assert.equal(chart.generations, LIVE_GENERATIONS + 1);
+    assert.equal(chart.heatmapColumns, LIVE_GENERATIONS + 1);
+    // The mock dropped the first stream after 5 events: the viewer reconnected with Last-Event-ID.
+    const id = decodeURIComponent((await page.evaluate(() => location.hash)).split('/')[2]);
+    const conns = server.sseConnections.filter((c) => c.job === id);
+    assert.ok(conns.length >= 2, `reconnected (${JSON.stringify(conns)})`);
+    assert.match(String(conns[1].lastEventId), /^\d+$/, 'Last-Event-ID sent on reconnect');
+    assert.deepEqual(errors, []);
+    await page.close();
+  },
+);
+
+test('static mode: cancel a running job from the job page', { skip: !STATIC && 'static mode only' }, async () => {
+  const job = await http('/v1/jobs', { method: 'POST', body: { layout_id: 'lay-1', parameters: {} } });
+  const { page, errors } = await open(`${base}/viewer#/jobs/${job.id}`);
+  await waitFor(page, () => window.weldpathViewer.jobChart()?.status === 'running', null, 10_000);
+  await page.click('#cancel-job');
+  await waitFor(
+    page,
+    () => window.weldpathViewer.jobChart()?.status === 'cancelled' && window.weldpathViewer.jobChart().result,
+    null,
+    10_000,
+  );
+  assert.equal(await page.locator('#play-best').count(), 1, 'a cancelled job can still be played');
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test(
+  'static mode: robust job Pareto scatter, click plays a schedule with gaps',
+  { skip: !STATIC && 'static mode only' },
+  async () => {
+    const { page, errors } = await open(`${base}/viewer#/jobs/${server.jobs.robust}`);
+    await waitFor(page, () => window.weldpathViewer.jobChart()?.paretoPoints > 0, null, 20_000);
+    const chart = await page.evaluate(() => window.weldpathViewer.jobChart());
+    assert.ok(chart.fronts > 0, 'per-generation fronts');
+    await page.evaluate(() => {
+      const s = document.getElementById('front-slider');
+      s.value = '5';
+      s.dispatchEvent(new Event('input', { bubbles: true }));
+    });
+    await frames(page);
+    await shootFull(page, 'job-robust.png');
+    // Click the third final point: its position comes from the hook, not from pixels.
+    await page.locator('#pareto-canvas').scrollIntoViewIfNeeded();
+    const points = await page.evaluate(() => window.weldpathViewer.paretoScreenPoints());
+    const box = await page.locator('#pareto-canvas').boundingBox();
+    assert.ok(box && points.length > 2, 'final front drawn');
+    await page.mouse.click(box.x + points[2].x, box.y + points[2].y);
+    await waitFor(page, () => /\/schedules\/2\/play$/.test(location.hash), null, 5_000);
+    await waitFor(page, () => window.weldpathViewer.tableDrawn(), null, 20_000);
+    const gaps = await page.evaluate(() => window.weldpathViewer.ganttGaps());
+    assert.equal(gaps.shown, true, 'gaps are shown for robust schedules');
+    await slide(page, trace.summary.makespan * 0.3);
+    await page.screenshot({ path: path.join(SHOTS, 'playback-robust.png') });
+    assert.deepEqual(errors, []);
+    await page.close();
+  },
+);
+
+test(
+  'static mode: the API token is asked once and sent with every request, SSE included',
+  { skip: !STATIC && 'static mode only' },
+  async () => {
+    const tracePath = path.resolve(
+      process.env.WELDPATH_SAMPLE_TRACE || path.join(REPO, 'target/browser/trans-panel.trace.json'),
+    );
+    const authed = await startStaticServer({
+      dir: path.resolve(process.env.WELDPATH_STATIC_DIR),
+      tracePath,
+      token: 'sekret',
+      runningGenerations: 10,
+    });
+    try {
+      const page = await context.newPage();
+      const errors = [];
+      page.on('console', (m) => m.type() === 'error' && !/status of 401/.test(m.text()) && errors.push(m.text()));
+      page.on('pageerror', (e) => errors.push(e.message));
+      await page.goto(`${authed.url}/viewer#/jobs`);
+      await page.waitForSelector('#token-dialog[open]');
+      await page.fill('#token-input', 'sekret');
+      await page.press('#token-input', 'Enter');
+      await waitFor(page, () => window.weldpathViewer.jobsListed() > 0, null, 10_000);
+      assert.equal(await page.evaluate(() => sessionStorage.getItem('weldpath.apiToken')), 'sekret');
+      let unauthorized = 0;
+      page.on('response', (r) => r.status() === 401 && unauthorized++);
+      await page.evaluate((id) => {
+        location.hash = `#/jobs/${id}`;
+      }, authed.jobs.running);
+      await waitFor(page, () => window.weldpathViewer.jobChart()?.result === true, null, 20_000);
+      assert.equal(unauthorized, 0, 'no 401 once the token is known');
+      assert.equal(await page.locator('#token-dialog[open]').count(), 0);
+      assert.deepEqual(errors, []);
+      await page.close();
+    } finally {
+      await authed.close();
+    }
+  },
+);
+
+test('frame times: trans-panel playback at 1366x768', async () => {
+  const url = mode === 'static' ? `${base}/index.html#/file` : `${base}/viewer#/file`;
+  const { page, errors } = await open(url);
+  await page.setViewportSize(VIEWPORT);
+  await page.evaluate((t) => window.weldpathViewer.loadTrace(t), frameTrace);
+  await waitFor(page, () => window.weldpathViewer.tableDrawn());
+  await page.evaluate(() => {
+    // Count the browser's animation frames too: the draw times above only
+    // cover the JS side, the frame rate shows that painting kept up.
+    window.__frames = { n: 0, t0: performance.now(), on: true };
+    const count = () => {
+      if (!window.__frames.on) return;
+      window.__frames.n++;
+      requestAnimationFrame(count);
+    };
+    requestAnimationFrame(count);
+    window.weldpathViewer.setSpeed(200);
+    window.weldpathViewer.play();
+  });
+  await page.waitForTimeout(5000);
+  const { times, fps } = await page.evaluate(() => {
+    window.weldpathViewer.pause();
+    window.__frames.on = false;
+    return {
+      times: window.weldpathViewer.frameTimes(),
+      fps: (window.__frames.n * 1000) / (performance.now() - window.__frames.t0),
+    };
+  });
+  const sorted = [...times].sort((x, y) => x - y);
+  /** Nearest-rank quantile. */
+  const rank = (q) => sorted[Math.max(0, Math.ceil(q * sorted.length) - 1)];
+  const report = {
+    p95_ms: rank(0.95),
+    p50_ms: rank(0.5),
+    max_ms: sorted[sorted.length - 1],
+    mean_ms: sorted.reduce((s, v) => s + v, 0) / sorted.length,
+    frames: sorted.length,
+    fps: Math.round(fps * 10) / 10,
+    trace: frameTrace.cell?.name,
+    robots: frameTrace.cell?.robots?.length,
+    welds: frameTrace.cell?.welds?.length,
+    motions: frameTrace.motions?.length,
+    viewport: VIEWPORT,
+    speed: 200,
+    mode,
+    chromium: context.browser()?.version() ?? null,
+    measured_at: new Date().toISOString(),
+  };
+  await writeFile(path.join(SHOTS, 'frame-times.json'), `${JSON.stringify(report, null, 2)}\n`);
+  console.log(
+    `# frame times: p95 ${report.p95_ms.toFixed(2)} ms, p50 ${report.p50_ms.toFixed(2)} ms, max ${report.max_ms.toFixed(2)} ms over ${report.frames} frames, ${report.fps} fps (${report.trace})`,
+  );
+  assert.ok(times.length >= 100, `enough frames recorded (${times.length})`);
+  assert.ok(report.p95_ms < FRAME_LIMIT, `p95 frame time ${report.p95_ms.toFixed(2)} ms < ${FRAME_LIMIT} ms`);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
