@@ -1,0 +1,111 @@
+//! The `generations` table: one row per generation of every job.
+
+use sqlx::FromRow;
+
+use super::{Db, DbError};
+
+/// One generation's record as stored.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GenerationRow {
+    /// The generation number (0 is the initial population).
+    pub generation: u64,
+    /// Wall time since the start, s.
+    pub elapsed_s: f64,
+    /// Simulator evaluations so far.
+    pub evaluations: u64,
+    /// J of the best plan so far.
+    pub best_objective: f64,
+    /// Its makespan, s.
+    pub best_makespan: f64,
+    /// Its deadlocks.
+    pub best_deadlocks: u32,
+    /// Mean J of the population.
+    pub mean_objective: f64,
+    /// Worst J of the population.
+    pub worst_objective: f64,
+    /// Every individual's J in rank order, when kept for this generation.
+    pub ranked: Option<Vec<f32>>,
+}
+
+/// The stored form of [`GenerationRow`].
+#[derive(FromRow)]
+struct Row {
+    generation: i64,
+    elapsed_s: f64,
+    evaluations: i64,
+    best_objective: f64,
+    best_makespan: f64,
+    best_deadlocks: i64,
+    mean_objective: f64,
+    worst_objective: f64,
+    ranked: Option<Vec<u8>>,
+}
+
+impl From<Row> for GenerationRow {
+    fn from(r: Row) -> GenerationRow {
+        GenerationRow {
+            generation: r.generation.max(0) as u64,
+            elapsed_s: r.elapsed_s,
+            evaluations: r.evaluations.max(0) as u64,
+            best_objective: r.best_objective,
+            best_makespan: r.best_makespan,
+            best_deadlocks: u32::try_from(r.best_deadlocks).unwrap_or(u32::MAX),
+            mean_objective: r.mean_objective,
+            worst_objective: r.worst_objective,
+            ranked: r.ranked.map(|b| decode_f32(&b)),
+        }
+    }
+}
+
+/// Packs values as little-endian f32.
+pub fn encode_f32(values: &[f32]) -> Vec<u8> {
+    values.iter().flat_map(|v| v.to_le_bytes()).collect()
+}
+
+/// Unpacks little-endian f32 values; a trailing partial value is ignored.
+pub fn decode_f32(bytes: &[u8]) -> Vec<f32> {
+    bytes.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect()
+}
+
+
+impl Db {
+    /// Up to `limit` generations of a job from generation `from` on, in order.
+    pub async fn generations(&self, job_id: &str, from: u64, limit: u32) -> Result<Vec<GenerationRow>, DbError> {
+        let rows = sqlx::query_as::<_, Row>(
+            "SELECT generation, elapsed_s, evaluations, best_objective, best_makespan, best_deadlocks, \
+             mean_objective, worst_objective, ranked FROM generations \
+             WHERE job_id = ? AND generation >= ? ORDER BY generation LIMIT ?",
+        )
+        .bind(job_id)
+        .bind(i64::try_from(from).unwrap_or(i64::MAX))
+        .bind(i64::from(limit))
+        .fetch_all(self.reader())
+        .await?;
+        Ok(rows.into_iter().map(GenerationRow::from).collect())
+    }
+
+    /// The latest stored generation of a job.
+    pub async fn latest_generation(&self, job_id: &str) -> Result<Option<GenerationRow>, DbError> {
+        let row = sqlx::query_as::<_, Row>(
+            "SELECT generation, elapsed_s, evaluations, best_objective, best_makespan, best_deadlocks, \
+             mean_objective, worst_objective, ranked FROM generations \
+             WHERE job_id = ? ORDER BY generation DESC LIMIT 1",
+        )
+        .bind(job_id)
+        .fetch_optional(self.reader())
+        .await?;
+        Ok(row.map(GenerationRow::from))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn f32_blobs_round_trip() {
+        let v = [1.5f32, -2.25, f32::INFINITY, 1e30];
+        assert_eq!(decode_f32(&encode_f32(&v)), v);
+        assert_eq!(decode_f32(&[0, 0, 128]), Vec::<f32>::new());
+    }
+}

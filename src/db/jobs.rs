@@ -1,0 +1,308 @@
+//! The `jobs` table: the queue, each job's lifecycle and its idempotency key.
+
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+use sqlx::FromRow;
+use sqlx::types::Json;
+
+use super::{Db, DbError, now};
+use crate::domain::optimizer::params::Parameters;
+
+/// Where a job is in its lifecycle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, sqlx::Type)]
+#[serde(rename_all = "lowercase")]
+#[sqlx(type_name = "TEXT", rename_all = "lowercase")]
+pub enum JobStatus {
+    /// Waiting for worker slots.
+    Queued,
+    /// A worker runs it.
+    Running,
+    /// It finished normally; a result exists.
+    Succeeded,
+    /// It could not run; `error` says why.
+    Failed,
+    /// It was cancelled; a result exists if it had started.
+    Cancelled,
+}
+
+impl JobStatus {
+    /// Every status, in lifecycle order.
+    pub const ALL: [JobStatus; 5] =
+        [JobStatus::Queued, JobStatus::Running, JobStatus::Succeeded, JobStatus::Failed, JobStatus::Cancelled];
+
+    /// The name used in JSON and in the database.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            JobStatus::Queued => "queued",
+            JobStatus::Running => "running",
+            JobStatus::Succeeded => "succeeded",
+            JobStatus::Failed => "failed",
+            JobStatus::Cancelled => "cancelled",
+        }
+    }
+
+    /// Whether the job has finished for good.
+    pub fn is_finished(self) -> bool {
+        matches!(self, JobStatus::Succeeded | JobStatus::Failed | JobStatus::Cancelled)
+    }
+}
+
+impl std::str::FromStr for JobStatus {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        JobStatus::ALL
+            .into_iter()
+            .find(|st| st.as_str() == s)
+            .ok_or_else(|| format!("unknown status {s:?}: expected queued, running, succeeded, failed or cancelled"))
+    }
+}
+
+/// The latest generation's figures of a job.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Progress {
+    /// Generations completed.
+    pub generation: u64,
+    /// J of the best plan so far.
+    pub best_objective: f64,
+    /// Its makespan, s.
+    pub best_makespan: f64,
+    /// Its deadlocks.
+    pub best_deadlocks: u32,
+    /// Simulator evaluations so far.
+    pub evaluations: u64,
+    /// Wall time spent so far, s.
+    pub elapsed_s: f64,
+}
+
+/// A job as the API shows it.
+#[derive(Debug, Clone, PartialEq, FromRow)]
+pub struct JobRecord {
+    /// Submission order, the queue order and the pagination cursor.
+    pub seq: i64,
+    /// Opaque id.
+    pub id: String,
+    /// The stored layout it was submitted with, if any.
+    pub layout_id: Option<String>,
+    /// The effective parameters, seed included.
+    pub parameters: Json<Parameters>,
+    /// Worker slots it takes.
+    pub threads: i64,
+    /// Lifecycle state.
+    pub status: JobStatus,
+    /// Why it failed.
+    pub error: Option<String>,
+    /// The latest generation's figures.
+    pub progress: Option<Json<Progress>>,
+    /// Submission time, RFC 3339.
+    pub created_at: String,
+    /// When a worker first started it.
+    pub started_at: Option<String>,
+    /// When it finished.
+    pub finished_at: Option<String>,
+}
+
+/// The columns of [`JobRecord`].
+macro_rules! job_columns {
+    () => {
+        "seq, id, layout_id, parameters, threads, status, error, progress, created_at, started_at, finished_at"
+    };
+}
+
+/// A job to submit.
+#[derive(Debug, Clone)]
+pub struct NewJob<'a> {
+    /// Opaque id.
+    pub id: &'a str,
+    /// The stored layout it refers to, if any.
+    pub layout_id: Option<&'a str>,
+    /// The job's own copy of the layout document.
+    pub layout: &'a Value,
+    /// The effective parameters.
+    pub parameters: &'a Parameters,
+    /// The warm-start plan document.
+    pub warm_start_plan: Option<&'a Value>,
+    /// The idempotency key and the hash of the request body.
+    pub idempotency: Option<(&'a str, &'a str)>,
+}
+
+/// What became of a submission.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Submitted {
+    /// A new job was queued.
+    Created(JobRecord),
+    /// The idempotency key was seen with the same body: the original job.
+    Replayed(JobRecord),
+    /// The idempotency key was seen with a different body.
+    KeyReused,
+    /// The queue holds `max_queued` jobs already.
+    QueueFull,
+}
+
+/// What a cancel request found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CancelOutcome {
+    /// The job was queued and is now cancelled.
+    CancelledQueued,
+    /// The job is running; its worker must stop it.
+    Running,
+    /// The job had already finished with this status.
+    Finished(JobStatus),
+    /// No such job.
+    NotFound,
+}
+
+/// A job claimed by a worker, with everything it needs to run.
+#[derive(Debug, Clone, FromRow)]
+pub struct ClaimedJob {
+    /// Opaque id.
+    pub id: String,
+    /// The job's layout document.
+    pub layout: Json<Value>,
+    /// The effective parameters.
+    pub parameters: Json<Parameters>,
+    /// The warm-start plan document.
+    pub warm_start_plan: Option<Json<Value>>,
+    /// Worker slots it takes.
+    pub threads: i64,
+}
+
+impl Db {
+    /// Queues a job, honouring its idempotency key and the queue limit, in
+    /// one immediate transaction.
+    pub async fn submit_job(&self, job: NewJob<'_>, max_queued: u64) -> Result<Submitted, DbError> {
+        let mut tx = self.writer().begin_with("BEGIN IMMEDIATE").await?;
+        if let Some((key, hash)) = job.idempotency {
+            #[derive(FromRow)]
+            struct Seen {
+                id: String,
+                body_hash: Option<String>,
+            }
+            let seen = sqlx::query_as::<_, Seen>("SELECT id, body_hash FROM jobs WHERE idempotency_key = ?")
+                .bind(key)
+                .fetch_optional(&mut *tx)
+                .await?;
+            if let Some(seen) = seen {
+                if seen.body_hash.as_deref() != Some(hash) {
+                    return Ok(Submitted::KeyReused);
+                }
+                let record = sqlx::query_as::<_, JobRecord>(concat!("SELECT ", job_columns!(), " FROM jobs WHERE id = ?"))
+                    .bind(&seen.id)
+                    .fetch_one(&mut *tx)
+                    .await?;
+                return Ok(Submitted::Replayed(record));
+            }
+        }
+        let (queued,): (i64,) =
+            sqlx::query_as("SELECT COUNT(*) FROM jobs WHERE status = 'queued'").fetch_one(&mut *tx).await?;
+        if queued as u64 >= max_queued {
+            return Ok(Submitted::QueueFull);
+        }
+        let record = sqlx::query_as::<_, JobRecord>(concat!(
+            "INSERT INTO jobs (id, layout_id, layout, parameters, warm_start_plan, threads, status, created_at, \
+             idempotency_key, body_hash) VALUES (?, ?, ?, ?, ?, ?, 'queued', ?, ?, ?) RETURNING ",
+            job_columns!()
+        ))
+        .bind(job.id)
+        .bind(job.layout_id)
+        .bind(Json(job.layout))
+        .bind(Json(job.parameters))
+        .bind(job.warm_start_plan.map(Json))
+        .bind(job.parameters.threads as i64)
+        .bind(now())
+        .bind(job.idempotency.map(|(k, _)| k))
+        .bind(job.idempotency.map(|(_, h)| h))
+        .fetch_one(&mut *tx)
+        .await?;
+        tx.commit().await?;
+        Ok(Submitted::Created(record))
+    }
+
+    /// The job with this id.
+    pub async fn job(&self, id: &str) -> Result<Option<JobRecord>, DbError> {
+        let row = sqlx::query_as::<_, JobRecord>(concat!("SELECT ", job_columns!(), " FROM jobs WHERE id = ?"))
+            .bind(id)
+            .fetch_optional(self.reader())
+            .await?;
+        Ok(row)
+    }
+
+    /// Up to `limit` jobs, newest first, older than `before` (a `seq`) when
+    /// given, with this status when given.
+    pub async fn jobs(
+        &self,
+        status: Option<JobStatus>,
+        before: Option<i64>,
+        limit: u32,
+    ) -> Result<Vec<JobRecord>, DbError> {
+        let rows = sqlx::query_as::<_, JobRecord>(concat!(
+            "SELECT ",
+            job_columns!(),
+            " FROM jobs WHERE seq < ? AND (? IS NULL OR status = ?) ORDER BY seq DESC LIMIT ?"
+        ))
+        .bind(before.unwrap_or(i64::MAX))
+        .bind(status)
+        .bind(status)
+        .bind(i64::from(limit))
+        .fetch_all(self.reader())
+        .await?;
+        Ok(rows)
+    }
+
+    /// Cancels a queued job, or reports where the job is.
+    pub async fn cancel_job(&self, id: &str) -> Result<CancelOutcome, DbError> {
+        let mut tx = self.writer().begin_with("BEGIN IMMEDIATE").await?;
+        let status: Option<(JobStatus,)> =
+            sqlx::query_as("SELECT status FROM jobs WHERE id = ?").bind(id).fetch_optional(&mut *tx).await?;
+        let outcome = match status {
+            None => CancelOutcome::NotFound,
+            Some((JobStatus::Queued,)) => {
+                sqlx::query("UPDATE jobs SET status = 'cancelled', finished_at = ? WHERE id = ?")
+                    .bind(now())
+                    .bind(id)
+                    .execute(&mut *tx)
+                    .await?;
+                CancelOutcome::CancelledQueued
+            }
+            Some((JobStatus::Running,)) => CancelOutcome::Running,
+            Some((finished,)) => CancelOutcome::Finished(finished),
+        };
+        tx.commit().await?;
+        Ok(outcome)
+    }
+
+    /// Crash recovery: puts every `running` job back in the queue; returns how many.
+    pub async fn requeue_running(&self) -> Result<u64, DbError> {
+        let done = sqlx::query("UPDATE jobs SET status = 'queued' WHERE status = 'running'").execute(self.writer()).await?;
+        Ok(done.rows_affected())
+    }
+
+    /// Claims the oldest queued job if it needs at most `free_slots` worker
+    /// slots; marks it running.
+    pub async fn claim_job(&self, free_slots: usize) -> Result<Option<ClaimedJob>, DbError> {
+        let row = sqlx::query_as::<_, ClaimedJob>(
+            "UPDATE jobs SET status = 'running', started_at = COALESCE(started_at, ?) \
+             WHERE id = (SELECT id FROM jobs WHERE status = 'queued' ORDER BY seq LIMIT 1) AND threads <= ? \
+             RETURNING id, layout, parameters, warm_start_plan, threads",
+        )
+        .bind(now())
+        .bind(free_slots as i64)
+        .fetch_optional(self.writer())
+        .await?;
+        Ok(row)
+    }
+
+    /// The number of jobs in each status.
+    pub async fn job_counts(&self) -> Result<Vec<(JobStatus, i64)>, DbError> {
+        let rows = sqlx::query_as::<_, (JobStatus, i64)>("SELECT status, COUNT(*) FROM jobs GROUP BY status")
+            .fetch_all(self.reader())
+            .await?;
+        Ok(rows)
+    }
+
+    /// The job's status, if the job exists.
+    pub async fn job_status(&self, id: &str) -> Result<Option<JobStatus>, DbError> {
+        let row: Option<(JobStatus,)> =
+            sqlx::query_as("SELECT status FROM jobs WHERE id = ?").bind(id).fetch_optional(self.reader()).await?;
+        Ok(row.map(|(s,)| s))
+    }
+}

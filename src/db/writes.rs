@@ -1,0 +1,134 @@
+//! Batched writes from the workers, applied by the job writer task in one
+//! transaction per batch.
+
+use serde_json::Value;
+use sqlx::types::Json;
+use std::collections::HashMap;
+
+use super::generations::{GenerationRow, encode_f32};
+use super::jobs::{JobStatus, Progress};
+use super::{Db, DbError, now};
+
+/// One write a worker asks for.
+#[derive(Debug, Clone, PartialEq)]
+pub enum WriteOp {
+    /// A generation finished.
+    Generation {
+        /// The job.
+        job_id: String,
+        /// Its record.
+        row: GenerationRow,
+    },
+    /// A checkpoint of the optimizer state was taken.
+    Checkpoint {
+        /// The job.
+        job_id: String,
+        /// Generations completed in the state.
+        generation: u64,
+        /// The serialised `SolverState`.
+        state: String,
+    },
+    /// The job ended for good.
+    Finish {
+        /// The job.
+        job_id: String,
+        /// `succeeded`, `failed` or `cancelled`.
+        status: JobStatus,
+        /// The best plan and the result summary, when there is a result.
+        result: Option<(Value, Value)>,
+        /// Why it failed.
+        error: Option<String>,
+    },
+    /// The job stopped for a shutdown and goes back to the queue.
+    Requeue {
+        /// The job.
+        job_id: String,
+    },
+}
+
+impl Db {
+    /// Applies a batch of writes in order, in one transaction.
+    pub async fn apply(&self, batch: &[WriteOp]) -> Result<(), DbError> {
+        let mut tx = self.writer().begin_with("BEGIN IMMEDIATE").await?;
+        // Only each job's last generation in the batch sets its `progress`.
+        let mut latest: HashMap<&str, Progress> = HashMap::new();
+        for op in batch {
+            match op {
+                WriteOp::Generation { job_id, row } => {
+                    sqlx::query(
+                        "INSERT OR REPLACE INTO generations (job_id, generation, elapsed_s, evaluations, \
+                         best_objective, best_makespan, best_deadlocks, mean_objective, worst_objective, ranked) \
+                         VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                    )
+                    .bind(job_id)
+                    .bind(row.generation as i64)
+                    .bind(row.elapsed_s)
+                    .bind(row.evaluations as i64)
+                    .bind(row.best_objective)
+                    .bind(row.best_makespan)
+                    .bind(i64::from(row.best_deadlocks))
+                    .bind(row.mean_objective)
+                    .bind(row.worst_objective)
+                    .bind(row.ranked.as_deref().map(encode_f32))
+                    .execute(&mut *tx)
+                    .await?;
+                    let progress = Progress {
+                        generation: row.generation,
+                        best_objective: row.best_objective,
+                        best_makespan: row.best_makespan,
+                        best_deadlocks: row.best_deadlocks,
+                        evaluations: row.evaluations,
+                        elapsed_s: row.elapsed_s,
+                    };
+                    latest.insert(job_id.as_str(), progress);
+                }
+                WriteOp::Checkpoint { job_id, generation, state } => {
+                    sqlx::query(
+                        "INSERT OR REPLACE INTO checkpoints (job_id, generation, state, created_at) VALUES (?, ?, ?, ?)",
+                    )
+                    .bind(job_id)
+                    .bind(*generation as i64)
+                    .bind(state)
+                    .bind(now())
+                    .execute(&mut *tx)
+                    .await?;
+                }
+                WriteOp::Finish { job_id, status, result, error } => {
+                    if let Some((plan, summary)) = result {
+                        sqlx::query("INSERT OR REPLACE INTO results (job_id, plan, summary) VALUES (?, ?, ?)")
+                            .bind(job_id)
+                            .bind(Json(plan))
+                            .bind(Json(summary))
+                            .execute(&mut *tx)
+                            .await?;
+                    }
+                    sqlx::query(
+                        "UPDATE jobs SET status = ?, error = ?, finished_at = ? WHERE id = ? AND status = 'running'",
+                    )
+                    .bind(status)
+                    .bind(error)
+                    .bind(now())
+                    .bind(job_id)
+                    .execute(&mut *tx)
+                    .await?;
+                    sqlx::query("DELETE FROM checkpoints WHERE job_id = ?").bind(job_id).execute(&mut *tx).await?;
+                }
+                WriteOp::Requeue { job_id } => {
+                    sqlx::query("UPDATE jobs SET status = 'queued' WHERE id = ? AND status = 'running'")
+                        .bind(job_id)
+                        .execute(&mut *tx)
+                        .await?;
+                }
+            }
+        }
+        for (job_id, progress) in latest {
+            sqlx::query("UPDATE jobs SET progress = ? WHERE id = ?")
+                .bind(Json(&progress))
+                .bind(job_id)
+                .execute(&mut *tx)
+                .await?;
+        }
+        tx.commit().await?;
+        Ok(())
+    }
+}
