@@ -1,0 +1,112 @@
+//! The optimizer observer of a job: turns each generation into a write for
+//! the writer task, thins out ranked values and takes checkpoints. It runs
+//! on the worker thread and never touches the database itself.
+
+use std::sync::Arc;
+use std::sync::atomic::Ordering;
+use std::time::{Duration, Instant};
+
+use super::stats::Stats;
+use super::writer::WriteSender;
+use crate::db::generations::GenerationRow;
+use crate::db::writes::WriteOp;
+use crate::domain::optimizer::solver::{GenerationRecord, Observer, SolverState};
+
+/// Most generations of one run that keep their ranked values.
+pub const MAX_RANKED_GENERATIONS: u64 = 1000;
+/// A checkpoint is taken at least this often.
+pub const CHECKPOINT_EVERY: Duration = Duration::from_secs(2);
+/// A checkpoint is taken at least every this many generations.
+pub const CHECKPOINT_GENERATIONS: u64 = 250;
+
+/// Keep ranked values of generation `g` only when `g % stride == 0`: at most
+/// [`MAX_RANKED_GENERATIONS`] of the generations `0..=limit`.
+pub fn ranked_stride(limit: u64) -> u64 {
+    limit.saturating_add(1).div_ceil(MAX_RANKED_GENERATIONS).max(1)
+}
+
+/// Observes one job's run.
+pub struct JobObserver {
+    /// The job.
+    job_id: String,
+    /// Where writes go.
+    writes: WriteSender,
+    /// Pool counters.
+    stats: Arc<Stats>,
+    /// See [`ranked_stride`].
+    stride: u64,
+    /// When and at which generation the last checkpoint was taken.
+    last_checkpoint: (Instant, u64),
+    /// Evaluations already counted in [`Stats::evaluations`].
+    counted: u64,
+}
+
+impl JobObserver {
+    /// An observer for a job whose run starts (or resumes) at `state`.
+    pub fn new(job_id: &str, writes: WriteSender, stats: Arc<Stats>, state: &SolverState) -> JobObserver {
+        JobObserver {
+            job_id: job_id.to_string(),
+            writes,
+            stats,
+            stride: ranked_stride(state.parameters.generations),
+            last_checkpoint: (Instant::now(), state.generation),
+            counted: state.evaluations,
+        }
+    }
+
+    /// Sends a checkpoint of `state`.
+    pub fn checkpoint(&mut self, state: &SolverState) {
+        match serde_json::to_string(state) {
+            Ok(text) => {
+                self.writes.send(WriteOp::Checkpoint {
+                    job_id: self.job_id.clone(),
+                    generation: state.generation,
+                    state: text,
+                });
+                self.last_checkpoint = (Instant::now(), state.generation);
+            }
+            Err(e) => tracing::error!(job = %self.job_id, error = %e, "cannot serialise a checkpoint"),
+        }
+    }
+}
+
+impl Observer for JobObserver {
+    fn on_generation(&mut self, r: &GenerationRecord, state: &SolverState) {
+        self.stats.evaluations.fetch_add(r.evaluations.saturating_sub(self.counted), Ordering::Relaxed);
+        self.counted = r.evaluations;
+        let ranked = (r.generation % self.stride == 0).then(|| r.ranked.iter().map(|&v| v as f32).collect());
+        self.writes.send(WriteOp::Generation {
+            job_id: self.job_id.clone(),
+            row: GenerationRow {
+                generation: r.generation,
+                elapsed_s: r.elapsed_s,
+                evaluations: r.evaluations,
+                best_objective: r.best_objective,
+                best_makespan: r.best_makespan,
+                best_deadlocks: r.best_deadlocks,
+                mean_objective: r.mean_objective,
+                worst_objective: r.worst_objective,
+                ranked,
+            },
+        });
+        let (at, generation) = self.last_checkpoint;
+        if at.elapsed() >= CHECKPOINT_EVERY || r.generation >= generation + CHECKPOINT_GENERATIONS {
+            self.checkpoint(state);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn at_most_1000_generations_keep_ranked_values() {
+        for limit in [1u64, 10, 999, 1000, 1001, 4321, 10_000_000] {
+            let stride = ranked_stride(limit);
+            let kept = (0..=limit).filter(|g| g % stride == 0).count() as u64;
+            assert!(kept <= MAX_RANKED_GENERATIONS, "limit {limit}: {kept}");
+            assert!(limit >= MAX_RANKED_GENERATIONS || kept == limit + 1, "limit {limit}: all kept");
+        }
+    }
+}

@@ -1,0 +1,143 @@
+//! The worker threads: plain OS threads that take claimed jobs from a
+//! channel and run the CPU-bound optimizer, never on the async runtime.
+
+use std::panic::AssertUnwindSafe;
+use std::sync::atomic::Ordering;
+use std::sync::mpsc::Receiver;
+use std::sync::{Arc, Mutex, PoisonError};
+use std::thread::JoinHandle;
+
+use super::control::{Controls, JobControl};
+use super::observer::JobObserver;
+use super::stats::Stats;
+use super::writer::WriteSender;
+use crate::db::jobs::{ClaimedJob, JobStatus};
+use crate::db::writes::WriteOp;
+use crate::domain::layout::Layout;
+use crate::domain::optimizer::report::result_details;
+use crate::domain::optimizer::solver::{Solver, SolverState, StopReason};
+use crate::domain::plan::Plan;
+
+/// A claimed job handed to a worker, with the worker slots it holds.
+pub struct Assignment {
+    /// The job.
+    pub job: ClaimedJob,
+    /// Its latest checkpoint, if it ran before.
+    pub checkpoint: Option<String>,
+    /// Its stop flags.
+    pub control: Arc<JobControl>,
+    /// Released when the job ends, freeing its slots.
+    pub permit: tokio::sync::OwnedSemaphorePermit,
+}
+
+/// What every worker shares.
+#[derive(Clone)]
+pub struct WorkerContext {
+    /// Where writes go.
+    pub writes: WriteSender,
+    /// Pool counters.
+    pub stats: Arc<Stats>,
+    /// Every job's stop flags.
+    pub controls: Arc<Controls>,
+    /// Woken when slots free up.
+    pub slots_freed: Arc<tokio::sync::Notify>,
+}
+
+/// Decrements the live-worker count when a worker thread ends, even by a panic.
+struct AliveGuard(Arc<Stats>);
+
+impl Drop for AliveGuard {
+    fn drop(&mut self) {
+        self.0.workers_alive.fetch_sub(1, Ordering::SeqCst);
+    }
+}
+
+/// Starts `n` worker threads taking assignments from `jobs`.
+pub fn spawn_workers(
+    n: usize,
+    jobs: Receiver<Assignment>,
+    ctx: &WorkerContext,
+) -> std::io::Result<Vec<JoinHandle<()>>> {
+    let jobs = Arc::new(Mutex::new(jobs));
+    (0..n)
+        .map(|i| {
+            let jobs = jobs.clone();
+            let ctx = ctx.clone();
+            ctx.stats.workers_alive.fetch_add(1, Ordering::SeqCst);
+            let guard = AliveGuard(ctx.stats.clone());
+            std::thread::Builder::new().name(format!("weldpath-worker-{i}")).spawn(move || {
+                let _guard = guard;
+                loop {
+                    let next = jobs.lock().unwrap_or_else(PoisonError::into_inner).recv();
+                    match next {
+                        Ok(assignment) => run_assignment(assignment, &ctx),
+                        Err(_) => break,
+                    }
+                }
+            })
+        })
+        .collect()
+}
+
+/// Runs one job to its end and reports it; never panics.
+fn run_assignment(a: Assignment, ctx: &WorkerContext) {
+    let id = a.job.id.clone();
+    let threads = a.permit.num_permits();
+    ctx.stats.busy_slots.fetch_add(threads, Ordering::SeqCst);
+    tracing::info!(job = %id, resumed = a.checkpoint.is_some(), "job started");
+    let outcome = std::panic::catch_unwind(AssertUnwindSafe(|| run_job(&a, ctx)))
+        .unwrap_or_else(|_| Err("internal error: the optimizer panicked".to_string()));
+    let op = match outcome {
+        Ok(op) => op,
+        Err(error) => {
+            tracing::error!(job = %id, error = %error, "job failed");
+            WriteOp::Finish { job_id: id.clone(), status: JobStatus::Failed, result: None, error: Some(error) }
+        }
+    };
+    if let WriteOp::Finish { status, .. } = &op {
+        tracing::info!(job = %id, status = status.as_str(), "job ended");
+    } else {
+        tracing::info!(job = %id, "job stopped for shutdown; back in the queue");
+    }
+    ctx.writes.send(op);
+    ctx.controls.remove(&id);
+    ctx.stats.busy_slots.fetch_sub(threads, Ordering::SeqCst);
+    drop(a.permit);
+    ctx.slots_freed.notify_one();
+}
+
+/// Runs the optimizer for a job; returns the final write (finish or requeue).
+fn run_job(a: &Assignment, ctx: &WorkerContext) -> Result<WriteOp, String> {
+    let job_id = a.job.id.clone();
+    let layout = Layout::from_value(&a.job.layout.0).map_err(|p| format!("stored layout is invalid: {p}"))?;
+    let mut solver = match &a.checkpoint {
+        Some(text) => {
+            let state: SolverState =
+                serde_json::from_str(text).map_err(|e| format!("cannot read the checkpoint: {e}"))?;
+            Solver::resume(&layout, state).map_err(|e| e.to_string())?
+        }
+        None => {
+            let warm = match &a.job.warm_start_plan {
+                Some(doc) => {
+                    Some(Plan::from_value(&layout, &doc.0).map_err(|p| format!("stored warm-start plan is invalid: {p}"))?)
+                }
+                None => None,
+            };
+            Solver::new(&layout, a.job.parameters.0.clone(), warm).map_err(|e| e.to_string())?
+        }
+    };
+    let mut observer = JobObserver::new(&job_id, ctx.writes.clone(), ctx.stats.clone(), solver.state());
+    let reason = solver.run(&mut observer, &a.control.stop).map_err(|e| e.to_string())?;
+    if reason == StopReason::Cancelled && !a.control.is_cancelled() {
+        observer.checkpoint(solver.state());
+        return Ok(WriteOp::Requeue { job_id });
+    }
+    let result = solver.result(reason).map_err(|e| e.to_string())?;
+    let status = if reason == StopReason::Cancelled { JobStatus::Cancelled } else { JobStatus::Succeeded };
+    Ok(WriteOp::Finish {
+        job_id,
+        status,
+        result: Some((result.plan.to_value(&layout), result_details(&layout, &result))),
+        error: None,
+    })
+}
