@@ -4,6 +4,7 @@
 
 pub mod input;
 pub mod naive;
+pub mod serve;
 pub mod simulate;
 pub mod solve;
 
@@ -40,6 +41,11 @@ pub enum Command {
     Solve(solve::SolveArgs),
     /// Print the naive baseline plan of a layout as JSON.
     Naive(naive::NaiveArgs),
+    /// Run the HTTP service: layouts, optimization jobs, simulation.
+    Serve(serve::ServeArgs),
+    /// Print the OpenAPI document of the HTTP service.
+    #[command(hide = true)]
+    Openapi,
 }
 
 /// Why a command failed; decides the exit code.
@@ -90,5 +96,10 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Simulate(args) => simulate::run(args),
         Command::Solve(args) => solve::run(args),
         Command::Naive(args) => naive::run(args),
+        Command::Serve(args) => serve::run(args),
+        Command::Openapi => {
+            print!("{}", crate::http::openapi_json());
+            Ok(())
+        }
     }
 }

@@ -217,6 +217,25 @@ impl Db {
         Ok(Submitted::Created(record))
     }
 
+    /// The job submitted with this idempotency key, and the hash of its body.
+    pub async fn job_by_idempotency_key(&self, key: &str) -> Result<Option<(JobRecord, Option<String>)>, DbError> {
+        #[derive(FromRow)]
+        struct Row {
+            #[sqlx(flatten)]
+            record: JobRecord,
+            body_hash: Option<String>,
+        }
+        let row = sqlx::query_as::<_, Row>(concat!(
+            "SELECT ",
+            job_columns!(),
+            ", body_hash FROM jobs WHERE idempotency_key = ?"
+        ))
+        .bind(key)
+        .fetch_optional(self.reader())
+        .await?;
+        Ok(row.map(|r| (r.record, r.body_hash)))
+    }
+
     /// The job with this id.
     pub async fn job(&self, id: &str) -> Result<Option<JobRecord>, DbError> {
         let row = sqlx::query_as::<_, JobRecord>(concat!("SELECT ", job_columns!(), " FROM jobs WHERE id = ?"))

@@ -1,0 +1,98 @@
+//! `weldpath serve`: runs the HTTP service until SIGINT or SIGTERM.
+
+use clap::Args;
+use std::path::PathBuf;
+
+use super::CliError;
+use super::solve::available_cores;
+use crate::http::Limits;
+use crate::service::{Config, Service};
+
+/// Arguments of `weldpath serve`; each can also be set through the environment.
+#[derive(Debug, Args)]
+pub struct ServeArgs {
+    /// Address to listen on.
+    #[arg(long, env = "WELDPATH_ADDR", default_value = "127.0.0.1:8080")]
+    pub addr: String,
+    /// SQLite database file, created on first start.
+    #[arg(long, env = "WELDPATH_DB", default_value = "weldpath.db")]
+    pub db: PathBuf,
+    /// Worker slots: the service's total CPU parallelism (default: available cores).
+    #[arg(long, env = "WELDPATH_WORKERS", value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub workers: Option<u64>,
+    /// Most queued jobs; further submissions get 429.
+    #[arg(long, env = "WELDPATH_MAX_QUEUED", default_value_t = 1000)]
+    pub max_queued: u64,
+    /// Largest request body in bytes; larger ones get 413.
+    #[arg(long, env = "WELDPATH_MAX_BODY_BYTES", default_value_t = 10_485_760)]
+    pub max_body_bytes: usize,
+    /// Most welds in a layout.
+    #[arg(long, env = "WELDPATH_MAX_WELDS", default_value_t = 5000)]
+    pub max_welds: usize,
+    /// Largest population × generations of a job (default 10^8, e.g. population 100 for 10^6 generations).
+    #[arg(long, env = "WELDPATH_MAX_WORK", default_value_t = 100_000_000)]
+    pub max_work: u64,
+    /// Store examples/trans-panel.json (compiled in) and start a job on it.
+    #[arg(long, env = "WELDPATH_DEMO")]
+    pub demo: bool,
+}
+
+/// Runs `weldpath serve`.
+pub fn run(args: ServeArgs) -> Result<(), CliError> {
+    let token = std::env::var("WELDPATH_API_TOKEN").ok().filter(|t| !t.is_empty());
+    let config = Config {
+        addr: args.addr,
+        db: args.db,
+        workers: args.workers.map_or_else(available_cores, |w| w as usize),
+        limits: Limits {
+            max_body_bytes: args.max_body_bytes,
+            max_welds: args.max_welds,
+            max_work: args.max_work,
+            max_queued: args.max_queued,
+        },
+        token,
+        demo: args.demo,
+    };
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .thread_name("weldpath-http")
+        .build()
+        .map_err(|e| CliError::Internal(format!("cannot start the async runtime: {e}")))?;
+    runtime.block_on(async move {
+        if config.token.is_some() {
+            tracing::info!("bearer-token auth is on");
+        }
+        let service = Service::start(config).await.map_err(|e| CliError::Internal(e.to_string()))?;
+        let stop = service.stopper();
+        tokio::spawn(async move {
+            shutdown_signal().await;
+            stop.send_replace(true);
+        });
+        service.wait().await;
+        Ok(())
+    })
+}
+
+/// Resolves on SIGINT or SIGTERM.
+async fn shutdown_signal() {
+    let ctrl_c = async {
+        if tokio::signal::ctrl_c().await.is_err() {
+            std::future::pending::<()>().await;
+        }
+    };
+    #[cfg(unix)]
+    let terminate = async {
+        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+            Ok(mut s) => {
+                s.recv().await;
+            }
+            Err(_) => std::future::pending::<()>().await,
+        }
+    };
+    #[cfg(not(unix))]
+    let terminate = std::future::pending::<()>();
+    tokio::select! {
+        _ = ctrl_c => tracing::info!("SIGINT received"),
+        _ = terminate => tracing::info!("SIGTERM received"),
+    }
+}

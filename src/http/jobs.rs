@@ -1,0 +1,224 @@
+//! `/v1/jobs`: submit (idempotently), list, fetch and cancel optimization jobs.
+
+use axum::extract::{Path, State};
+use axum::http::{HeaderMap, StatusCode, header};
+use axum::response::{IntoResponse, Response};
+use serde::Deserialize;
+use sha2::{Digest, Sha256};
+use utoipa::IntoParams;
+
+use super::AppState;
+use super::dto::{Job, JobState, SubmitJob};
+use super::error::{ApiError, FieldError, Problem, ProblemType};
+use super::extract::{ApiJson, ApiQuery};
+use super::layouts::request_layout;
+use super::pagination::{Page, PageQuery, page};
+use crate::db::jobs::{CancelOutcome, JobRecord, NewJob, Submitted};
+use crate::domain::optimizer::params::ParameterRequest;
+use crate::domain::plan::Plan;
+
+/// The idempotency header.
+const IDEMPOTENCY_KEY: &str = "idempotency-key";
+/// Longest accepted idempotency key.
+const MAX_KEY_LEN: usize = 255;
+/// Seconds a client should wait when the queue is full.
+const RETRY_AFTER_S: u32 = 5;
+
+/// A seed from the operating system's generator, 53 bits so it is exact in JSON.
+fn random_seed() -> u64 {
+    uuid::Uuid::new_v4().as_u64_pair().0 >> 11
+}
+
+/// The hex SHA-256 of the request as it was understood.
+fn body_hash(request: &SubmitJob) -> String {
+    let bytes = serde_json::to_vec(request).unwrap_or_default();
+    Sha256::digest(&bytes).iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// The job's answer with its `Location`.
+fn job_response(status: StatusCode, record: JobRecord) -> Response {
+    let location = format!("/v1/jobs/{}", record.id);
+    (status, [(header::LOCATION, location)], ApiJson(Job::from(record))).into_response()
+}
+
+/// Submits an optimization job.
+#[utoipa::path(
+    post, path = "/v1/jobs", tag = "jobs", request_body = SubmitJob,
+    params(("Idempotency-Key" = Option<String>, Header,
+        description = "Repeating a request with the same key and body returns the original job (200).")),
+    responses(
+        (status = 202, description = "Queued; `Location` names the job.", body = Job,
+            headers(("Location" = String, description = "`/v1/jobs/{id}`"))),
+        (status = 200, description = "A repeat of an earlier request with the same `Idempotency-Key` and body: the original job.", body = Job,
+            headers(("Location" = String, description = "`/v1/jobs/{id}`"))),
+        (status = 400, description = "Malformed JSON.", body = Problem, content_type = "application/problem+json"),
+        (status = 413, description = "Body too large.", body = Problem, content_type = "application/problem+json"),
+        (status = 415, description = "Not `application/json`.", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "Invalid values, a limit exceeded, or an `Idempotency-Key` reused with a different body.", body = Problem, content_type = "application/problem+json"),
+        (status = 429, description = "The queue is full; retry after `Retry-After` seconds.", body = Problem, content_type = "application/problem+json",
+            headers(("Retry-After" = u32, description = "Seconds to wait."))),
+    )
+)]
+pub async fn submit_job(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    ApiJson(request): ApiJson<SubmitJob>,
+) -> Result<Response, ApiError> {
+    let key = match headers.get(IDEMPOTENCY_KEY) {
+        None => None,
+        Some(v) => match v.to_str() {
+            Ok(k) if !k.is_empty() && k.len() <= MAX_KEY_LEN => Some(k.to_string()),
+            _ => return Err(ApiError::invalid("Idempotency-Key", "must be 1 to 255 visible ASCII characters")),
+        },
+    };
+    let hash = body_hash(&request);
+    if let Some(key) = &key
+        && let Some((record, seen_hash)) = state.db.job_by_idempotency_key(key).await?
+    {
+        return replay(record, seen_hash.as_deref(), &hash);
+    }
+
+    let layout = request_layout(&state, request.layout_id.as_deref(), request.layout.as_ref()).await?;
+    let mut wanted = ParameterRequest::from(&request.parameters);
+    wanted.threads = wanted.threads.or(Some(1));
+    let params = wanted.resolve(random_seed(), 1).map_err(|errors| {
+        ApiError::validation(
+            errors
+                .into_iter()
+                .map(|e| FieldError { path: format!("/parameters/{}", e.name), message: e.message })
+                .collect(),
+        )
+    })?;
+    let mut errors = Vec::new();
+    if params.threads > state.pool.workers() {
+        errors.push(FieldError {
+            path: "/parameters/threads".into(),
+            message: format!("must be at most the {} worker slots, got {}", state.pool.workers(), params.threads),
+        });
+    }
+    let work = (params.population as u128) * u128::from(params.generations);
+    if work > u128::from(state.limits.max_work) {
+        errors.push(FieldError {
+            path: "/parameters".into(),
+            message: format!("population × generations is {work}; the limit is {}", state.limits.max_work),
+        });
+    }
+    if !errors.is_empty() {
+        return Err(ApiError::validation(errors));
+    }
+    if let Some(doc) = &request.warm_start_plan {
+        Plan::from_value(&layout, doc).map_err(|p| ApiError::problems("/warm_start_plan", p))?;
+    }
+
+    let id = super::new_id();
+    let submitted = state
+        .db
+        .submit_job(
+            NewJob {
+                id: &id,
+                layout_id: request.layout_id.as_deref(),
+                layout: layout.document(),
+                parameters: &params,
+                warm_start_plan: request.warm_start_plan.as_ref(),
+                idempotency: key.as_deref().map(|k| (k, hash.as_str())),
+            },
+            state.limits.max_queued,
+        )
+        .await?;
+    match submitted {
+        Submitted::Created(record) => {
+            state.pool.submitted();
+            Ok(job_response(StatusCode::ACCEPTED, record))
+        }
+        Submitted::Replayed(record) => Ok(job_response(StatusCode::OK, record)),
+        Submitted::KeyReused => Err(key_reused()),
+        Submitted::QueueFull => {
+            let mut e = ApiError::new(
+                ProblemType::QueueFull,
+                format!("the queue holds {} jobs, its limit; retry later", state.limits.max_queued),
+            );
+            e.retry_after = Some(RETRY_AFTER_S);
+            Err(e)
+        }
+    }
+}
+
+/// The answer to a repeated idempotency key.
+fn replay(record: JobRecord, seen_hash: Option<&str>, hash: &str) -> Result<Response, ApiError> {
+    if seen_hash == Some(hash) { Ok(job_response(StatusCode::OK, record)) } else { Err(key_reused()) }
+}
+
+/// The problem of a key reused with another body.
+fn key_reused() -> ApiError {
+    ApiError::new(
+        ProblemType::IdempotencyKeyReused,
+        "this Idempotency-Key was used before with a different request body",
+    )
+}
+
+/// The query of `GET /v1/jobs`.
+#[derive(Debug, Clone, Default, Deserialize, IntoParams)]
+#[into_params(parameter_in = Query)]
+pub struct JobListQuery {
+    /// Only jobs in this state.
+    pub status: Option<JobState>,
+    /// Items per page, 1 to 100 (default 20).
+    pub page_size: Option<u32>,
+    /// The `next_page_token` of the previous page.
+    pub page_token: Option<String>,
+}
+
+/// Lists jobs, newest first.
+#[utoipa::path(
+    get, path = "/v1/jobs", tag = "jobs", params(JobListQuery),
+    responses(
+        (status = 200, description = "A page of jobs.", body = Page<Job>),
+        (status = 422, description = "Bad `status`, `page_size` or `page_token`.", body = Problem, content_type = "application/problem+json"),
+    )
+)]
+pub async fn list_jobs(
+    State(state): State<AppState>,
+    ApiQuery(query): ApiQuery<JobListQuery>,
+) -> Result<ApiJson<Page<Job>>, ApiError> {
+    let (size, before) = PageQuery { page_size: query.page_size, page_token: query.page_token }.resolve()?;
+    let rows = state.db.jobs(query.status.map(Into::into), before, size + 1).await?;
+    Ok(ApiJson(page(rows, size, |r| r.seq, Job::from)))
+}
+
+/// Fetches a job.
+#[utoipa::path(
+    get, path = "/v1/jobs/{id}", tag = "jobs",
+    params(("id" = String, Path, description = "Job id.")),
+    responses(
+        (status = 200, description = "The job.", body = Job),
+        (status = 404, description = "No such job.", body = Problem, content_type = "application/problem+json"),
+    )
+)]
+pub async fn get_job(State(state): State<AppState>, Path(id): Path<String>) -> Result<ApiJson<Job>, ApiError> {
+    let record = state.db.job(&id).await?.ok_or_else(|| ApiError::not_found("job", &id))?;
+    Ok(ApiJson(record.into()))
+}
+
+/// Cancels a job: a queued one at once, a running one within one
+/// generation, keeping its best plan so far as the result.
+#[utoipa::path(
+    post, path = "/v1/jobs/{id}/cancel", tag = "jobs",
+    params(("id" = String, Path, description = "Job id.")),
+    responses(
+        (status = 202, description = "Cancellation accepted; the job shows `cancelled` once its worker stops.", body = Job),
+        (status = 404, description = "No such job.", body = Problem, content_type = "application/problem+json"),
+        (status = 409, description = "The job has already finished.", body = Problem, content_type = "application/problem+json"),
+    )
+)]
+pub async fn cancel_job(State(state): State<AppState>, Path(id): Path<String>) -> Result<Response, ApiError> {
+    match state.pool.cancel(&id).await? {
+        CancelOutcome::NotFound => Err(ApiError::not_found("job", &id)),
+        CancelOutcome::Finished(status) => {
+            Err(ApiError::conflict(format!("the job has already finished as {}", status.as_str())))
+        }
+        CancelOutcome::CancelledQueued | CancelOutcome::Running => {
+            let record = state.db.job(&id).await?.ok_or_else(|| ApiError::not_found("job", &id))?;
+            Ok((StatusCode::ACCEPTED, ApiJson(Job::from(record))).into_response())
+        }
+    }
+}

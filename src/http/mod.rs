@@ -1,0 +1,123 @@
+//! The HTTP API: axum routes under `/v1`, problem+json errors, optional
+//! bearer auth, metrics, the OpenAPI document and the docs UI.
+
+pub mod auth;
+pub mod dto;
+pub mod error;
+pub mod extract;
+pub mod health;
+pub mod jobs;
+pub mod layouts;
+pub mod metrics;
+pub mod openapi;
+pub mod pagination;
+pub mod progress;
+pub mod simulate;
+
+use std::sync::Arc;
+
+use axum::Router;
+use axum::extract::DefaultBodyLimit;
+use axum::http::header;
+use axum::routing::get;
+use utoipa::OpenApi;
+use utoipa_axum::router::OpenApiRouter;
+use utoipa_axum::routes;
+use utoipa_swagger_ui::SwaggerUi;
+
+use self::error::{ApiError, ProblemType};
+use self::metrics::RequestMetrics;
+use crate::db::Db;
+use crate::jobs::JobPool;
+
+/// The limits the API enforces.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Limits {
+    /// Largest request body, bytes.
+    pub max_body_bytes: usize,
+    /// Most welds in a layout.
+    pub max_welds: usize,
+    /// Largest population × generations of a job.
+    pub max_work: u64,
+    /// Most queued jobs; submissions beyond get 429.
+    pub max_queued: u64,
+}
+
+impl Default for Limits {
+    fn default() -> Limits {
+        Limits { max_body_bytes: 10 * 1024 * 1024, max_welds: 5000, max_work: 100_000_000, max_queued: 1000 }
+    }
+}
+
+/// What every handler shares.
+#[derive(Clone)]
+pub struct AppState {
+    /// The job store.
+    pub db: Db,
+    /// The worker pool.
+    pub pool: Arc<JobPool>,
+    /// The limits.
+    pub limits: Arc<Limits>,
+    /// Request latencies.
+    pub metrics: Arc<RequestMetrics>,
+    /// The bearer token, when auth is on.
+    pub token: Option<Arc<str>>,
+}
+
+/// A new opaque id.
+pub fn new_id() -> String {
+    uuid::Uuid::new_v4().simple().to_string()
+}
+
+/// The documented routes.
+fn api_router() -> OpenApiRouter<AppState> {
+    OpenApiRouter::with_openapi(openapi::ApiDoc::openapi())
+        .routes(routes!(layouts::create_layout, layouts::list_layouts))
+        .routes(routes!(layouts::get_layout, layouts::delete_layout))
+        .routes(routes!(jobs::submit_job, jobs::list_jobs))
+        .routes(routes!(jobs::get_job))
+        .routes(routes!(jobs::cancel_job))
+        .routes(routes!(progress::list_generations))
+        .routes(routes!(progress::job_events))
+        .routes(routes!(progress::job_result))
+        .routes(routes!(simulate::simulate))
+        .routes(routes!(simulate::compare))
+        .routes(routes!(health::healthz))
+        .routes(routes!(health::readyz))
+        .routes(routes!(health::metrics))
+}
+
+/// The OpenAPI document.
+pub fn openapi() -> utoipa::openapi::OpenApi {
+    api_router().split_for_parts().1
+}
+
+/// The OpenAPI document as committed in `openapi/openapi.json`.
+pub fn openapi_json() -> String {
+    openapi().to_pretty_json().map(|s| s + "\n").unwrap_or_default()
+}
+
+/// Answers unknown routes.
+async fn not_found() -> ApiError {
+    ApiError::new(ProblemType::NotFound, "no such route")
+}
+
+/// Answers known routes with another method.
+async fn method_not_allowed() -> ApiError {
+    ApiError::new(ProblemType::MethodNotAllowed, "the route does not take this method")
+}
+
+/// The whole application router.
+pub fn router(state: AppState) -> Router {
+    let (api, doc) = api_router().split_for_parts();
+    let spec = openapi_json();
+    api.route("/openapi.json", get(move || async move { ([(header::CONTENT_TYPE, "application/json")], spec) }))
+        .merge(SwaggerUi::new("/docs").url("/docs/openapi.json", doc))
+        .fallback(not_found)
+        .method_not_allowed_fallback(method_not_allowed)
+        .layer(DefaultBodyLimit::max(state.limits.max_body_bytes))
+        .layer(axum::middleware::from_fn_with_state(state.clone(), auth::require_token))
+        .layer(axum::middleware::from_fn_with_state(state.clone(), metrics::track_latency))
+        .with_state(state)
+}
+

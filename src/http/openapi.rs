@@ -1,0 +1,50 @@
+//! The OpenAPI document: metadata, shared schemas and the bearer scheme; the
+//! paths come from the handlers' `#[utoipa::path]` attributes.
+
+use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityScheme};
+use utoipa::{Modify, OpenApi};
+
+use super::error::{FieldError, Problem, ProblemType};
+
+/// The document's fixed part.
+#[derive(OpenApi)]
+#[openapi(
+    info(
+        title = "weldpath",
+        description = "Plans the welding paths of a multi-robot welding cell: stores layouts, runs optimization \
+jobs on a worker pool, streams their progress and simulates plans.\n\n\
+Every error is an RFC 9457 `application/problem+json` document whose `type` is one of the `ProblemType` values.\n\n\
+When the service runs with `WELDPATH_API_TOKEN`, every route except `/healthz`, `/readyz` and the docs UI needs \
+`Authorization: Bearer <token>`.",
+        license(name = "MIT OR Apache-2.0", identifier = "MIT OR Apache-2.0")
+    ),
+    modifiers(&BearerAuth),
+    security((), ("bearer" = [])),
+    components(schemas(Problem, ProblemType, FieldError)),
+    tags(
+        (name = "layouts", description = "Stored welding-cell layouts."),
+        (name = "jobs", description = "Optimization jobs."),
+        (name = "progress", description = "Per-generation records, live events and results of jobs."),
+        (name = "simulate", description = "Synchronous evaluation of plans."),
+        (name = "operations", description = "Health, readiness and metrics."),
+    )
+)]
+pub struct ApiDoc;
+
+/// Adds the optional bearer-token scheme.
+struct BearerAuth;
+
+impl Modify for BearerAuth {
+    fn modify(&self, openapi: &mut utoipa::openapi::OpenApi) {
+        let components = openapi.components.get_or_insert_with(Default::default);
+        components.add_security_scheme(
+            "bearer",
+            SecurityScheme::Http(
+                HttpBuilder::new()
+                    .scheme(HttpAuthScheme::Bearer)
+                    .description(Some("Required when the service runs with WELDPATH_API_TOKEN."))
+                    .build(),
+            ),
+        );
+    }
+}

@@ -1,0 +1,173 @@
+//! A job's progress and outcome: stored generations, the live
+//! server-sent-event stream and the result.
+
+use std::convert::Infallible;
+use std::time::Duration;
+
+use axum::extract::{Path, State};
+use axum::http::HeaderMap;
+use axum::response::sse::{Event, KeepAlive, Sse};
+use futures_util::Stream;
+use serde::Deserialize;
+use serde_json::Value;
+use tokio::sync::mpsc;
+use tokio_stream::wrappers::ReceiverStream;
+use utoipa::IntoParams;
+
+use super::AppState;
+use super::dto::{Generation, GenerationPage, Job, JobResult, ProgressEvent};
+use super::error::{ApiError, Problem};
+use super::extract::{ApiJson, ApiQuery};
+use crate::db::jobs::JobStatus;
+
+/// Default and largest `limit` of `GET /v1/jobs/{id}/generations`.
+const DEFAULT_LIMIT: u32 = 100;
+/// See [`DEFAULT_LIMIT`].
+const MAX_LIMIT: u32 = 1000;
+/// Least time between two live progress events (at most 4 per second).
+const EVENT_INTERVAL: Duration = Duration::from_millis(250);
+/// Generations read per query when replaying.
+const REPLAY_CHUNK: u32 = 500;
+
+/// The query of `GET /v1/jobs/{id}/generations`.
+#[derive(Debug, Clone, Default, Deserialize, IntoParams)]
+#[into_params(parameter_in = Query)]
+pub struct GenerationQuery {
+    /// First generation to return (default 0).
+    pub from: Option<u64>,
+    /// Most records to return, 1 to 1000 (default 100).
+    pub limit: Option<u32>,
+}
+
+/// Lists a job's per-generation records.
+#[utoipa::path(
+    get, path = "/v1/jobs/{id}/generations", tag = "progress",
+    params(("id" = String, Path, description = "Job id."), GenerationQuery),
+    responses(
+        (status = 200, description = "Records in generation order.", body = GenerationPage),
+        (status = 404, description = "No such job.", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "Bad `from` or `limit`.", body = Problem, content_type = "application/problem+json"),
+    )
+)]
+pub async fn list_generations(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    ApiQuery(query): ApiQuery<GenerationQuery>,
+) -> Result<ApiJson<GenerationPage>, ApiError> {
+    let limit = query.limit.unwrap_or(DEFAULT_LIMIT);
+    if !(1..=MAX_LIMIT).contains(&limit) {
+        return Err(ApiError::invalid("limit", format!("must be in [1, {MAX_LIMIT}], got {limit}")));
+    }
+    if state.db.job_status(&id).await?.is_none() {
+        return Err(ApiError::not_found("job", &id));
+    }
+    let rows = state.db.generations(&id, query.from.unwrap_or(0), limit).await?;
+    let next_from = (rows.len() == limit as usize).then(|| rows.last().map(|r| r.generation + 1)).flatten();
+    Ok(ApiJson(GenerationPage { items: rows.into_iter().map(Generation::from).collect(), next_from }))
+}
+
+/// A `progress` event.
+fn progress_event(p: ProgressEvent) -> Event {
+    let id = p.generation.to_string();
+    Event::default().event("progress").id(id).json_data(p).unwrap_or_else(|_| Event::default().comment("skipped"))
+}
+
+/// Streams a job's progress as server-sent events.
+///
+/// One `progress` event per generation (the event id is the generation
+/// number), at most about 4 per second: when generations come faster, the
+/// newest one is sent and older unsent ones are skipped. A final `status`
+/// event with the job body ends the stream. With `Last-Event-ID`, every
+/// stored generation after that id is replayed first.
+#[utoipa::path(
+    get, path = "/v1/jobs/{id}/events", tag = "progress",
+    params(("id" = String, Path, description = "Job id."),
+        ("Last-Event-ID" = Option<u64>, Header, description = "Replay stored generations after this one.")),
+    responses(
+        (status = 200, description = "`text/event-stream`: `progress` events (data: ProgressEvent) and a final `status` event (data: Job).",
+            content_type = "text/event-stream", body = ProgressEvent),
+        (status = 404, description = "No such job.", body = Problem, content_type = "application/problem+json"),
+    )
+)]
+pub async fn job_events(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    headers: HeaderMap,
+) -> Result<Sse<impl Stream<Item = Result<Event, Infallible>>>, ApiError> {
+    if state.db.job_status(&id).await?.is_none() {
+        return Err(ApiError::not_found("job", &id));
+    }
+    let last_id = headers.get("last-event-id").and_then(|v| v.to_str().ok()).and_then(|s| s.trim().parse::<u64>().ok());
+    let (tx, rx) = mpsc::channel::<Result<Event, Infallible>>(64);
+    tokio::spawn(stream_events(state, id, last_id, tx));
+    Ok(Sse::new(ReceiverStream::new(rx)).keep_alive(KeepAlive::default()))
+}
+
+/// Feeds one SSE stream until the job ends, the client leaves or the service stops.
+async fn stream_events(state: AppState, id: String, last_id: Option<u64>, tx: mpsc::Sender<Result<Event, Infallible>>) {
+    let mut shutdown = state.pool.shutdown_signal();
+    let mut sent = last_id;
+    if let Some(after) = last_id {
+        let mut from = after.saturating_add(1);
+        loop {
+            let Ok(rows) = state.db.generations(&id, from, REPLAY_CHUNK).await else { return };
+            let n = rows.len();
+            for row in rows {
+                from = row.generation + 1;
+                sent = Some(row.generation);
+                if tx.send(Ok(progress_event(row.into()))).await.is_err() {
+                    return;
+                }
+            }
+            if n < REPLAY_CHUNK as usize {
+                break;
+            }
+        }
+    }
+    loop {
+        // The status is read before the latest generation: once a job has
+        // finished, every generation row is already stored.
+        let Ok(Some(record)) = state.db.job(&id).await else { return };
+        if let Ok(Some(latest)) = state.db.latest_generation(&id).await
+            && sent.is_none_or(|s| latest.generation > s)
+        {
+            sent = Some(latest.generation);
+            if tx.send(Ok(progress_event(latest.into()))).await.is_err() {
+                return;
+            }
+        }
+        if record.status.is_finished() {
+            let job = Job::from(record);
+            let event = Event::default().event("status").json_data(&job).unwrap_or_else(|_| Event::default());
+            let _ = tx.send(Ok(event)).await;
+            return;
+        }
+        tokio::select! {
+            _ = tokio::time::sleep(EVENT_INTERVAL) => {}
+            _ = tx.closed() => return,
+            _ = shutdown.changed() => return,
+        }
+    }
+}
+
+/// Fetches a finished job's result: the best plan and the `weldpath solve` summary.
+#[utoipa::path(
+    get, path = "/v1/jobs/{id}/result", tag = "progress",
+    params(("id" = String, Path, description = "Job id.")),
+    responses(
+        (status = 200, description = "The result (for a cancelled job, the best plan found before it stopped).", body = JobResult),
+        (status = 404, description = "No such job.", body = Problem, content_type = "application/problem+json"),
+        (status = 409, description = "The job has not finished, failed, or was cancelled before it started.", body = Problem, content_type = "application/problem+json"),
+    )
+)]
+pub async fn job_result(State(state): State<AppState>, Path(id): Path<String>) -> Result<ApiJson<Value>, ApiError> {
+    let status = state.db.job_status(&id).await?.ok_or_else(|| ApiError::not_found("job", &id))?;
+    if !status.is_finished() {
+        return Err(ApiError::conflict(format!("the job is {}; its result exists once it finishes", status.as_str())));
+    }
+    match state.db.result(&id).await? {
+        Some(result) => Ok(ApiJson(result)),
+        None if status == JobStatus::Failed => Err(ApiError::conflict("the job failed; it has no result")),
+        None => Err(ApiError::conflict("the job was cancelled before it started; it has no result")),
+    }
+}
