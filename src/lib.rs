@@ -6,8 +6,8 @@
 //! [`http`] (the API), assembled by [`service`].
 
 pub mod cli;
-pub mod domain;
 pub mod db;
-pub mod jobs;
+pub mod domain;
 pub mod http;
+pub mod jobs;
 pub mod service;

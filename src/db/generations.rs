@@ -67,7 +67,6 @@ pub fn decode_f32(bytes: &[u8]) -> Vec<f32> {
     bytes.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect()
 }
 
-
 impl Db {
     /// Up to `limit` generations of a job from generation `from` on, in order.
     pub async fn generations(&self, job_id: &str, from: u64, limit: u32) -> Result<Vec<GenerationRow>, DbError> {

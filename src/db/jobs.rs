@@ -185,10 +185,11 @@ impl Db {
                 if seen.body_hash.as_deref() != Some(hash) {
                     return Ok(Submitted::KeyReused);
                 }
-                let record = sqlx::query_as::<_, JobRecord>(concat!("SELECT ", job_columns!(), " FROM jobs WHERE id = ?"))
-                    .bind(&seen.id)
-                    .fetch_one(&mut *tx)
-                    .await?;
+                let record =
+                    sqlx::query_as::<_, JobRecord>(concat!("SELECT ", job_columns!(), " FROM jobs WHERE id = ?"))
+                        .bind(&seen.id)
+                        .fetch_one(&mut *tx)
+                        .await?;
                 return Ok(Submitted::Replayed(record));
             }
         }
@@ -291,7 +292,8 @@ impl Db {
 
     /// Crash recovery: puts every `running` job back in the queue; returns how many.
     pub async fn requeue_running(&self) -> Result<u64, DbError> {
-        let done = sqlx::query("UPDATE jobs SET status = 'queued' WHERE status = 'running'").execute(self.writer()).await?;
+        let done =
+            sqlx::query("UPDATE jobs SET status = 'queued' WHERE status = 'running'").execute(self.writer()).await?;
         Ok(done.rows_affected())
     }
 

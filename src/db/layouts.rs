@@ -37,7 +37,6 @@ pub struct NewLayout<'a> {
     pub robots: usize,
 }
 
-
 impl Db {
     /// Stores a layout and returns its record.
     pub async fn insert_layout(&self, layout: NewLayout<'_>) -> Result<LayoutRecord, DbError> {

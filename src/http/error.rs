@@ -153,7 +153,11 @@ impl ApiError {
     /// Domain validation problems, their paths prefixed with `prefix` (a JSON pointer).
     pub fn problems(prefix: &str, problems: Problems) -> ApiError {
         ApiError::validation(
-            problems.0.into_iter().map(|p| FieldError { path: format!("{prefix}{}", p.path), message: p.message }).collect(),
+            problems
+                .0
+                .into_iter()
+                .map(|p| FieldError { path: format!("{prefix}{}", p.path), message: p.message })
+                .collect(),
         )
     }
 

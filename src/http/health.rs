@@ -49,7 +49,8 @@ pub async fn metrics(State(state): State<AppState>) -> Result<Response, ApiError
     for s in JobStatus::ALL {
         let _ = writeln!(out, "weldpath_jobs{{status=\"{}\"}} {}", s.as_str(), count(s));
     }
-    let _ = writeln!(out, "# HELP weldpath_queue_depth Jobs waiting for worker slots.\n# TYPE weldpath_queue_depth gauge");
+    let _ =
+        writeln!(out, "# HELP weldpath_queue_depth Jobs waiting for worker slots.\n# TYPE weldpath_queue_depth gauge");
     let _ = writeln!(out, "weldpath_queue_depth {}", count(JobStatus::Queued));
     let _ = writeln!(
         out,

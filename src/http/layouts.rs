@@ -34,9 +34,11 @@ pub async fn request_layout(
 ) -> Result<Layout, ApiError> {
     match (layout_id, layout) {
         (Some(id), None) => {
-            let (_, doc) = state.db.layout(id).await?.ok_or_else(|| {
-                ApiError::invalid("/layout_id", format!("no stored layout with id {id:?}"))
-            })?;
+            let (_, doc) = state
+                .db
+                .layout(id)
+                .await?
+                .ok_or_else(|| ApiError::invalid("/layout_id", format!("no stored layout with id {id:?}")))?;
             validate_layout(state, &doc, "/layout")
         }
         (None, Some(doc)) => validate_layout(state, doc, "/layout"),
@@ -109,7 +111,10 @@ pub async fn list_layouts(
         (status = 404, description = "No such layout.", body = Problem, content_type = "application/problem+json"),
     )
 )]
-pub async fn get_layout(State(state): State<AppState>, Path(id): Path<String>) -> Result<ApiJson<LayoutDetail>, ApiError> {
+pub async fn get_layout(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<ApiJson<LayoutDetail>, ApiError> {
     let (record, layout) = state.db.layout(&id).await?.ok_or_else(|| ApiError::not_found("layout", &id))?;
     Ok(ApiJson(LayoutDetail { info: record.into(), layout }))
 }
@@ -124,5 +129,9 @@ pub async fn get_layout(State(state): State<AppState>, Path(id): Path<String>) -
     )
 )]
 pub async fn delete_layout(State(state): State<AppState>, Path(id): Path<String>) -> Result<StatusCode, ApiError> {
-    if state.db.delete_layout(&id).await? { Ok(StatusCode::NO_CONTENT) } else { Err(ApiError::not_found("layout", &id)) }
+    if state.db.delete_layout(&id).await? {
+        Ok(StatusCode::NO_CONTENT)
+    } else {
+        Err(ApiError::not_found("layout", &id))
+    }
 }

@@ -55,7 +55,10 @@ impl RequestMetrics {
             let mut cumulative = 0;
             for (bound, count) in BUCKETS.iter().zip(h.counts) {
                 cumulative += count;
-                let _ = writeln!(out, "weldpath_http_request_duration_seconds_bucket{{{labels},le=\"{bound}\"}} {cumulative}");
+                let _ = writeln!(
+                    out,
+                    "weldpath_http_request_duration_seconds_bucket{{{labels},le=\"{bound}\"}} {cumulative}"
+                );
             }
             cumulative += h.over;
             let _ = writeln!(out, "weldpath_http_request_duration_seconds_bucket{{{labels},le=\"+Inf\"}} {cumulative}");

@@ -120,4 +120,3 @@ pub fn router(state: AppState) -> Router {
         .layer(axum::middleware::from_fn_with_state(state.clone(), metrics::track_latency))
         .with_state(state)
 }
-

@@ -40,7 +40,9 @@ impl PageQuery {
         }
         let cursor = match &self.page_token {
             None => None,
-            Some(token) => Some(decode(token).ok_or_else(|| ApiError::invalid("page_token", "is not a valid page token"))?),
+            Some(token) => {
+                Some(decode(token).ok_or_else(|| ApiError::invalid("page_token", "is not a valid page token"))?)
+            }
         };
         Ok((size, cursor))
     }

@@ -118,9 +118,9 @@ fn run_job(a: &Assignment, ctx: &WorkerContext) -> Result<WriteOp, String> {
         }
         None => {
             let warm = match &a.job.warm_start_plan {
-                Some(doc) => {
-                    Some(Plan::from_value(&layout, &doc.0).map_err(|p| format!("stored warm-start plan is invalid: {p}"))?)
-                }
+                Some(doc) => Some(
+                    Plan::from_value(&layout, &doc.0).map_err(|p| format!("stored warm-start plan is invalid: {p}"))?,
+                ),
                 None => None,
             };
             Solver::new(&layout, a.job.parameters.0.clone(), warm).map_err(|e| e.to_string())?
