@@ -74,7 +74,7 @@ impl Observer for JobObserver {
     fn on_generation(&mut self, r: &GenerationRecord, state: &SolverState) {
         self.stats.evaluations.fetch_add(r.evaluations.saturating_sub(self.counted), Ordering::Relaxed);
         self.counted = r.evaluations;
-        let ranked = (r.generation % self.stride == 0).then(|| r.ranked.iter().map(|&v| v as f32).collect());
+        let ranked = r.generation.is_multiple_of(self.stride).then(|| r.ranked.iter().map(|&v| v as f32).collect());
         self.writes.send(WriteOp::Generation {
             job_id: self.job_id.clone(),
             row: GenerationRow {
@@ -104,7 +104,7 @@ mod tests {
     fn at_most_1000_generations_keep_ranked_values() {
         for limit in [1u64, 10, 999, 1000, 1001, 4321, 10_000_000] {
             let stride = ranked_stride(limit);
-            let kept = (0..=limit).filter(|g| g % stride == 0).count() as u64;
+            let kept = (0..=limit).filter(|g| g.is_multiple_of(stride)).count() as u64;
             assert!(kept <= MAX_RANKED_GENERATIONS, "limit {limit}: {kept}");
             assert!(limit >= MAX_RANKED_GENERATIONS || kept == limit + 1, "limit {limit}: all kept");
         }
