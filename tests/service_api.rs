@@ -631,3 +631,33 @@ async fn health_readiness_metrics_and_docs_answer() {
     let _ = example("tiny-wait.json");
     app.stop().await;
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_job_with_n_threads_takes_n_slots() {
+    let app = spawn_app().await; // two worker slots
+    let layout_id = app.store_layout(&example_json("tiny-wait.json")).await;
+    let mut wide = long_job(&layout_id);
+    wide["parameters"]["threads"] = json!(2);
+    let wide = app.submit(&wide).await;
+    let wide_id = wide["id"].as_str().unwrap();
+    assert_eq!(wide["parameters"]["threads"], json!(2));
+    app.wait_for(wide_id, Duration::from_secs(30), |j| j["status"] == "running").await;
+    let first = app.submit(&long_job(&layout_id)).await;
+    let second = app.submit(&long_job(&layout_id)).await;
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    for j in [&first, &second] {
+        let id = j["id"].as_str().unwrap();
+        assert_eq!(app.get_json(&format!("/v1/jobs/{id}")).await.1["status"], "queued", "both slots are taken");
+    }
+    let m = app.get("/metrics").await.text().await.unwrap();
+    assert!(m.contains("weldpath_worker_slots_busy 2"), "{m}");
+    app.post(&format!("/v1/jobs/{wide_id}/cancel"), &json!({})).await;
+    for j in [&first, &second] {
+        app.wait_for(j["id"].as_str().unwrap(), Duration::from_secs(30), |j| j["status"] == "running").await;
+    }
+    for id in [first["id"].as_str().unwrap(), second["id"].as_str().unwrap()] {
+        app.post(&format!("/v1/jobs/{id}/cancel"), &json!({})).await;
+        assert_eq!(app.wait_finished(id).await["status"], "cancelled");
+    }
+    app.stop().await;
+}

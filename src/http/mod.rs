@@ -118,5 +118,6 @@ pub fn router(state: AppState) -> Router {
         .layer(DefaultBodyLimit::max(state.limits.max_body_bytes))
         .layer(axum::middleware::from_fn_with_state(state.clone(), auth::require_token))
         .layer(axum::middleware::from_fn_with_state(state.clone(), metrics::track_latency))
+        .layer(tower_http::trace::TraceLayer::new_for_http())
         .with_state(state)
 }
