@@ -661,3 +661,99 @@ async fn a_job_with_n_threads_takes_n_slots() {
     }
     app.stop().await;
 }
+
+/// Every leaf pointer of a JSON document.
+fn leaves(v: &Value, path: String, out: &mut Vec<String>) {
+    match v {
+        Value::Object(m) => m.iter().for_each(|(k, v)| leaves(v, format!("{path}/{k}"), out)),
+        Value::Array(a) => a.iter().enumerate().for_each(|(i, v)| leaves(v, format!("{path}/{i}"), out)),
+        _ => out.push(path),
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn no_input_gives_a_server_error() {
+    let app = spawn_app().await;
+    let layout_id = app.store_layout(&example_json("tiny-wait.json")).await;
+    let deep = format!("{}{}", "[".repeat(5000), "]".repeat(5000));
+    let raw = [
+        "",
+        "null",
+        "[]",
+        "\"x\"",
+        "1e999",
+        "-0",
+        "{\"layout\":null}",
+        "{\"layout_id\":5}",
+        "{\"plans\":\"x\"}",
+        "{\"plan\":{\"sequences\":{\"R1\":[null]}}}",
+        "{\"parameters\":{\"population\":18446744073709551616}}",
+        "\u{feff}{}",
+        "{\"a\":\"\\ud800\"}",
+        &deep,
+    ];
+    let routes = ["/v1/layouts", "/v1/jobs", "/v1/simulate", "/v1/simulate/compare"];
+    let check = |r: reqwest::Response, what: String| async move {
+        let status = r.status();
+        assert!(status.as_u16() < 500, "{what}: {status}");
+        if status.as_u16() >= 400 {
+            assert_eq!(r.headers()["content-type"], "application/problem+json", "{what}");
+        }
+    };
+    for route in routes {
+        for body in raw {
+            let r = app
+                .client
+                .post(app.url(route))
+                .header("content-type", "application/json")
+                .body(body.to_string())
+                .send()
+                .await
+                .unwrap();
+            check(r, format!("{route} {}", &body[..body.len().min(40)])).await;
+        }
+    }
+    // Every value of a valid layout and plan replaced by junk of every type.
+    let layout = example_json("tiny-wait.json");
+    let plan = example_json("tiny-wait.plan.json");
+    let mut pointers = Vec::new();
+    leaves(&layout, String::new(), &mut pointers);
+    let junk = [json!(null), json!(-1), json!(1e308), json!("x"), json!([]), json!({}), json!(0), json!(true)];
+    for p in &pointers {
+        for j in &junk {
+            let mut l = layout.clone();
+            *l.pointer_mut(p).unwrap() = j.clone();
+            check(app.post("/v1/layouts", &l).await, format!("layout {p} = {j}")).await;
+            check(app.post("/v1/simulate", &json!({"layout": l, "plan": plan})).await, format!("simulate {p} = {j}"))
+                .await;
+        }
+    }
+    let mut plan_pointers = Vec::new();
+    leaves(&plan, String::new(), &mut plan_pointers);
+    for p in &plan_pointers {
+        for j in &junk {
+            let mut bad = plan.clone();
+            *bad.pointer_mut(p).unwrap() = j.clone();
+            let body = json!({"layout_id": layout_id, "plan": bad});
+            check(app.post("/v1/simulate", &body).await, format!("plan {p} = {j}")).await;
+            let body = json!({"layout_id": layout_id, "warm_start_plan": bad, "parameters": {"population": 4, "generations": 2}});
+            check(app.post("/v1/jobs", &body).await, format!("warm start {p} = {j}")).await;
+        }
+    }
+    for query in ["page_size=-1", "page_size=1e3", "page_token=%00", "status=", "page_size=4294967296"] {
+        check(app.get(&format!("/v1/jobs?{query}")).await, query.to_string()).await;
+    }
+    for query in ["from=18446744073709551615", "from=x", "limit=-5"] {
+        let r = app.get(&format!("/v1/jobs/none/generations?{query}")).await;
+        check(r, query.to_string()).await;
+    }
+    let r = app
+        .client
+        .get(app.url("/v1/jobs/none/events"))
+        .header("Last-Event-ID", "18446744073709551615")
+        .send()
+        .await
+        .unwrap();
+    check(r, "last event id".into()).await;
+    app.stop().await;
+}

@@ -89,7 +89,9 @@ fn api_router() -> OpenApiRouter<AppState> {
 
 /// The OpenAPI document.
 pub fn openapi() -> utoipa::openapi::OpenApi {
-    api_router().split_for_parts().1
+    let mut doc = api_router().split_for_parts().1;
+    openapi::add_unauthorized(&mut doc);
+    doc
 }
 
 /// The OpenAPI document as committed in `openapi/openapi.json`.
@@ -109,7 +111,8 @@ async fn method_not_allowed() -> ApiError {
 
 /// The whole application router.
 pub fn router(state: AppState) -> Router {
-    let (api, doc) = api_router().split_for_parts();
+    let (api, _) = api_router().split_for_parts();
+    let doc = openapi();
     let spec = openapi_json();
     api.route("/openapi.json", get(move || async move { ([(header::CONTENT_TYPE, "application/json")], spec) }))
         .merge(SwaggerUi::new("/docs").url("/docs/openapi.json", doc))

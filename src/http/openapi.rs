@@ -48,3 +48,24 @@ impl Modify for BearerAuth {
         );
     }
 }
+
+/// Documents the 401 answer on every operation that needs the bearer token
+/// when auth is on (all but the health checks).
+pub fn add_unauthorized(doc: &mut utoipa::openapi::OpenApi) {
+    use utoipa::openapi::{ContentBuilder, Ref, ResponseBuilder};
+    let response = ResponseBuilder::new()
+        .description("Auth is on and the bearer token is missing or wrong.")
+        .content(
+            super::error::PROBLEM_JSON,
+            ContentBuilder::new().schema(Some(Ref::from_schema_name("Problem"))).build(),
+        )
+        .build();
+    for (path, item) in doc.paths.paths.iter_mut() {
+        if super::auth::is_public(path) {
+            continue;
+        }
+        for op in [&mut item.get, &mut item.post, &mut item.put, &mut item.delete].into_iter().flatten() {
+            op.responses.responses.entry("401".to_string()).or_insert_with(|| response.clone().into());
+        }
+    }
+}
