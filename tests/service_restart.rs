@@ -2,12 +2,11 @@
 //! generation-bounded job killed with SIGKILL, resumed, stopped with SIGTERM
 //! and resumed again ends with exactly the result of an uninterrupted run.
 
-use std::io::{BufRead, BufReader};
 use std::path::Path;
-use std::process::{Child, Command, Stdio};
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
+use app::binary::Server;
 use serde_json::{Value, json};
 use sqlx::sqlite::SqliteConnectOptions;
 use sqlx::{ConnectOptions, Connection};
@@ -16,67 +15,13 @@ use weldpath::domain::optimizer::params::ParameterRequest;
 use weldpath::domain::optimizer::report::result_details;
 use weldpath::domain::optimizer::solver::{NoObserver, Solver};
 
+mod app;
+
 const POPULATION: usize = 16;
 const GENERATIONS: u64 = 250;
 const SEED: u64 = 11;
 
-/// The binary serving on a free port; killed when dropped.
-struct Server {
-    child: Child,
-    base: String,
-}
-
-impl Server {
-    fn start(db: &Path) -> Server {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_weldpath"))
-            .args(["serve", "--addr", "127.0.0.1:0", "--workers", "1", "--db"])
-            .arg(db)
-            .env("RUST_LOG", "info")
-            .env_remove("WELDPATH_API_TOKEN")
-            .stdout(Stdio::null())
-            .stderr(Stdio::piped())
-            .spawn()
-            .expect("the binary starts");
-        let stderr = child.stderr.take().unwrap();
-        let (tx, rx) = std::sync::mpsc::channel();
-        std::thread::spawn(move || {
-            for line in BufReader::new(stderr).lines().map_while(Result::ok) {
-                if let Some(addr) = line.split("addr=").nth(1).filter(|_| line.contains("listening")) {
-                    let _ = tx.send(addr.trim().to_string());
-                }
-            }
-        });
-        let addr = rx.recv_timeout(Duration::from_secs(30)).expect("the server logs its address");
-        Server { child, base: format!("http://{addr}") }
-    }
-
-    fn kill(&mut self) {
-        self.child.kill().expect("SIGKILL");
-        self.child.wait().expect("reaped");
-    }
-
-    fn terminate(&mut self) {
-        let status = Command::new("kill").args(["-TERM", &self.child.id().to_string()]).status().expect("kill runs");
-        assert!(status.success());
-        let started = Instant::now();
-        loop {
-            if let Some(code) = self.child.try_wait().expect("waitable") {
-                assert!(code.success(), "graceful exit, got {code}");
-                return;
-            }
-            assert!(started.elapsed() < Duration::from_secs(20), "no exit after SIGTERM");
-            std::thread::sleep(Duration::from_millis(20));
-        }
-    }
-}
-
-impl Drop for Server {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
-
+/// GET a URL as JSON.
 async fn get(client: &reqwest::Client, url: String) -> Value {
     client.get(url).send().await.unwrap().json().await.unwrap()
 }
@@ -150,7 +95,7 @@ async fn a_killed_job_resumes_from_its_checkpoint_with_the_same_result() {
     });
 
     // Start, submit, let it checkpoint, then SIGKILL.
-    let mut server = Server::start(&db);
+    let mut server = Server::start(&db, &[]);
     let body = json!({"layout": layout_doc, "parameters": {"population": POPULATION, "generations": GENERATIONS, "seed": SEED}});
     let r = client.post(format!("{}/v1/jobs", server.base)).json(&body).send().await.unwrap();
     assert_eq!(r.status(), 202);
@@ -161,14 +106,14 @@ async fn a_killed_job_resumes_from_its_checkpoint_with_the_same_result() {
     assert!((first as u64) < GENERATIONS, "killed mid-run");
 
     // Restart: the job resumes from the checkpoint; interrupt it again, gracefully.
-    let mut server = Server::start(&db);
+    let mut server = Server::start(&db, &[]);
     let second = wait_for_checkpoint(&client, &server, &db, &id, first).await;
     server.terminate();
     let after_term = checkpoint_generation(&db, &id).await.expect("a checkpoint after SIGTERM");
     assert!(after_term >= second);
 
     // Restart again: it finishes.
-    let server = Server::start(&db);
+    let server = Server::start(&db, &[]);
     let started = Instant::now();
     let done = loop {
         let body = get(&client, format!("{}/v1/jobs/{id}", server.base)).await;
@@ -190,4 +135,34 @@ async fn a_killed_job_resumes_from_its_checkpoint_with_the_same_result() {
     let gens: Vec<u64> = page["items"].as_array().unwrap().iter().map(|g| g["generation"].as_u64().unwrap()).collect();
     assert_eq!(gens, (0..=GENERATIONS).collect::<Vec<_>>());
     assert!(checkpoint_generation(&db, &id).await.is_none(), "a finished job keeps no checkpoint");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_binary_takes_its_settings_from_the_environment_and_runs_the_demo() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("demo.db");
+    let mut server = Server::start(&db, &[("WELDPATH_DEMO", "true"), ("WELDPATH_API_TOKEN", "tok")]);
+    let client = reqwest::Client::new();
+    let r = client.get(format!("{}/v1/jobs", server.base)).send().await.unwrap();
+    assert_eq!(r.status(), 401);
+    assert_eq!(client.get(format!("{}/healthz", server.base)).send().await.unwrap().status(), 200);
+    let jobs: Value =
+        client.get(format!("{}/v1/jobs", server.base)).bearer_auth("tok").send().await.unwrap().json().await.unwrap();
+    let job = &jobs["items"][0];
+    assert!(matches!(job["status"].as_str(), Some("queued" | "running")), "{jobs}");
+    let layout_id = job["layout_id"].as_str().unwrap();
+    let layout: Value = client
+        .get(format!("{}/v1/layouts/{layout_id}", server.base))
+        .bearer_auth("tok")
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(
+        layout["welds"].as_u64(),
+        Some(Layout::from_json_str(weldpath::service::DEMO_LAYOUT).unwrap().welds.len() as u64)
+    );
+    server.terminate();
 }

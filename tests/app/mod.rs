@@ -2,6 +2,8 @@
 //! (zero-to-production's `spawn_app`), plus small HTTP helpers.
 #![allow(dead_code)]
 
+pub mod binary;
+
 use std::time::{Duration, Instant};
 
 use reqwest::{Client, Response, StatusCode};
