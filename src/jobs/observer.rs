@@ -19,10 +19,11 @@ pub const CHECKPOINT_EVERY: Duration = Duration::from_secs(2);
 /// A checkpoint is taken at least every this many generations.
 pub const CHECKPOINT_GENERATIONS: u64 = 250;
 
-/// Keep ranked values of generation `g` only when `g % stride == 0`: at most
-/// [`MAX_RANKED_GENERATIONS`] of the generations `0..=limit`.
+/// Keep ranked values of generation `g` only when `g % stride == 0`: every
+/// generation of runs up to [`MAX_RANKED_GENERATIONS`] generations, and at
+/// most that many evenly spaced ones of the generations `0..=limit` of longer runs.
 pub fn ranked_stride(limit: u64) -> u64 {
-    limit.saturating_add(1).div_ceil(MAX_RANKED_GENERATIONS).max(1)
+    if limit <= MAX_RANKED_GENERATIONS { 1 } else { limit.saturating_add(1).div_ceil(MAX_RANKED_GENERATIONS) }
 }
 
 /// Observes one job's run.
@@ -105,8 +106,11 @@ mod tests {
         for limit in [1u64, 10, 999, 1000, 1001, 4321, 10_000_000] {
             let stride = ranked_stride(limit);
             let kept = (0..=limit).filter(|g| g.is_multiple_of(stride)).count() as u64;
-            assert!(kept <= MAX_RANKED_GENERATIONS, "limit {limit}: {kept}");
-            assert!(limit >= MAX_RANKED_GENERATIONS || kept == limit + 1, "limit {limit}: all kept");
+            if limit <= MAX_RANKED_GENERATIONS {
+                assert_eq!(kept, limit + 1, "limit {limit}: all kept");
+            } else {
+                assert!((MAX_RANKED_GENERATIONS / 2..=MAX_RANKED_GENERATIONS).contains(&kept), "limit {limit}: {kept}");
+            }
         }
     }
 }
