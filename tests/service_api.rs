@@ -757,3 +757,29 @@ async fn no_input_gives_a_server_error() {
     check(r, "last event id".into()).await;
     app.stop().await;
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn long_runs_keep_ranked_values_for_at_most_1000_generations() {
+    let app = spawn_app().await;
+    let layout_id = app.store_layout(&example_json("tiny-wait.json")).await;
+    let body = json!({"layout_id": layout_id, "parameters": {"population": 4, "generations": 2500, "stagnation_generations": 100000}});
+    let job = app.submit(&body).await;
+    let id = job["id"].as_str().unwrap();
+    assert_eq!(app.wait_finished(id).await["status"], "succeeded");
+    let (mut all, mut from) = (Vec::new(), Some(0));
+    while let Some(f) = from {
+        let (status, page) = app.get_json(&format!("/v1/jobs/{id}/generations?from={f}&limit=1000")).await;
+        assert_eq!(status, StatusCode::OK);
+        all.extend(page["items"].as_array().unwrap().clone());
+        from = page["next_from"].as_u64();
+    }
+    assert_eq!(all.len(), 2501, "best, mean and worst of every generation");
+    assert!(all.iter().all(|g| g["best_objective"].is_number() && g["worst_objective"].is_number()));
+    let ranked: Vec<u64> =
+        all.iter().filter(|g| g["ranked"].is_array()).map(|g| g["generation"].as_u64().unwrap()).collect();
+    assert!(ranked.len() <= 1000 && ranked.len() >= 500, "{} generations keep ranked values", ranked.len());
+    let gaps: HashSet<u64> = ranked.windows(2).map(|w| w[1] - w[0]).collect();
+    assert_eq!(gaps.len(), 1, "evenly spaced");
+    assert_eq!(ranked[0], 0);
+    app.stop().await;
+}
