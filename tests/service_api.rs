@@ -783,3 +783,37 @@ async fn long_runs_keep_ranked_values_for_at_most_1000_generations() {
     assert_eq!(ranked[0], 0);
     app.stop().await;
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_queued_job_wider_than_the_pool_still_runs_after_a_restart_with_fewer_workers() {
+    use weldpath::service::{Config, Service};
+    let dir = tempfile::tempdir().unwrap();
+    let config = |workers| Config {
+        addr: "127.0.0.1:0".into(),
+        db: dir.path().join("w.db"),
+        workers,
+        limits: Limits::default(),
+        token: None,
+        demo: false,
+    };
+    let client = reqwest::Client::new();
+    let wide = Service::start(config(2)).await.unwrap();
+    let body = json!({"layout": example_json("tiny-wait.json"), "parameters": {"population": 4, "generations": 300, "threads": 2}});
+    let r = client.post(format!("http://{}/v1/jobs", wide.addr())).json(&body).send().await.unwrap();
+    assert_eq!(r.status(), StatusCode::ACCEPTED);
+    let id = r.json::<Value>().await.unwrap()["id"].as_str().unwrap().to_string();
+    wide.stop().await;
+
+    let narrow = Service::start(config(1)).await.unwrap();
+    let started = Instant::now();
+    loop {
+        let job: Value =
+            client.get(format!("http://{}/v1/jobs/{id}", narrow.addr())).send().await.unwrap().json().await.unwrap();
+        if job["status"] == "succeeded" {
+            break;
+        }
+        assert!(started.elapsed() < Duration::from_secs(30), "{job}");
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    narrow.stop().await;
+}

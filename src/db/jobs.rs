@@ -306,7 +306,7 @@ impl Db {
              RETURNING id, layout, parameters, warm_start_plan, threads",
         )
         .bind(now())
-        .bind(free_slots as i64)
+        .bind(i64::try_from(free_slots).unwrap_or(i64::MAX))
         .fetch_optional(self.writer())
         .await?;
         Ok(row)

@@ -84,6 +84,7 @@ impl JobPool {
         let scheduler = Scheduler {
             db: db.clone(),
             slots: Arc::new(Semaphore::new(workers)),
+            total_slots: workers,
             wake: wake.clone(),
             controls: controls.clone(),
             workers: to_workers,

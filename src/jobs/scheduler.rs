@@ -20,6 +20,8 @@ pub struct Scheduler {
     pub db: Db,
     /// Free worker slots.
     pub slots: Arc<Semaphore>,
+    /// All worker slots.
+    pub total_slots: usize,
     /// Woken on submission and when slots free up.
     pub wake: Arc<Notify>,
     /// Every job's stop flags.
@@ -54,7 +56,10 @@ impl Scheduler {
         if free == 0 {
             return false;
         }
-        let job = match self.db.claim_job(free).await {
+        // With every slot free, the oldest job is claimed whatever it asks
+        // for: a job queued under a larger `--workers` must not block the queue.
+        let fits = if free >= self.total_slots { usize::MAX } else { free };
+        let job = match self.db.claim_job(fits).await {
             Ok(Some(job)) => job,
             Ok(None) => return false,
             Err(e) => {
@@ -62,7 +67,7 @@ impl Scheduler {
                 return false;
             }
         };
-        let needed = u32::try_from(job.threads).unwrap_or(u32::MAX).max(1);
+        let needed = u32::try_from(job.threads).unwrap_or(u32::MAX).clamp(1, u32::try_from(free).unwrap_or(u32::MAX));
         // Only the scheduler takes permits, so `needed <= free` are available.
         let Ok(permit) = self.slots.clone().try_acquire_many_owned(needed) else {
             tracing::error!(job = %job.id, "worker slots vanished; the job goes back to the queue at restart");
