@@ -5,6 +5,7 @@
 pub mod input;
 pub mod naive;
 pub mod robustness;
+pub mod serve;
 pub mod simulate;
 pub mod solve;
 
@@ -43,6 +44,11 @@ pub enum Command {
     Robustness(robustness::RobustnessArgs),
     /// Print the naive baseline plan of a layout as JSON.
     Naive(naive::NaiveArgs),
+    /// Run the HTTP service: layouts, optimization jobs, simulation.
+    Serve(serve::ServeArgs),
+    /// Print the OpenAPI document of the HTTP service.
+    #[command(hide = true)]
+    Openapi,
 }
 
 /// Why a command failed; decides the exit code.
@@ -94,5 +100,10 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Solve(args) => solve::run(args),
         Command::Robustness(args) => robustness::run(args),
         Command::Naive(args) => naive::run(args),
+        Command::Serve(args) => serve::run(args),
+        Command::Openapi => {
+            print!("{}", crate::http::openapi_json());
+            Ok(())
+        }
     }
 }
