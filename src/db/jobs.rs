@@ -320,6 +320,13 @@ impl Db {
         Ok(rows)
     }
 
+    /// The job's own copy of its layout document, if the job exists.
+    pub async fn job_layout(&self, id: &str) -> Result<Option<Value>, DbError> {
+        let row: Option<(Json<Value>,)> =
+            sqlx::query_as("SELECT layout FROM jobs WHERE id = ?").bind(id).fetch_optional(&self.reader).await?;
+        Ok(row.map(|(Json(v),)| v))
+    }
+
     /// The job's status, if the job exists.
     pub async fn job_status(&self, id: &str) -> Result<Option<JobStatus>, DbError> {
         let row: Option<(JobStatus,)> =

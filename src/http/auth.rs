@@ -8,9 +8,12 @@ use axum::response::{IntoResponse, Response};
 use super::AppState;
 use super::error::{ApiError, ProblemType};
 
-/// Whether a path is open without a token: health checks and the docs UI's assets.
+/// Whether a path is open without a token: health checks, and the docs UI's
+/// and the viewer's static assets.
 pub fn is_public(path: &str) -> bool {
-    matches!(path, "/healthz" | "/readyz" | "/docs") || path.starts_with("/docs/")
+    matches!(path, "/healthz" | "/readyz" | "/docs")
+        || path.starts_with("/docs/")
+        || super::viewer::is_viewer_asset(path)
 }
 
 /// Compares in time independent of where the inputs differ.

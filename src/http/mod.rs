@@ -13,6 +13,8 @@ pub mod openapi;
 pub mod pagination;
 pub mod progress;
 pub mod simulate;
+pub mod trace;
+pub mod viewer;
 
 use std::sync::Arc;
 
@@ -80,6 +82,7 @@ fn api_router() -> OpenApiRouter<AppState> {
         .routes(routes!(progress::list_generations))
         .routes(routes!(progress::job_events))
         .routes(routes!(progress::job_result))
+        .routes(routes!(trace::job_trace))
         .routes(routes!(simulate::simulate))
         .routes(routes!(simulate::compare))
         .routes(routes!(health::healthz))
@@ -116,6 +119,7 @@ pub fn router(state: AppState) -> Router {
     let spec = openapi_json();
     api.route("/openapi.json", get(move || async move { ([(header::CONTENT_TYPE, "application/json")], spec) }))
         .merge(SwaggerUi::new("/docs").url("/docs/openapi.json", doc))
+        .merge(viewer::routes())
         .fallback(not_found)
         .method_not_allowed_fallback(method_not_allowed)
         .layer(DefaultBodyLimit::max(state.limits.max_body_bytes))

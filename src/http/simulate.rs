@@ -1,13 +1,15 @@
 //! `/v1/simulate`: evaluate plans synchronously, as `weldpath simulate` does.
 
 use axum::extract::State;
+use axum::response::{IntoResponse, Response};
 use serde_json::Value;
 
 use super::AppState;
 use super::dto::{CompareRequest, Comparison, SimulateRequest, SimulationSummary};
 use super::error::{ApiError, Problem};
-use super::extract::ApiJson;
+use super::extract::{ApiJson, ApiQuery};
 use super::layouts::request_layout;
+use super::trace::{TraceFile, parse_format, trace_response};
 use crate::domain::layout::Layout;
 use crate::domain::plan::Plan;
 use crate::domain::simulator::{DEFAULT_LAMBDA, Simulator};
@@ -41,11 +43,24 @@ fn plan(layout: &Layout, doc: &Value, prefix: &str) -> Result<Plan, ApiError> {
     Plan::from_value(layout, doc).map_err(|p| ApiError::problems(prefix, p))
 }
 
-/// Simulates one plan and returns its summary.
+/// `?trace=`: answer with the plan's trace instead of its summary.
+#[derive(Debug, Clone, serde::Deserialize, utoipa::IntoParams)]
+#[into_params(parameter_in = Query)]
+pub struct SimulateQuery {
+    /// `json`, `chrome` or `csv`: return the trace in that format.
+    pub trace: Option<String>,
+}
+
+/// Simulates one plan and returns its summary, or with `?trace=` its trace.
 #[utoipa::path(
-    post, path = "/v1/simulate", tag = "simulate", request_body = SimulateRequest,
+    post, path = "/v1/simulate", tag = "simulate", request_body = SimulateRequest, params(SimulateQuery),
     responses(
-        (status = 200, description = "The plan's summary, as `weldpath simulate` prints it.", body = SimulationSummary),
+        (status = 200, description = "The plan's summary, as `weldpath simulate` prints it; with `?trace=json|chrome|csv`, its trace in that format.",
+            content(
+                (SimulationSummary = "application/json"),
+                (TraceFile = "application/json"),
+                (String = "text/csv"),
+            )),
         (status = 400, description = "Malformed JSON.", body = Problem, content_type = "application/problem+json"),
         (status = 413, description = "Body too large.", body = Problem, content_type = "application/problem+json"),
         (status = 415, description = "Not `application/json`.", body = Problem, content_type = "application/problem+json"),
@@ -54,13 +69,18 @@ fn plan(layout: &Layout, doc: &Value, prefix: &str) -> Result<Plan, ApiError> {
 )]
 pub async fn simulate(
     State(state): State<AppState>,
+    ApiQuery(query): ApiQuery<SimulateQuery>,
     ApiJson(request): ApiJson<SimulateRequest>,
-) -> Result<ApiJson<SimulationSummary>, ApiError> {
+) -> Result<Response, ApiError> {
+    let trace = query.trace.as_deref().map(|f| parse_format(Some(f), "trace")).transpose()?;
     let lambda = lambda(request.lambda)?;
     let layout = request_layout(&state, request.layout_id.as_deref(), request.layout.as_ref()).await?;
     let p = plan(&layout, &request.plan, "/plan")?;
+    if let Some(format) = trace {
+        return trace_response(layout, p, lambda, format).await;
+    }
     let mut summaries = summarize(layout, vec![p], lambda).await?;
-    summaries.pop().map(ApiJson).ok_or_else(|| ApiError::internal(&"no summary"))
+    summaries.pop().map(|s| ApiJson(s).into_response()).ok_or_else(|| ApiError::internal(&"no summary"))
 }
 
 /// Simulates two plans and returns both summaries and their differences (b − a).

@@ -1,0 +1,123 @@
+//! Trace downloads: a finished job's best plan, or any plan, rendered as
+//! the native JSON, Chrome trace events or CSV. Traces are regenerated
+//! deterministically from the plan and the job's own layout copy; none is
+//! stored as a file and no request names a path.
+
+use axum::extract::{Path, State};
+use axum::http::header;
+use axum::response::{IntoResponse, Response};
+use serde::Deserialize;
+use serde_json::Value;
+use utoipa::IntoParams;
+
+use super::AppState;
+use super::error::{ApiError, Problem};
+use super::extract::ApiQuery;
+use crate::db::jobs::JobStatus;
+use crate::domain::export::{TraceFormat, render_trace};
+use crate::domain::layout::Layout;
+use crate::domain::plan::Plan;
+
+/// `?format=`: the trace format.
+#[derive(Debug, Clone, Deserialize, IntoParams)]
+#[into_params(parameter_in = Query)]
+pub struct TraceQuery {
+    /// `json` (default), `chrome` or `csv`.
+    pub format: Option<String>,
+}
+
+/// Parses a trace format named in a query parameter.
+pub fn parse_format(value: Option<&str>, parameter: &str) -> Result<TraceFormat, ApiError> {
+    match value {
+        None => Ok(TraceFormat::Json),
+        Some(s) => s.parse().map_err(|e: String| ApiError::invalid(format!("?{parameter}"), e)),
+    }
+}
+
+/// Renders `plan`'s trace on the blocking pool and answers with its content type.
+pub async fn trace_response(
+    layout: Layout,
+    plan: Plan,
+    lambda: f64,
+    format: TraceFormat,
+) -> Result<Response, ApiError> {
+    let body = tokio::task::spawn_blocking(move || render_trace(&layout, &plan, lambda, format))
+        .await
+        .map_err(|e| ApiError::internal(&e))?
+        .map_err(|e| ApiError::internal(&e))?;
+    Ok(([(header::CONTENT_TYPE, format.content_type())], body).into_response())
+}
+
+/// The layout and best plan of a finished job, with its λ.
+pub async fn job_plan(state: &AppState, id: &str) -> Result<(Layout, Value, f64), ApiError> {
+    let job = state.db.job(id).await?.ok_or_else(|| ApiError::not_found("job", id))?;
+    if !job.status.is_finished() {
+        return Err(ApiError::conflict(format!(
+            "the job is {}; its trace exists once it finishes",
+            job.status.as_str()
+        )));
+    }
+    let result = state.db.result(id).await?.ok_or_else(|| match job.status {
+        JobStatus::Failed => ApiError::conflict("the job failed; it has no plan"),
+        _ => ApiError::conflict("the job was cancelled before it started; it has no plan"),
+    })?;
+    let doc = state.db.job_layout(id).await?.ok_or_else(|| ApiError::not_found("job", id))?;
+    let layout = Layout::from_value(&doc).map_err(|e| ApiError::internal(&e))?;
+    Ok((layout, result, job.parameters.lambda))
+}
+
+/// The trace of a finished job's best plan.
+#[utoipa::path(
+    get, path = "/v1/jobs/{id}/trace", tag = "jobs",
+    params(("id" = String, Path, description = "The job's id."), TraceQuery),
+    responses(
+        (status = 200, description = "The trace. `json`: the native trace (`TraceFile`); `chrome`: Chrome Trace Event Format for Perfetto or chrome://tracing; `csv`: one row per motion.",
+            content(
+                (TraceFile = "application/json"),
+                (String = "text/csv"),
+            )),
+        (status = 404, description = "No such job.", body = Problem, content_type = "application/problem+json"),
+        (status = 409, description = "The job has not finished, or has no plan.", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "Unknown format.", body = Problem, content_type = "application/problem+json"),
+    )
+)]
+pub async fn job_trace(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    ApiQuery(query): ApiQuery<TraceQuery>,
+) -> Result<Response, ApiError> {
+    let format = parse_format(query.format.as_deref(), "format")?;
+    let (layout, result, lambda) = job_plan(&state, &id).await?;
+    let plan_doc = result.get("plan").cloned().unwrap_or(Value::Null);
+    let plan = Plan::from_value(&layout, &plan_doc).map_err(|e| ApiError::internal(&e))?;
+    trace_response(layout, plan, lambda, format).await
+}
+
+/// The native trace file, as `weldpath simulate --trace` writes it: the cell,
+/// boundary regions, occupancy intervals, summary, motions and deadlocks.
+#[derive(utoipa::ToSchema)]
+#[allow(dead_code)]
+pub struct TraceFile {
+    /// Always `weldpath-trace`.
+    format: String,
+    /// Format version.
+    version: u32,
+    /// Table, robots with reach, workpieces, welds in world coordinates.
+    #[schema(value_type = Object)]
+    cell: Value,
+    /// `[{id, robots: [a, b], min, max}]`, numbered `B1, B2, …` by robot pair.
+    #[schema(value_type = Vec<Object>)]
+    boundary_regions: Value,
+    /// `[{region, robot, start, end}]`: while a robot's torch is inside a region.
+    #[schema(value_type = Vec<Object>)]
+    occupancy: Value,
+    /// The summary, as `weldpath simulate` prints it.
+    #[schema(value_type = Object)]
+    summary: Value,
+    /// `[{robot, weld, kind, start, end, from, to, wait_before, waited_for, deadlock}]`.
+    #[schema(value_type = Vec<Object>)]
+    motions: Value,
+    /// `[{time, robot, involved}]`.
+    #[schema(value_type = Vec<Object>)]
+    deadlocks: Value,
+}
