@@ -246,6 +246,49 @@ pub struct SolveResult {
     pub robots: Vec<RobotResult>,
 }
 
+/// Where a run stands, for deciding whether it should stop.
+pub(crate) struct Progress {
+    /// Generations completed.
+    pub generation: u64,
+    /// Wall time so far, s.
+    pub elapsed_s: f64,
+    /// Generations without improvement.
+    pub stagnation: u64,
+    /// The best objective so far.
+    pub best_objective: f64,
+}
+
+/// The first limit of `p` that `progress` has reached, or the cancellation,
+/// in the order: cancelled, target, generations, time, stagnation.
+pub(crate) fn limit_reached(p: &Parameters, progress: &Progress, cancel: &AtomicBool) -> Option<StopReason> {
+    if cancel.load(Ordering::Relaxed) {
+        Some(StopReason::Cancelled)
+    } else if p.target_objective.is_some_and(|t| progress.best_objective <= t) {
+        Some(StopReason::Target)
+    } else if progress.generation >= p.generations {
+        Some(StopReason::Generations)
+    } else if p.time_limit_s.is_some_and(|t| progress.elapsed_s >= t) {
+        Some(StopReason::TimeLimit)
+    } else if progress.stagnation >= p.stagnation_generations {
+        Some(StopReason::Stagnation)
+    } else {
+        None
+    }
+}
+
+/// A pool of `threads` named threads for fitness evaluation, or none for one thread.
+pub(crate) fn thread_pool(threads: usize, name: &'static str) -> Result<Option<rayon::ThreadPool>, SolverError> {
+    if threads <= 1 {
+        return Ok(None);
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .thread_name(move |i| format!("{name}-{i}"))
+        .build()
+        .map(Some)
+        .map_err(|_| SolverError::Threads(threads))
+}
+
 /// The per-offspring generator for generation `g`, offspring `i`.
 pub(crate) fn stream(seed: u64, g: u64, i: u64) -> GaRng {
     let mut x = seed ^ 0x6a09_e667_f3bc_c908;
@@ -455,7 +498,7 @@ impl<'l> Solver<'l> {
         }
         let proxy = Proxy::new(layout);
         let shared = shared_welds(layout);
-        let pool = Self::pool(params.threads)?;
+        let pool = thread_pool(params.threads, "weldpath-ga")?;
         let ls_rate = if layout.interference.enabled { 0.3 } else { 1.0 };
         let mut master = GaRng::seed_from_u64(params.seed);
         let (source, base_plan) = match &warm_start {
@@ -520,24 +563,12 @@ impl<'l> Solver<'l> {
             layout,
             proxy: Proxy::new(layout),
             shared: shared_welds(layout),
-            pool: Self::pool(state.parameters.threads)?,
+            pool: thread_pool(state.parameters.threads, "weldpath-ga")?,
             started: Instant::now(),
             elapsed_before: state.elapsed_s,
             state,
             ls_rate,
         })
-    }
-
-    fn pool(threads: usize) -> Result<Option<rayon::ThreadPool>, SolverError> {
-        if threads <= 1 {
-            return Ok(None);
-        }
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .thread_name(|i| format!("weldpath-ga-{i}"))
-            .build()
-            .map(Some)
-            .map_err(|_| SolverError::Threads(threads))
     }
 
     /// The current state, for checkpoints.
@@ -652,20 +683,13 @@ impl<'l> Solver<'l> {
 
     /// Why the run should stop now, if it should.
     pub fn stop_reason(&self, cancel: &AtomicBool) -> Option<StopReason> {
-        let p = &self.state.parameters;
-        if cancel.load(Ordering::Relaxed) {
-            Some(StopReason::Cancelled)
-        } else if p.target_objective.is_some_and(|t| self.state.best.objective <= t) {
-            Some(StopReason::Target)
-        } else if self.state.generation >= p.generations {
-            Some(StopReason::Generations)
-        } else if p.time_limit_s.is_some_and(|t| self.elapsed() >= t) {
-            Some(StopReason::TimeLimit)
-        } else if self.state.stagnation >= p.stagnation_generations {
-            Some(StopReason::Stagnation)
-        } else {
-            None
-        }
+        let progress = Progress {
+            generation: self.state.generation,
+            elapsed_s: self.elapsed(),
+            stagnation: self.state.stagnation,
+            best_objective: self.state.best.objective,
+        };
+        limit_reached(&self.state.parameters, &progress, cancel)
     }
 
     /// Runs until a limit is reached or `cancel` is set, reporting every

@@ -7,7 +7,7 @@
 use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
 use std::collections::HashSet;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 use super::monte_carlo::{MonteCarloFigures, Perturbation, monte_carlo};
@@ -21,7 +21,8 @@ use crate::domain::optimizer::operators::{GaRng, shared_welds};
 use crate::domain::optimizer::params::{Parameters, Robustness};
 use crate::domain::optimizer::proxy::Proxy;
 use crate::domain::optimizer::solver::{
-    Baseline, BaselineSource, Genome, LS_PASSES, SolverError, StopReason, breed, initial_plans, stream,
+    Baseline, BaselineSource, Genome, LS_PASSES, Progress, SolverError, StopReason, breed, initial_plans,
+    limit_reached, stream, thread_pool,
 };
 use crate::domain::plan::Plan;
 use crate::domain::simulator::{SimulationError, Simulator};
@@ -329,7 +330,7 @@ impl<'l> RobustSolver<'l> {
             layout,
             proxy,
             shared,
-            pool: pool(params.threads)?,
+            pool: thread_pool(params.threads, "weldpath-robust")?,
             state: RobustState {
                 version: ROBUST_STATE_VERSION,
                 parameters: params,
@@ -386,7 +387,7 @@ impl<'l> RobustSolver<'l> {
             layout,
             proxy: Proxy::new(layout),
             shared: shared_welds(layout),
-            pool: pool(state.parameters.threads)?,
+            pool: thread_pool(state.parameters.threads, "weldpath-robust")?,
             started: Instant::now(),
             elapsed_before: state.elapsed_s,
             state,
@@ -514,21 +515,13 @@ impl<'l> RobustSolver<'l> {
 
     /// Why the run should stop now, if it should.
     pub fn stop_reason(&self, cancel: &AtomicBool) -> Option<StopReason> {
-        let p = &self.state.parameters;
-        let best = self.record().best_objective;
-        if cancel.load(Ordering::Relaxed) {
-            Some(StopReason::Cancelled)
-        } else if p.target_objective.is_some_and(|t| best <= t) {
-            Some(StopReason::Target)
-        } else if self.state.generation >= p.generations {
-            Some(StopReason::Generations)
-        } else if p.time_limit_s.is_some_and(|t| self.elapsed() >= t) {
-            Some(StopReason::TimeLimit)
-        } else if self.state.stagnation >= p.stagnation_generations {
-            Some(StopReason::Stagnation)
-        } else {
-            None
-        }
+        let progress = Progress {
+            generation: self.state.generation,
+            elapsed_s: self.elapsed(),
+            stagnation: self.state.stagnation,
+            best_objective: self.record().best_objective,
+        };
+        limit_reached(&self.state.parameters, &progress, cancel)
     }
 
     /// Runs until a limit is reached or `cancel` is set.
@@ -627,16 +620,4 @@ pub fn knee_point(points: &[Point]) -> usize {
             di.total_cmp(&dj).then(j.cmp(&i))
         })
         .unwrap_or(0)
-}
-
-fn pool(threads: usize) -> Result<Option<rayon::ThreadPool>, SolverError> {
-    if threads <= 1 {
-        return Ok(None);
-    }
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .thread_name(|i| format!("weldpath-robust-{i}"))
-        .build()
-        .map(Some)
-        .map_err(|_| SolverError::Threads(threads))
 }
