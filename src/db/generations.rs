@@ -25,6 +25,12 @@ pub struct GenerationRow {
     pub worst_objective: f64,
     /// Every individual's J in rank order, when kept for this generation.
     pub ranked: Option<Vec<f32>>,
+    /// Robust jobs: the archive's front as (J, robustness) pairs by J, when kept for this generation.
+    pub front: Option<Vec<[f64; 2]>>,
+    /// Robust jobs: the number of points in the archive's front.
+    pub front_size: Option<u32>,
+    /// Robust jobs: the front's hypervolume against the fixed reference point.
+    pub hypervolume: Option<f64>,
 }
 
 /// The stored form of [`GenerationRow`].
@@ -39,6 +45,9 @@ struct Row {
     mean_objective: f64,
     worst_objective: f64,
     ranked: Option<Vec<u8>>,
+    front: Option<Vec<u8>>,
+    front_size: Option<i64>,
+    hypervolume: Option<f64>,
 }
 
 impl From<Row> for GenerationRow {
@@ -53,6 +62,9 @@ impl From<Row> for GenerationRow {
             mean_objective: r.mean_objective,
             worst_objective: r.worst_objective,
             ranked: r.ranked.map(|b| decode_f32(&b)),
+            front: r.front.map(|b| decode_pairs(&b)),
+            front_size: r.front_size.map(|n| u32::try_from(n.max(0)).unwrap_or(u32::MAX)),
+            hypervolume: r.hypervolume,
         }
     }
 }
@@ -67,14 +79,33 @@ pub fn decode_f32(bytes: &[u8]) -> Vec<f32> {
     bytes.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect()
 }
 
+/// Packs (a, b) pairs as little-endian f64, a then b.
+pub fn encode_pairs(pairs: &[[f64; 2]]) -> Vec<u8> {
+    pairs.iter().flat_map(|p| p.iter().flat_map(|v| v.to_le_bytes())).collect()
+}
+
+/// Unpacks little-endian f64 pairs; a trailing partial pair is ignored.
+pub fn decode_pairs(bytes: &[u8]) -> Vec<[f64; 2]> {
+    let value = |c: &[u8]| f64::from_le_bytes(c.try_into().unwrap_or([0; 8]));
+    bytes.chunks_exact(16).map(|c| [value(&c[..8]), value(&c[8..])]).collect()
+}
+
+/// The columns of [`Row`].
+macro_rules! generation_columns {
+    () => {
+        "generation, elapsed_s, evaluations, best_objective, best_makespan, best_deadlocks, \
+         mean_objective, worst_objective, ranked, front, front_size, hypervolume"
+    };
+}
+
 impl Db {
     /// Up to `limit` generations of a job from generation `from` on, in order.
     pub async fn generations(&self, job_id: &str, from: u64, limit: u32) -> Result<Vec<GenerationRow>, DbError> {
-        let rows = sqlx::query_as::<_, Row>(
-            "SELECT generation, elapsed_s, evaluations, best_objective, best_makespan, best_deadlocks, \
-             mean_objective, worst_objective, ranked FROM generations \
-             WHERE job_id = ? AND generation >= ? ORDER BY generation LIMIT ?",
-        )
+        let rows = sqlx::query_as::<_, Row>(concat!(
+            "SELECT ",
+            generation_columns!(),
+            " FROM generations WHERE job_id = ? AND generation >= ? ORDER BY generation LIMIT ?"
+        ))
         .bind(job_id)
         .bind(i64::try_from(from).unwrap_or(i64::MAX))
         .bind(i64::from(limit))
@@ -85,11 +116,11 @@ impl Db {
 
     /// The latest stored generation of a job.
     pub async fn latest_generation(&self, job_id: &str) -> Result<Option<GenerationRow>, DbError> {
-        let row = sqlx::query_as::<_, Row>(
-            "SELECT generation, elapsed_s, evaluations, best_objective, best_makespan, best_deadlocks, \
-             mean_objective, worst_objective, ranked FROM generations \
-             WHERE job_id = ? ORDER BY generation DESC LIMIT 1",
-        )
+        let row = sqlx::query_as::<_, Row>(concat!(
+            "SELECT ",
+            generation_columns!(),
+            " FROM generations WHERE job_id = ? ORDER BY generation DESC LIMIT 1"
+        ))
         .bind(job_id)
         .fetch_optional(self.reader())
         .await?;
@@ -106,5 +137,12 @@ mod tests {
         let v = [1.5f32, -2.25, f32::INFINITY, 1e30];
         assert_eq!(decode_f32(&encode_f32(&v)), v);
         assert_eq!(decode_f32(&[0, 0, 128]), Vec::<f32>::new());
+    }
+
+    #[test]
+    fn f64_pair_blobs_round_trip() {
+        let v = [[1.5, -2.25], [f64::INFINITY, 1e300], [0.1 + 0.2, -0.0]];
+        assert_eq!(decode_pairs(&encode_pairs(&v)), v);
+        assert_eq!(decode_pairs(&[0; 20]), vec![[0.0, 0.0]]);
     }
 }

@@ -72,6 +72,12 @@ pub struct Progress {
     pub evaluations: u64,
     /// Wall time spent so far, s.
     pub elapsed_s: f64,
+    /// Robust jobs: the number of points in the archive's front.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub front_size: Option<u32>,
+    /// Robust jobs: the front's hypervolume.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hypervolume: Option<f64>,
 }
 
 /// A job as the API shows it.

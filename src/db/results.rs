@@ -1,4 +1,5 @@
-//! The `results` table: each finished job's best plan and summary.
+//! The `results` table: each finished job's best plan and summary; the
+//! `schedules` table: every schedule of a robust job's final front.
 
 use serde_json::Value;
 use sqlx::types::Json;
@@ -10,6 +11,17 @@ impl Db {
     pub async fn result(&self, job_id: &str) -> Result<Option<Value>, DbError> {
         let row: Option<(Json<Value>,)> = sqlx::query_as("SELECT summary FROM results WHERE job_id = ?")
             .bind(job_id)
+            .fetch_optional(self.reader())
+            .await?;
+        Ok(row.map(|(Json(v),)| v))
+    }
+
+    /// Schedule `n` of a finished robust job's final front: the point JSON with its plan.
+    pub async fn schedule(&self, job_id: &str, n: u64) -> Result<Option<Value>, DbError> {
+        let Ok(n) = i64::try_from(n) else { return Ok(None) };
+        let row: Option<(Json<Value>,)> = sqlx::query_as("SELECT point FROM schedules WHERE job_id = ? AND n = ?")
+            .bind(job_id)
+            .bind(n)
             .fetch_optional(self.reader())
             .await?;
         Ok(row.map(|(Json(v),)| v))

@@ -5,7 +5,7 @@ use serde_json::Value;
 use sqlx::types::Json;
 use std::collections::HashMap;
 
-use super::generations::{GenerationRow, encode_f32};
+use super::generations::{GenerationRow, encode_f32, encode_pairs};
 use super::jobs::{JobStatus, Progress};
 use super::{Db, DbError, now};
 
@@ -36,6 +36,8 @@ pub enum WriteOp {
         status: JobStatus,
         /// The best plan and the result summary, when there is a result.
         result: Option<(Value, Value)>,
+        /// Robust jobs: every point of the final front with its plan, in order.
+        schedules: Vec<Value>,
         /// Why it failed.
         error: Option<String>,
     },
@@ -57,8 +59,8 @@ impl Db {
                 WriteOp::Generation { job_id, row } => {
                     sqlx::query(
                         "INSERT OR REPLACE INTO generations (job_id, generation, elapsed_s, evaluations, \
-                         best_objective, best_makespan, best_deadlocks, mean_objective, worst_objective, ranked) \
-                         VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                         best_objective, best_makespan, best_deadlocks, mean_objective, worst_objective, ranked, \
+                         front, front_size, hypervolume) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
                     )
                     .bind(job_id)
                     .bind(row.generation as i64)
@@ -70,6 +72,9 @@ impl Db {
                     .bind(row.mean_objective)
                     .bind(row.worst_objective)
                     .bind(row.ranked.as_deref().map(encode_f32))
+                    .bind(row.front.as_deref().map(encode_pairs))
+                    .bind(row.front_size.map(i64::from))
+                    .bind(row.hypervolume)
                     .execute(&mut *tx)
                     .await?;
                     let progress = Progress {
@@ -79,6 +84,8 @@ impl Db {
                         best_deadlocks: row.best_deadlocks,
                         evaluations: row.evaluations,
                         elapsed_s: row.elapsed_s,
+                        front_size: row.front_size,
+                        hypervolume: row.hypervolume,
                     };
                     latest.insert(job_id.as_str(), progress);
                 }
@@ -93,12 +100,20 @@ impl Db {
                     .execute(&mut *tx)
                     .await?;
                 }
-                WriteOp::Finish { job_id, status, result, error } => {
+                WriteOp::Finish { job_id, status, result, schedules, error } => {
                     if let Some((plan, summary)) = result {
                         sqlx::query("INSERT OR REPLACE INTO results (job_id, plan, summary) VALUES (?, ?, ?)")
                             .bind(job_id)
                             .bind(Json(plan))
                             .bind(Json(summary))
+                            .execute(&mut *tx)
+                            .await?;
+                    }
+                    for (n, point) in schedules.iter().enumerate() {
+                        sqlx::query("INSERT OR REPLACE INTO schedules (job_id, n, point) VALUES (?, ?, ?)")
+                            .bind(job_id)
+                            .bind(n as i64)
+                            .bind(Json(point))
                             .execute(&mut *tx)
                             .await?;
                     }

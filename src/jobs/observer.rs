@@ -2,6 +2,7 @@
 //! the writer task, thins out ranked values and takes checkpoints. It runs
 //! on the worker thread and never touches the database itself.
 
+use serde::Serialize;
 use std::sync::Arc;
 use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
@@ -11,8 +12,10 @@ use super::writer::WriteSender;
 use crate::db::generations::GenerationRow;
 use crate::db::writes::WriteOp;
 use crate::domain::optimizer::solver::{GenerationRecord, Observer, SolverState};
+use crate::domain::robust::solver::{RobustObserver, RobustRecord, RobustState};
 
-/// Most generations of one run that keep their ranked values.
+/// Most generations of one run that keep their ranked values (and, for
+/// robust jobs, their front).
 pub const MAX_RANKED_GENERATIONS: u64 = 1000;
 /// A checkpoint is taken at least this often.
 pub const CHECKPOINT_EVERY: Duration = Duration::from_secs(2);
@@ -43,57 +46,105 @@ pub struct JobObserver {
 }
 
 impl JobObserver {
-    /// An observer for a job whose run starts (or resumes) at `state`.
-    pub fn new(job_id: &str, writes: WriteSender, stats: Arc<Stats>, state: &SolverState) -> JobObserver {
+    /// An observer for a job whose run of at most `generations` generations
+    /// starts (or resumes) at `generation` with `evaluations` done.
+    pub fn new(
+        job_id: &str,
+        writes: WriteSender,
+        stats: Arc<Stats>,
+        generations: u64,
+        generation: u64,
+        evaluations: u64,
+    ) -> JobObserver {
         JobObserver {
             job_id: job_id.to_string(),
             writes,
             stats,
-            stride: ranked_stride(state.parameters.generations),
-            last_checkpoint: (Instant::now(), state.generation),
-            counted: state.evaluations,
+            stride: ranked_stride(generations),
+            last_checkpoint: (Instant::now(), generation),
+            counted: evaluations,
         }
     }
 
-    /// Sends a checkpoint of `state`.
-    pub fn checkpoint(&mut self, state: &SolverState) {
+    /// Sends a checkpoint of a solver state taken after `generation`.
+    pub fn checkpoint<S: Serialize>(&mut self, state: &S, generation: u64) {
         match serde_json::to_string(state) {
             Ok(text) => {
-                self.writes.send(WriteOp::Checkpoint {
-                    job_id: self.job_id.clone(),
-                    generation: state.generation,
-                    state: text,
-                });
-                self.last_checkpoint = (Instant::now(), state.generation);
+                self.writes.send(WriteOp::Checkpoint { job_id: self.job_id.clone(), generation, state: text });
+                self.last_checkpoint = (Instant::now(), generation);
             }
             Err(e) => tracing::error!(job = %self.job_id, error = %e, "cannot serialise a checkpoint"),
+        }
+    }
+
+    /// Whether generation `g` keeps its ranked values (and front).
+    fn keeps(&self, g: u64) -> bool {
+        g.is_multiple_of(self.stride)
+    }
+
+    /// Counts evaluations, stores the row and checkpoints when due.
+    fn record<S: Serialize>(&mut self, row: GenerationRow, state: &S) {
+        self.stats.evaluations.fetch_add(row.evaluations.saturating_sub(self.counted), Ordering::Relaxed);
+        self.counted = row.evaluations;
+        let g = row.generation;
+        self.writes.send(WriteOp::Generation { job_id: self.job_id.clone(), row });
+        let (at, generation) = self.last_checkpoint;
+        if at.elapsed() >= CHECKPOINT_EVERY || g >= generation + CHECKPOINT_GENERATIONS {
+            self.checkpoint(state, g);
         }
     }
 }
 
 impl Observer for JobObserver {
     fn on_generation(&mut self, r: &GenerationRecord, state: &SolverState) {
-        self.stats.evaluations.fetch_add(r.evaluations.saturating_sub(self.counted), Ordering::Relaxed);
-        self.counted = r.evaluations;
-        let ranked = r.generation.is_multiple_of(self.stride).then(|| r.ranked.iter().map(|&v| v as f32).collect());
-        self.writes.send(WriteOp::Generation {
-            job_id: self.job_id.clone(),
-            row: GenerationRow {
-                generation: r.generation,
-                elapsed_s: r.elapsed_s,
-                evaluations: r.evaluations,
-                best_objective: r.best_objective,
-                best_makespan: r.best_makespan,
-                best_deadlocks: r.best_deadlocks,
-                mean_objective: r.mean_objective,
-                worst_objective: r.worst_objective,
-                ranked,
-            },
-        });
-        let (at, generation) = self.last_checkpoint;
-        if at.elapsed() >= CHECKPOINT_EVERY || r.generation >= generation + CHECKPOINT_GENERATIONS {
-            self.checkpoint(state);
-        }
+        let ranked = self.keeps(r.generation).then(|| r.ranked.iter().map(|&v| v as f32).collect());
+        let row = GenerationRow {
+            generation: r.generation,
+            elapsed_s: r.elapsed_s,
+            evaluations: r.evaluations,
+            best_objective: r.best_objective,
+            best_makespan: r.best_makespan,
+            best_deadlocks: r.best_deadlocks,
+            mean_objective: r.mean_objective,
+            worst_objective: r.worst_objective,
+            ranked,
+            front: None,
+            front_size: None,
+            hypervolume: None,
+        };
+        self.record(row, state);
+    }
+}
+
+/// The figures a robust generation row shows as its "best": the fastest
+/// deadlock-free schedule of the archive, or the lowest-J one when none is
+/// deadlock-free; as (makespan, deadlocks).
+pub fn robust_best(state: &RobustState) -> (f64, u32) {
+    let items = || state.archive.entries.iter().map(|e| &e.item);
+    let fastest = items().filter(|m| m.deadlocks == 0).min_by(|a, b| a.makespan.total_cmp(&b.makespan));
+    let best = fastest.or_else(|| items().min_by(|a, b| a.objective.total_cmp(&b.objective)));
+    best.map_or((f64::INFINITY, 0), |m| (m.makespan, m.deadlocks))
+}
+
+impl RobustObserver for JobObserver {
+    fn on_generation(&mut self, r: &RobustRecord, state: &RobustState) {
+        let keep = self.keeps(r.generation);
+        let (best_makespan, best_deadlocks) = robust_best(state);
+        let row = GenerationRow {
+            generation: r.generation,
+            elapsed_s: r.elapsed_s,
+            evaluations: r.evaluations,
+            best_objective: r.best_objective,
+            best_makespan,
+            best_deadlocks,
+            mean_objective: r.mean_objective,
+            worst_objective: r.worst_objective,
+            ranked: keep.then(|| state.population.iter().map(|m| m.objective as f32).collect()),
+            front: keep.then(|| r.front.clone()),
+            front_size: Some(u32::try_from(r.front.len()).unwrap_or(u32::MAX)),
+            hypervolume: Some(r.hypervolume),
+        };
+        self.record(row, state);
     }
 }
 

@@ -14,9 +14,12 @@ use super::writer::WriteSender;
 use crate::db::jobs::{ClaimedJob, JobStatus};
 use crate::db::writes::WriteOp;
 use crate::domain::layout::Layout;
+use crate::domain::optimizer::params::Objective;
 use crate::domain::optimizer::report::result_details;
 use crate::domain::optimizer::solver::{Solver, SolverState, StopReason};
 use crate::domain::plan::Plan;
+use crate::domain::robust::report::{front_point, robust_summary};
+use crate::domain::robust::solver::{RobustSolver, RobustState};
 
 /// A claimed job handed to a worker, with the worker slots it holds.
 pub struct Assignment {
@@ -91,7 +94,13 @@ fn run_assignment(a: Assignment, ctx: &WorkerContext) {
         Ok(op) => op,
         Err(error) => {
             tracing::error!(job = %id, error = %error, "job failed");
-            WriteOp::Finish { job_id: id.clone(), status: JobStatus::Failed, result: None, error: Some(error) }
+            WriteOp::Finish {
+                job_id: id.clone(),
+                status: JobStatus::Failed,
+                result: None,
+                schedules: Vec::new(),
+                error: Some(error),
+            }
         }
     };
     if let WriteOp::Finish { status, .. } = &op {
@@ -107,29 +116,52 @@ fn run_assignment(a: Assignment, ctx: &WorkerContext) {
 }
 
 /// Runs the optimizer for a job; returns the final write (finish or requeue).
+/// The job's `objective` says which solver runs, and so which state its
+/// checkpoint holds.
 fn run_job(a: &Assignment, ctx: &WorkerContext) -> Result<WriteOp, String> {
-    let job_id = a.job.id.clone();
     let layout = Layout::from_value(&a.job.layout.0).map_err(|p| format!("stored layout is invalid: {p}"))?;
+    let warm = || -> Result<Option<Plan>, String> {
+        match &a.job.warm_start_plan {
+            Some(doc) => Plan::from_value(&layout, &doc.0)
+                .map(Some)
+                .map_err(|p| format!("stored warm-start plan is invalid: {p}")),
+            None => Ok(None),
+        }
+    };
+    match a.job.parameters.0.objective {
+        Objective::Makespan => run_makespan(a, ctx, &layout, warm),
+        Objective::Robust => run_robust(a, ctx, &layout, warm),
+    }
+}
+
+/// Runs the single-objective solver.
+fn run_makespan(
+    a: &Assignment,
+    ctx: &WorkerContext,
+    layout: &Layout,
+    warm: impl FnOnce() -> Result<Option<Plan>, String>,
+) -> Result<WriteOp, String> {
+    let job_id = a.job.id.clone();
     let mut solver = match &a.checkpoint {
         Some(text) => {
             let state: SolverState =
                 serde_json::from_str(text).map_err(|e| format!("cannot read the checkpoint: {e}"))?;
-            Solver::resume(&layout, state).map_err(|e| e.to_string())?
+            Solver::resume(layout, state).map_err(|e| e.to_string())?
         }
-        None => {
-            let warm = match &a.job.warm_start_plan {
-                Some(doc) => Some(
-                    Plan::from_value(&layout, &doc.0).map_err(|p| format!("stored warm-start plan is invalid: {p}"))?,
-                ),
-                None => None,
-            };
-            Solver::new(&layout, a.job.parameters.0.clone(), warm).map_err(|e| e.to_string())?
-        }
+        None => Solver::new(layout, a.job.parameters.0.clone(), warm()?).map_err(|e| e.to_string())?,
     };
-    let mut observer = JobObserver::new(&job_id, ctx.writes.clone(), ctx.stats.clone(), solver.state());
+    let s = solver.state();
+    let mut observer = JobObserver::new(
+        &job_id,
+        ctx.writes.clone(),
+        ctx.stats.clone(),
+        s.parameters.generations,
+        s.generation,
+        s.evaluations,
+    );
     let reason = solver.run(&mut observer, &a.control.stop).map_err(|e| e.to_string())?;
     if reason == StopReason::Cancelled && !a.control.is_cancelled() {
-        observer.checkpoint(solver.state());
+        observer.checkpoint(solver.state(), solver.state().generation);
         return Ok(WriteOp::Requeue { job_id });
     }
     let result = solver.result(reason).map_err(|e| e.to_string())?;
@@ -137,7 +169,47 @@ fn run_job(a: &Assignment, ctx: &WorkerContext) -> Result<WriteOp, String> {
     Ok(WriteOp::Finish {
         job_id,
         status,
-        result: Some((result.plan.to_value(&layout), result_details(&layout, &result))),
+        result: Some((result.plan.to_value(layout), result_details(layout, &result))),
+        schedules: Vec::new(),
         error: None,
     })
+}
+
+/// Runs the two-objective solver; the result is the robust summary, and
+/// every front point is stored as a schedule.
+fn run_robust(
+    a: &Assignment,
+    ctx: &WorkerContext,
+    layout: &Layout,
+    warm: impl FnOnce() -> Result<Option<Plan>, String>,
+) -> Result<WriteOp, String> {
+    let job_id = a.job.id.clone();
+    let mut solver = match &a.checkpoint {
+        Some(text) => {
+            let state: RobustState =
+                serde_json::from_str(text).map_err(|e| format!("cannot read the robust checkpoint: {e}"))?;
+            RobustSolver::resume(layout, state).map_err(|e| e.to_string())?
+        }
+        None => RobustSolver::new(layout, a.job.parameters.0.clone(), warm()?).map_err(|e| e.to_string())?,
+    };
+    let s = solver.state();
+    let mut observer = JobObserver::new(
+        &job_id,
+        ctx.writes.clone(),
+        ctx.stats.clone(),
+        s.parameters.generations,
+        s.generation,
+        s.evaluations,
+    );
+    let reason = solver.run(&mut observer, &a.control.stop).map_err(|e| e.to_string())?;
+    if reason == StopReason::Cancelled && !a.control.is_cancelled() {
+        observer.checkpoint(solver.state(), solver.state().generation);
+        return Ok(WriteOp::Requeue { job_id });
+    }
+    let result = solver.result(reason).map_err(|e| e.to_string())?;
+    let status = if reason == StopReason::Cancelled { JobStatus::Cancelled } else { JobStatus::Succeeded };
+    let summary = robust_summary(layout, &result);
+    let plan = summary["plan"].clone();
+    let schedules = result.front.iter().map(|p| front_point(layout, p, true)).collect();
+    Ok(WriteOp::Finish { job_id, status, result: Some((plan, summary)), schedules, error: None })
 }
