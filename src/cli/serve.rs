@@ -29,7 +29,8 @@ pub struct ServeArgs {
     /// Most welds in a layout.
     #[arg(long, env = "WELDPATH_MAX_WELDS", default_value_t = 5000)]
     pub max_welds: usize,
-    /// Largest population × generations of a job (default 10^8, e.g. population 100 for 10^6 generations).
+    /// Largest work of a job in simulations (default 10^8): population × generations, for robust
+    /// monte_carlo jobs × (mc_samples + 2), for robust jobs plus archive_size × final_samples.
     #[arg(long, env = "WELDPATH_MAX_WORK", default_value_t = 100_000_000)]
     pub max_work: u64,
     /// Store examples/trans-panel.json (compiled in) and start a job on it.

@@ -8,7 +8,7 @@ use utoipa::ToSchema;
 use crate::db::generations::GenerationRow;
 use crate::db::jobs::{JobRecord, JobStatus, Progress};
 use crate::db::layouts::LayoutRecord;
-use crate::domain::optimizer::params::{ParameterRequest, Parameters, Strategy};
+use crate::domain::optimizer::params::{Distribution, Objective, ParameterRequest, Parameters, Robustness, Strategy};
 use crate::domain::trace::Summary;
 
 /// A stored layout, without its document.
@@ -79,6 +79,56 @@ impl From<Strategy> for StrategyName {
     }
 }
 
+/// What a job optimizes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum ObjectiveName {
+    /// J = makespan + λ·deadlocks, one objective: the best plan.
+    Makespan,
+    /// The Pareto front of J against robustness (NSGA-II with an archive).
+    Robust,
+}
+
+/// The robustness measure of a robust job.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum RobustnessName {
+    /// The smallest time gap, s, between different robots on a boundary region (maximised).
+    Slack,
+    /// p95 makespan + λ × deadlock probability under perturbed durations (minimised).
+    MonteCarlo,
+}
+
+/// How motion durations are perturbed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum DistributionName {
+    /// Factor uniform in [1 − p, 1 + p].
+    Uniform,
+    /// Factor 1 + σ·z, z standard normal truncated to [−3, 3], at least 0.05.
+    Normal,
+}
+
+/// Converts between an API enum and its domain twin, both ways.
+macro_rules! mirror {
+    ($api:ident, $domain:ident, $($variant:ident),+) => {
+        impl From<$api> for $domain {
+            fn from(v: $api) -> $domain {
+                match v { $($api::$variant => $domain::$variant),+ }
+            }
+        }
+        impl From<$domain> for $api {
+            fn from(v: $domain) -> $api {
+                match v { $($domain::$variant => $api::$variant),+ }
+            }
+        }
+    };
+}
+
+mirror!(ObjectiveName, Objective, Makespan, Robust);
+mirror!(RobustnessName, Robustness, Slack, MonteCarlo);
+mirror!(DistributionName, Distribution, Uniform, Normal);
+
 /// Optimizer parameters as submitted; every one is optional.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
@@ -104,6 +154,20 @@ pub struct JobParameters {
     pub local_search: Option<bool>,
     /// Worker slots the job takes and threads it evaluates with (default 1).
     pub threads: Option<usize>,
+    /// `makespan` (default): the best plan; `robust`: the Pareto front of J against robustness.
+    pub objective: Option<ObjectiveName>,
+    /// Robust jobs: the second objective, `slack` (default) or `monte_carlo`.
+    pub robustness: Option<RobustnessName>,
+    /// Robust jobs: Monte Carlo scenarios per individual during the search, in [1, 100000] (default 30).
+    pub mc_samples: Option<usize>,
+    /// Robust jobs: Monte Carlo scenarios for each point of the final front, in [1, 1000000] (default 500).
+    pub final_samples: Option<usize>,
+    /// Robust jobs: perturbation of motion durations as a fraction in [0, 1]: p for uniform, σ for normal (default 0.1).
+    pub perturbation: Option<f64>,
+    /// Robust jobs: `uniform` (default) or `normal` perturbation factors.
+    pub distribution: Option<DistributionName>,
+    /// Robust jobs: most schedules the Pareto archive keeps, in [1, 10000] (default 100).
+    pub archive_size: Option<usize>,
 }
 
 impl From<&JobParameters> for ParameterRequest {
@@ -119,7 +183,13 @@ impl From<&JobParameters> for ParameterRequest {
             strategy: p.strategy.map(Strategy::from),
             local_search: p.local_search,
             threads: p.threads,
-            ..Default::default()
+            objective: p.objective.map(Objective::from),
+            robustness: p.robustness.map(Robustness::from),
+            mc_samples: p.mc_samples,
+            final_samples: p.final_samples,
+            perturbation: p.perturbation,
+            distribution: p.distribution.map(Distribution::from),
+            archive_size: p.archive_size,
         }
     }
 }
@@ -147,6 +217,20 @@ pub struct EffectiveParameters {
     pub local_search: bool,
     /// Worker slots and evaluation threads.
     pub threads: usize,
+    /// What the job optimizes.
+    pub objective: ObjectiveName,
+    /// The robustness measure (used by robust jobs).
+    pub robustness: RobustnessName,
+    /// Monte Carlo scenarios per individual during the search (robust jobs with `monte_carlo`).
+    pub mc_samples: usize,
+    /// Monte Carlo scenarios for each point of the final front (robust jobs).
+    pub final_samples: usize,
+    /// Perturbation fraction, p or σ (robust jobs).
+    pub perturbation: f64,
+    /// Perturbation distribution (robust jobs).
+    pub distribution: DistributionName,
+    /// Pareto archive capacity (robust jobs).
+    pub archive_size: usize,
 }
 
 impl From<&Parameters> for EffectiveParameters {
@@ -162,6 +246,13 @@ impl From<&Parameters> for EffectiveParameters {
             strategy: p.strategy.into(),
             local_search: p.local_search,
             threads: p.threads,
+            objective: p.objective.into(),
+            robustness: p.robust.robustness.into(),
+            mc_samples: p.robust.mc_samples,
+            final_samples: p.robust.final_samples,
+            perturbation: p.robust.perturbation,
+            distribution: p.robust.distribution.into(),
+            archive_size: p.robust.archive_size,
         }
     }
 }
@@ -224,7 +315,10 @@ impl From<JobState> for JobStatus {
     }
 }
 
-/// The latest generation's figures.
+/// The latest generation's figures. For robust jobs, `best_objective` is
+/// the best J in the Pareto archive and `best_makespan`/`best_deadlocks`
+/// describe its fastest deadlock-free schedule (the lowest-J one when none is
+/// deadlock-free); `front_size` and `hypervolume` are present.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct JobProgress {
     /// Generations completed.
@@ -239,6 +333,12 @@ pub struct JobProgress {
     pub evaluations: u64,
     /// Wall time spent so far, s.
     pub elapsed_s: f64,
+    /// Robust jobs only: points in the archive's Pareto front.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub front_size: Option<u32>,
+    /// Robust jobs only: the front's hypervolume against the reference point fixed at generation 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hypervolume: Option<f64>,
 }
 
 impl From<Progress> for JobProgress {
@@ -250,6 +350,8 @@ impl From<Progress> for JobProgress {
             best_deadlocks: p.best_deadlocks,
             evaluations: p.evaluations,
             elapsed_s: p.elapsed_s,
+            front_size: p.front_size,
+            hypervolume: p.hypervolume,
         }
     }
 }
@@ -317,6 +419,17 @@ pub struct Generation {
     /// Every individual's J in rank order (f32 precision); null when not kept
     /// (runs over 1000 generations keep it for 1000 evenly spaced ones).
     pub ranked: Option<Vec<f32>>,
+    /// Robust jobs only: the archive's Pareto front as `[J, robustness]`
+    /// pairs sorted by J; absent when not kept for this generation (runs over
+    /// 1000 generations keep it for 1000 evenly spaced ones, like `ranked`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub front: Option<Vec<[f64; 2]>>,
+    /// Robust jobs only: the number of points in the front.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub front_size: Option<u32>,
+    /// Robust jobs only: the front's hypervolume against the reference point fixed at generation 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hypervolume: Option<f64>,
 }
 
 impl From<GenerationRow> for Generation {
@@ -331,6 +444,9 @@ impl From<GenerationRow> for Generation {
             mean_objective: r.mean_objective,
             worst_objective: r.worst_objective,
             ranked: r.ranked,
+            front: r.front,
+            front_size: r.front_size,
+            hypervolume: r.hypervolume,
         }
     }
 }
@@ -363,6 +479,17 @@ pub struct ProgressEvent {
     pub evaluations: u64,
     /// Wall time spent so far, s.
     pub elapsed_s: f64,
+    /// Robust jobs only: the archive's Pareto front as `[J, robustness]`
+    /// pairs sorted by J; absent when not kept for this generation (runs over
+    /// 1000 generations keep it for 1000 evenly spaced ones, like `ranked`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub front: Option<Vec<[f64; 2]>>,
+    /// Robust jobs only: the number of points in the front.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub front_size: Option<u32>,
+    /// Robust jobs only: the front's hypervolume against the reference point fixed at generation 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hypervolume: Option<f64>,
 }
 
 impl From<GenerationRow> for ProgressEvent {
@@ -376,6 +503,9 @@ impl From<GenerationRow> for ProgressEvent {
             worst_objective: r.worst_objective,
             evaluations: r.evaluations,
             elapsed_s: r.elapsed_s,
+            front: r.front,
+            front_size: r.front_size,
+            hypervolume: r.hypervolume,
         }
     }
 }
@@ -599,4 +729,163 @@ impl Comparison {
 pub struct Health {
     /// `ok` or `ready`.
     pub status: String,
+}
+
+/// Monte Carlo figures of one schedule: the plan re-simulated under
+/// `samples` scenarios of perturbed motion durations.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct MonteCarlo {
+    /// Scenarios simulated (the job's `final_samples`).
+    pub samples: usize,
+    /// Makespan without perturbation, s.
+    pub nominal_makespan: f64,
+    /// Mean makespan over the scenarios, s.
+    pub mean_makespan: f64,
+    /// 95th-percentile makespan (nearest rank), s.
+    pub p95_makespan: f64,
+    /// Mean over scenarios of the total wait minus the nominal total wait, s.
+    pub mean_added_wait: f64,
+    /// Share of scenarios with at least one deadlock.
+    pub deadlock_probability: f64,
+}
+
+/// One point of a robust job's final Pareto front.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct ParetoPoint {
+    /// The schedule's number: its position in the front sorted by makespan, from 0
+    /// (`/v1/jobs/{id}/schedules/{schedule_id}`).
+    pub schedule_id: u64,
+    /// The same number.
+    pub index: u64,
+    /// Makespan, s.
+    pub makespan: f64,
+    /// Deadlocks.
+    pub deadlocks: u32,
+    /// J = makespan + λ · deadlocks.
+    pub objective: f64,
+    /// The robustness in the job's measure: `slack` in s (larger is more
+    /// robust), or `monte_carlo`: p95 makespan + λ × deadlock probability
+    /// over the search's scenarios (smaller is more robust).
+    pub robustness: f64,
+    /// Monte Carlo figures with `final_samples` scenarios.
+    pub monte_carlo: MonteCarlo,
+}
+
+/// `GET /v1/jobs/{id}/pareto`: the final front.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct ParetoFront {
+    /// The points, sorted by makespan, numbered from 0.
+    pub items: Vec<ParetoPoint>,
+    /// The front's hypervolume against `reference`.
+    pub hypervolume: f64,
+    /// The hypervolume's reference point as (J, robustness loss): the worst
+    /// value of each objective in the initial population; the loss is
+    /// −slack for `slack`, the robustness itself for `monte_carlo`.
+    pub reference: [f64; 2],
+    /// The robustness measure: `slack` or `monte_carlo`.
+    pub robustness: RobustnessName,
+    /// Index of the fastest deadlock-free schedule (the fastest, if none is).
+    pub fastest: Option<u64>,
+    /// Index of the knee point.
+    pub knee: Option<u64>,
+    /// Index of the most robust schedule.
+    pub most_robust: Option<u64>,
+}
+
+/// `GET /v1/jobs/{id}/schedules/{n}`: one point of the final front with its plan.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct Schedule {
+    /// The point's figures.
+    #[serde(flatten)]
+    pub point: ParetoPoint,
+    /// Its plan, `{"sequences": {"R1": ["W1", ...]}}`; `POST /v1/simulate` accepts it.
+    #[schema(value_type = Object)]
+    pub plan: Value,
+}
+
+/// A front point in a robust result, with its plan.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct RobustPick {
+    /// Its number in the front (`/v1/jobs/{id}/schedules/{schedule_id}`).
+    pub schedule_id: u64,
+    /// Makespan, s.
+    pub makespan: f64,
+    /// Deadlocks.
+    pub deadlocks: u32,
+    /// J.
+    pub objective: f64,
+    /// Robustness in the job's measure.
+    pub robustness: f64,
+    /// Monte Carlo figures with `final_samples` scenarios.
+    pub monte_carlo: MonteCarlo,
+    /// Its plan.
+    #[schema(value_type = Object)]
+    pub plan: Value,
+}
+
+/// A front point in a robust result, without its plan.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct RobustFrontPoint {
+    /// Its number in the front.
+    pub schedule_id: u64,
+    /// Makespan, s.
+    pub makespan: f64,
+    /// Deadlocks.
+    pub deadlocks: u32,
+    /// J.
+    pub objective: f64,
+    /// Robustness in the job's measure.
+    pub robustness: f64,
+    /// Monte Carlo figures with `final_samples` scenarios.
+    pub monte_carlo: MonteCarlo,
+}
+
+/// A robust job's result: the same summary as `weldpath solve --objective robust` prints.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct RobustJobResult {
+    /// Always `robust`.
+    pub mode: String,
+    /// The robustness measure: `slack` or `monte_carlo`.
+    pub robustness: RobustnessName,
+    /// Points in the final front.
+    pub front_size: u64,
+    /// The front's hypervolume.
+    pub hypervolume: f64,
+    /// The hypervolume's reference point, (J, robustness loss).
+    pub reference: [f64; 2],
+    /// The fastest deadlock-free schedule (the fastest, if none is).
+    pub fastest: Option<RobustPick>,
+    /// The knee point of the front.
+    pub knee: Option<RobustPick>,
+    /// The most robust schedule.
+    pub most_robust: Option<RobustPick>,
+    /// The whole front, sorted by makespan, without plans (`/pareto` serves the same).
+    pub front: Vec<RobustFrontPoint>,
+    /// The baseline's figures.
+    pub baseline: BaselineFigures,
+    /// The makespan lower bound, s.
+    pub lower_bound: f64,
+    /// Generations completed.
+    pub generations: u64,
+    /// Simulations (a Monte Carlo scenario counts as one).
+    pub evaluations: u64,
+    /// Wall time, s.
+    pub elapsed_s: f64,
+    /// The seed.
+    pub seed: u64,
+    /// Why the run stopped: generations, time_limit, stagnation, target or cancelled.
+    pub stop_reason: String,
+    /// The fastest schedule's plan, so the result works as a plan file.
+    #[schema(value_type = Object)]
+    pub plan: Value,
+}
+
+/// `GET /v1/jobs/{id}/result`: a makespan job's result or a robust job's.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(untagged)]
+pub enum AnyJobResult {
+    /// `objective: makespan` (the default).
+    Makespan(Box<JobResult>),
+    /// `objective: robust`: has `mode: "robust"`.
+    Robust(Box<RobustJobResult>),
 }

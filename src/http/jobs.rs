@@ -14,7 +14,7 @@ use super::extract::{ApiJson, ApiQuery};
 use super::layouts::request_layout;
 use super::pagination::{Page, PageQuery, page};
 use crate::db::jobs::{CancelOutcome, JobRecord, NewJob, Submitted};
-use crate::domain::optimizer::params::ParameterRequest;
+use crate::domain::optimizer::params::{Objective, ParameterRequest, Parameters, Robustness};
 use crate::domain::plan::Plan;
 
 /// The idempotency header.
@@ -27,6 +27,27 @@ const RETRY_AFTER_S: u32 = 5;
 /// A seed from the operating system's generator, 53 bits so it is exact in JSON.
 fn random_seed() -> u64 {
     uuid::Uuid::new_v4().as_u64_pair().0 >> 11
+}
+
+/// The work a job may take, in simulations, checked against
+/// [`Limits::max_work`](super::Limits::max_work), and how it is counted:
+/// population × generations for makespan jobs and robust `slack` jobs (one
+/// simulation per individual); robust `monte_carlo` jobs multiply by the
+/// mc_samples + 2 simulations of each individual. Robust jobs add
+/// archive_size × final_samples for the final front's Monte Carlo figures.
+pub fn work(p: &Parameters) -> (u128, &'static str) {
+    let searched = (p.population as u128) * u128::from(p.generations);
+    let finals = (p.robust.archive_size as u128) * (p.robust.final_samples as u128);
+    match (p.objective, p.robust.robustness) {
+        (Objective::Makespan, _) => (searched, "population × generations"),
+        (Objective::Robust, Robustness::Slack) => {
+            (searched + finals, "population × generations + archive_size × final_samples")
+        }
+        (Objective::Robust, Robustness::MonteCarlo) => (
+            searched * (p.robust.mc_samples as u128 + 2) + finals,
+            "population × generations × (mc_samples + 2) + archive_size × final_samples",
+        ),
+    }
 }
 
 /// The hex SHA-256 of the request as it was understood.
@@ -54,7 +75,7 @@ fn job_response(status: StatusCode, record: JobRecord) -> Response {
         (status = 400, description = "Malformed JSON.", body = Problem, content_type = "application/problem+json"),
         (status = 413, description = "Body too large.", body = Problem, content_type = "application/problem+json"),
         (status = 415, description = "Not `application/json`.", body = Problem, content_type = "application/problem+json"),
-        (status = 422, description = "Invalid values, a limit exceeded, or an `Idempotency-Key` reused with a different body.", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "Invalid values, a limit exceeded, or an `Idempotency-Key` reused with a different body. The limit on work counts simulations: population × generations, for robust `monte_carlo` jobs × (mc_samples + 2), for robust jobs plus archive_size × final_samples.", body = Problem, content_type = "application/problem+json"),
         (status = 429, description = "The queue is full; retry after `Retry-After` seconds.", body = Problem, content_type = "application/problem+json",
             headers(("Retry-After" = u32, description = "Seconds to wait."))),
     )
@@ -96,11 +117,11 @@ pub async fn submit_job(
             message: format!("must be at most the {} worker slots, got {}", state.pool.workers(), params.threads),
         });
     }
-    let work = (params.population as u128) * u128::from(params.generations);
+    let (work, formula) = work(&params);
     if work > u128::from(state.limits.max_work) {
         errors.push(FieldError {
             path: "/parameters".into(),
-            message: format!("population × generations is {work}; the limit is {}", state.limits.max_work),
+            message: format!("{formula} is {work}; the limit is {}", state.limits.max_work),
         });
     }
     if !errors.is_empty() {

@@ -12,6 +12,7 @@ pub mod metrics;
 pub mod openapi;
 pub mod pagination;
 pub mod progress;
+pub mod robust;
 pub mod simulate;
 pub mod trace;
 pub mod viewer;
@@ -39,7 +40,9 @@ pub struct Limits {
     pub max_body_bytes: usize,
     /// Most welds in a layout.
     pub max_welds: usize,
-    /// Largest population × generations of a job.
+    /// Largest work of a job in simulations: population × generations, for
+    /// robust `monte_carlo` jobs × (mc_samples + 2), for robust jobs plus
+    /// archive_size × final_samples (see [`jobs::work`]).
     pub max_work: u64,
     /// Most queued jobs; submissions beyond get 429.
     pub max_queued: u64,
@@ -83,6 +86,9 @@ fn api_router() -> OpenApiRouter<AppState> {
         .routes(routes!(progress::job_events))
         .routes(routes!(progress::job_result))
         .routes(routes!(trace::job_trace))
+        .routes(routes!(robust::job_pareto))
+        .routes(routes!(robust::job_schedule))
+        .routes(routes!(robust::job_schedule_trace))
         .routes(routes!(simulate::simulate))
         .routes(routes!(simulate::compare))
         .routes(routes!(health::healthz))

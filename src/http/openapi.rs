@@ -25,6 +25,7 @@ When the service runs with `WELDPATH_API_TOKEN`, every route except `/healthz`, 
         (name = "layouts", description = "Stored welding-cell layouts."),
         (name = "jobs", description = "Optimization jobs."),
         (name = "progress", description = "Per-generation records, live events and results of jobs."),
+        (name = "robust", description = "Robust jobs (`objective: robust`): the Pareto front of fast against robust schedules, each schedule and its trace."),
         (name = "simulate", description = "Synchronous evaluation of plans."),
         (name = "operations", description = "Health, readiness and metrics."),
     )

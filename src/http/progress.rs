@@ -15,7 +15,7 @@ use tokio_stream::wrappers::ReceiverStream;
 use utoipa::IntoParams;
 
 use super::AppState;
-use super::dto::{Generation, GenerationPage, Job, JobResult, ProgressEvent};
+use super::dto::{AnyJobResult, Generation, GenerationPage, Job, ProgressEvent};
 use super::error::{ApiError, Problem};
 use super::extract::{ApiJson, ApiQuery};
 use crate::db::jobs::JobStatus;
@@ -155,7 +155,7 @@ async fn stream_events(state: AppState, id: String, last_id: Option<u64>, tx: mp
     get, path = "/v1/jobs/{id}/result", tag = "progress",
     params(("id" = String, Path, description = "Job id.")),
     responses(
-        (status = 200, description = "The result (for a cancelled job, the best plan found before it stopped).", body = JobResult),
+        (status = 200, description = "The result (for a cancelled job, the best found before it stopped). A makespan job's is `JobResult`; a robust job's (`mode: robust`) is `RobustJobResult`: the fastest deadlock-free schedule, the knee point, the most robust schedule, the front's size and hypervolume, and `plan` = the fastest schedule's plan.", body = AnyJobResult),
         (status = 404, description = "No such job.", body = Problem, content_type = "application/problem+json"),
         (status = 409, description = "The job has not finished, failed, or was cancelled before it started.", body = Problem, content_type = "application/problem+json"),
     )

@@ -66,7 +66,8 @@ pub async fn job_plan(state: &AppState, id: &str) -> Result<(Layout, Value, f64)
     Ok((layout, result, job.parameters.lambda))
 }
 
-/// The trace of a finished job's best plan.
+/// The trace of a finished job's best plan (for a robust job, its fastest
+/// deadlock-free schedule; `/schedules/{n}/trace` serves the others).
 #[utoipa::path(
     get, path = "/v1/jobs/{id}/trace", tag = "jobs",
     params(("id" = String, Path, description = "The job's id."), TraceQuery),

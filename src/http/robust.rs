@@ -1,0 +1,142 @@
+//! Robust jobs' Pareto fronts: the final front, each of its schedules and
+//! their traces. A schedule's number is its position in the front sorted by
+//! makespan, from 0; the points are stored when the job finishes (a
+//! cancelled job keeps the front it had found).
+
+use axum::extract::{Path, State};
+use axum::response::Response;
+use serde_json::Value;
+
+use super::AppState;
+use super::dto::{ParetoFront, ParetoPoint, RobustnessName, Schedule};
+use super::error::{ApiError, Problem};
+use super::extract::{ApiJson, ApiQuery};
+use super::trace::{TraceQuery, parse_format, trace_response};
+use crate::db::jobs::{JobRecord, JobStatus};
+use crate::domain::layout::Layout;
+use crate::domain::optimizer::params::Objective;
+use crate::domain::plan::Plan;
+
+/// A finished robust job and its stored result summary.
+async fn finished_robust_job(state: &AppState, id: &str) -> Result<(JobRecord, Value), ApiError> {
+    let job = state.db.job(id).await?.ok_or_else(|| ApiError::not_found("job", id))?;
+    if job.parameters.0.objective != Objective::Robust {
+        return Err(ApiError::conflict(
+            "the job optimizes makespan only and has no Pareto front; submit it with `\"objective\": \"robust\"`",
+        ));
+    }
+    if !job.status.is_finished() {
+        return Err(ApiError::conflict(format!(
+            "the job is {}; its Pareto front exists once it finishes",
+            job.status.as_str()
+        )));
+    }
+    let result = state.db.result(id).await?.ok_or_else(|| match job.status {
+        JobStatus::Failed => ApiError::conflict("the job failed; it has no Pareto front"),
+        _ => ApiError::conflict("the job was cancelled before it started; it has no Pareto front"),
+    })?;
+    Ok((job, result))
+}
+
+/// A stored front point as the API shows it.
+fn pareto_point(mut v: Value, n: u64) -> Result<ParetoPoint, ApiError> {
+    if let Some(o) = v.as_object_mut() {
+        o.insert("index".into(), n.into());
+        o.remove("plan");
+    }
+    serde_json::from_value(v).map_err(|e| ApiError::internal(&e))
+}
+
+/// Schedule `n` of a finished robust job: the stored point with its plan.
+async fn stored_schedule(state: &AppState, id: &str, n: &str) -> Result<(JobRecord, u64, Value), ApiError> {
+    let (job, result) = finished_robust_job(state, id).await?;
+    let size = result.get("front_size").and_then(Value::as_u64).unwrap_or(0);
+    let out_of_range =
+        || ApiError::not_found("schedule", &format!("{n} (the front's schedules are 0 to {})", size.saturating_sub(1)));
+    let k: u64 = n.parse().map_err(|_| out_of_range())?;
+    let point = state.db.schedule(id, k).await?.ok_or_else(out_of_range)?;
+    Ok((job, k, point))
+}
+
+/// Lists a finished robust job's Pareto front.
+#[utoipa::path(
+    get, path = "/v1/jobs/{id}/pareto", tag = "robust",
+    params(("id" = String, Path, description = "Job id.")),
+    responses(
+        (status = 200, description = "The final front sorted by makespan and numbered from 0, each point with its Monte Carlo figures (for a cancelled job, the front found before it stopped).", body = ParetoFront),
+        (status = 404, description = "No such job.", body = Problem, content_type = "application/problem+json"),
+        (status = 409, description = "The job has not finished, failed, was cancelled before it started, or optimizes makespan only.", body = Problem, content_type = "application/problem+json"),
+    )
+)]
+pub async fn job_pareto(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<ApiJson<ParetoFront>, ApiError> {
+    let (_, result) = finished_robust_job(&state, &id).await?;
+    let front = result.get("front").and_then(Value::as_array).cloned().unwrap_or_default();
+    let items = front.into_iter().enumerate().map(|(n, p)| pareto_point(p, n as u64)).collect::<Result<Vec<_>, _>>()?;
+    let pick = |key: &str| result.get(key).and_then(|p| p.get("schedule_id")).and_then(Value::as_u64);
+    let robustness: RobustnessName =
+        serde_json::from_value(result["robustness"].clone()).map_err(|e| ApiError::internal(&e))?;
+    let reference: [f64; 2] =
+        serde_json::from_value(result["reference"].clone()).map_err(|e| ApiError::internal(&e))?;
+    Ok(ApiJson(ParetoFront {
+        items,
+        hypervolume: result["hypervolume"].as_f64().unwrap_or(0.0),
+        reference,
+        robustness,
+        fastest: pick("fastest"),
+        knee: pick("knee"),
+        most_robust: pick("most_robust"),
+    }))
+}
+
+/// Fetches one schedule of a finished robust job's front, with its plan.
+#[utoipa::path(
+    get, path = "/v1/jobs/{id}/schedules/{n}", tag = "robust",
+    params(("id" = String, Path, description = "Job id."),
+        ("n" = u64, Path, description = "The schedule's number in the front sorted by makespan, from 0.")),
+    responses(
+        (status = 200, description = "The schedule's figures and plan.", body = Schedule),
+        (status = 404, description = "No such job, or no schedule `n` in its front.", body = Problem, content_type = "application/problem+json"),
+        (status = 409, description = "The job has not finished, failed, was cancelled before it started, or optimizes makespan only.", body = Problem, content_type = "application/problem+json"),
+    )
+)]
+pub async fn job_schedule(
+    State(state): State<AppState>,
+    Path((id, n)): Path<(String, String)>,
+) -> Result<ApiJson<Schedule>, ApiError> {
+    let (_, k, mut point) = stored_schedule(&state, &id, &n).await?;
+    let plan = point.get_mut("plan").map(Value::take).unwrap_or(Value::Null);
+    Ok(ApiJson(Schedule { point: pareto_point(point, k)?, plan }))
+}
+
+/// The trace of one schedule of a finished robust job's front.
+#[utoipa::path(
+    get, path = "/v1/jobs/{id}/schedules/{n}/trace", tag = "robust",
+    params(("id" = String, Path, description = "Job id."),
+        ("n" = u64, Path, description = "The schedule's number in the front sorted by makespan, from 0."),
+        TraceQuery),
+    responses(
+        (status = 200, description = "The schedule's trace, regenerated on the job's layout copy. `json`: the native trace (`TraceFile`); `chrome`: Chrome Trace Event Format; `csv`: one row per motion.",
+            content(
+                (super::trace::TraceFile = "application/json"),
+                (String = "text/csv"),
+            )),
+        (status = 404, description = "No such job, or no schedule `n` in its front.", body = Problem, content_type = "application/problem+json"),
+        (status = 409, description = "The job has not finished, failed, was cancelled before it started, or optimizes makespan only.", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "Unknown format.", body = Problem, content_type = "application/problem+json"),
+    )
+)]
+pub async fn job_schedule_trace(
+    State(state): State<AppState>,
+    Path((id, n)): Path<(String, String)>,
+    ApiQuery(query): ApiQuery<TraceQuery>,
+) -> Result<Response, ApiError> {
+    let format = parse_format(query.format.as_deref(), "format")?;
+    let (job, _, point) = stored_schedule(&state, &id, &n).await?;
+    let doc = state.db.job_layout(&id).await?.ok_or_else(|| ApiError::not_found("job", &id))?;
+    let layout = Layout::from_value(&doc).map_err(|e| ApiError::internal(&e))?;
+    let plan = Plan::from_value(&layout, &point["plan"]).map_err(|e| ApiError::internal(&e))?;
+    trace_response(layout, plan, job.parameters.0.lambda, format).await
+}
