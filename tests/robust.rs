@@ -79,6 +79,12 @@ fn the_front_is_sorted_non_empty_and_non_dominated() {
         }
     }
     assert!(r.front.iter().enumerate().all(|(i, p)| p.index == i));
+    // The named points are deadlock-free whenever the front has such a point.
+    if r.front.iter().any(|p| p.deadlocks == 0) {
+        for i in [r.fastest, r.knee, r.most_robust] {
+            assert_eq!(r.front[i].deadlocks, 0, "point {i}");
+        }
+    }
 }
 
 #[test]

@@ -578,8 +578,18 @@ impl<'l> RobustSolver<'l> {
             Robustness::Slack => -p.robustness,
             Robustness::MonteCarlo => p.robustness,
         };
-        let most_robust = (0..front.len()).min_by(|&a, &b| loss(&front[a]).total_cmp(&loss(&front[b]))).unwrap_or(0);
-        let knee = knee_point(&front.iter().map(|p| [p.objective, loss(p)]).collect::<Vec<_>>());
+        // N_D = 0 is the real constraint: the knee and the most robust point are
+        // chosen among the deadlock-free schedules whenever there are any.
+        let eligible: Vec<usize> = {
+            let free: Vec<usize> = (0..front.len()).filter(|&i| front[i].deadlocks == 0).collect();
+            if free.is_empty() { (0..front.len()).collect() } else { free }
+        };
+        let most_robust =
+            eligible.iter().copied().min_by(|&a, &b| loss(&front[a]).total_cmp(&loss(&front[b]))).unwrap_or(0);
+        let knee = eligible
+            .get(knee_point(&eligible.iter().map(|&i| [front[i].objective, loss(&front[i])]).collect::<Vec<_>>()))
+            .copied()
+            .unwrap_or(0);
         let hv = hypervolume(&self.state.archive.points(), self.state.reference);
         Ok(RobustResult {
             measure,
