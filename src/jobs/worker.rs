@@ -2,10 +2,14 @@
 //! channel and run the CPU-bound optimizer, never on the async runtime.
 
 use std::panic::AssertUnwindSafe;
-use std::sync::atomic::Ordering;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::Receiver;
 use std::sync::{Arc, Mutex, PoisonError};
 use std::thread::JoinHandle;
+
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+use serde_json::Value;
 
 use super::control::{Controls, JobControl};
 use super::observer::JobObserver;
@@ -14,9 +18,9 @@ use super::writer::WriteSender;
 use crate::db::jobs::{ClaimedJob, JobStatus};
 use crate::db::writes::WriteOp;
 use crate::domain::layout::Layout;
-use crate::domain::optimizer::params::Objective;
+use crate::domain::optimizer::params::{Objective, Parameters};
 use crate::domain::optimizer::report::result_details;
-use crate::domain::optimizer::solver::{Solver, SolverState, StopReason};
+use crate::domain::optimizer::solver::{Solver, SolverError, SolverState, StopReason};
 use crate::domain::plan::Plan;
 use crate::domain::robust::report::{front_point, robust_summary};
 use crate::domain::robust::solver::{RobustSolver, RobustState};
@@ -129,87 +133,111 @@ fn run_job(a: &Assignment, ctx: &WorkerContext) -> Result<WriteOp, String> {
         }
     };
     match a.job.parameters.0.objective {
-        Objective::Makespan => run_makespan(a, ctx, &layout, warm),
-        Objective::Robust => run_robust(a, ctx, &layout, warm),
+        Objective::Makespan => drive::<Solver<'_>>(a, ctx, &layout, warm),
+        Objective::Robust => drive::<RobustSolver<'_>>(a, ctx, &layout, warm),
     }
 }
 
-/// Runs the single-objective solver.
-fn run_makespan(
+/// The final figures of a run: the best plan, the stored result document,
+/// and (robust runs) every front schedule.
+type Outcome = (Value, Value, Vec<Value>);
+
+/// What a worker needs of a solver: start it or resume it from its
+/// checkpointed state, run it, and turn its end into what is stored.
+trait JobSolver<'l>: Sized {
+    /// The serialisable state its checkpoints hold.
+    type State: DeserializeOwned + Serialize;
+    /// Starts a fresh run.
+    fn start(layout: &'l Layout, params: Parameters, warm: Option<Plan>) -> Result<Self, SolverError>;
+    /// Resumes from a checkpointed state.
+    fn resume(layout: &'l Layout, state: Self::State) -> Result<Self, SolverError>;
+    /// The current state.
+    fn current(&self) -> &Self::State;
+    /// (generation limit, generations done, evaluations so far).
+    fn counters(&self) -> (u64, u64, u64);
+    /// Runs until a limit, the stop flag or a cancellation.
+    fn run_observed(&mut self, observer: &mut JobObserver, stop: &AtomicBool) -> Result<StopReason, SolverError>;
+    /// The stored outcome after stopping for `reason`.
+    fn outcome(&self, layout: &Layout, reason: StopReason) -> Result<Outcome, SolverError>;
+}
+
+impl<'l> JobSolver<'l> for Solver<'l> {
+    type State = SolverState;
+    fn start(layout: &'l Layout, params: Parameters, warm: Option<Plan>) -> Result<Self, SolverError> {
+        Solver::new(layout, params, warm)
+    }
+    fn resume(layout: &'l Layout, state: SolverState) -> Result<Self, SolverError> {
+        Solver::resume(layout, state)
+    }
+    fn current(&self) -> &SolverState {
+        self.state()
+    }
+    fn counters(&self) -> (u64, u64, u64) {
+        let s = self.state();
+        (s.parameters.generations, s.generation, s.evaluations)
+    }
+    fn run_observed(&mut self, observer: &mut JobObserver, stop: &AtomicBool) -> Result<StopReason, SolverError> {
+        self.run(observer, stop)
+    }
+    fn outcome(&self, layout: &Layout, reason: StopReason) -> Result<Outcome, SolverError> {
+        let result = self.result(reason)?;
+        Ok((result.plan.to_value(layout), result_details(layout, &result), Vec::new()))
+    }
+}
+
+impl<'l> JobSolver<'l> for RobustSolver<'l> {
+    type State = RobustState;
+    fn start(layout: &'l Layout, params: Parameters, warm: Option<Plan>) -> Result<Self, SolverError> {
+        RobustSolver::new(layout, params, warm)
+    }
+    fn resume(layout: &'l Layout, state: RobustState) -> Result<Self, SolverError> {
+        RobustSolver::resume(layout, state)
+    }
+    fn current(&self) -> &RobustState {
+        self.state()
+    }
+    fn counters(&self) -> (u64, u64, u64) {
+        let s = self.state();
+        (s.parameters.generations, s.generation, s.evaluations)
+    }
+    fn run_observed(&mut self, observer: &mut JobObserver, stop: &AtomicBool) -> Result<StopReason, SolverError> {
+        self.run(observer, stop)
+    }
+    /// The robust summary is the result; every front point is stored as a schedule.
+    fn outcome(&self, layout: &Layout, reason: StopReason) -> Result<Outcome, SolverError> {
+        let result = self.result(reason)?;
+        let summary = robust_summary(layout, &result);
+        let plan = summary["plan"].clone();
+        let schedules = result.front.iter().map(|p| front_point(layout, p, true)).collect();
+        Ok((plan, summary, schedules))
+    }
+}
+
+/// Runs a job's solver from its checkpoint or from scratch; returns the
+/// final write: the finished job, or a requeue when the pool stops for shutdown.
+fn drive<'l, S: JobSolver<'l>>(
     a: &Assignment,
     ctx: &WorkerContext,
-    layout: &Layout,
+    layout: &'l Layout,
     warm: impl FnOnce() -> Result<Option<Plan>, String>,
 ) -> Result<WriteOp, String> {
     let job_id = a.job.id.clone();
     let mut solver = match &a.checkpoint {
         Some(text) => {
-            let state: SolverState =
-                serde_json::from_str(text).map_err(|e| format!("cannot read the checkpoint: {e}"))?;
-            Solver::resume(layout, state).map_err(|e| e.to_string())?
+            let state: S::State = serde_json::from_str(text).map_err(|e| format!("cannot read the checkpoint: {e}"))?;
+            S::resume(layout, state).map_err(|e| e.to_string())?
         }
-        None => Solver::new(layout, a.job.parameters.0.clone(), warm()?).map_err(|e| e.to_string())?,
+        None => S::start(layout, a.job.parameters.0.clone(), warm()?).map_err(|e| e.to_string())?,
     };
-    let s = solver.state();
-    let mut observer = JobObserver::new(
-        &job_id,
-        ctx.writes.clone(),
-        ctx.stats.clone(),
-        s.parameters.generations,
-        s.generation,
-        s.evaluations,
-    );
-    let reason = solver.run(&mut observer, &a.control.stop).map_err(|e| e.to_string())?;
+    let (limit, generation, evaluations) = solver.counters();
+    let mut observer = JobObserver::new(&job_id, ctx.writes.clone(), ctx.stats.clone(), limit, generation, evaluations);
+    let reason = solver.run_observed(&mut observer, &a.control.stop).map_err(|e| e.to_string())?;
     if reason == StopReason::Cancelled && !a.control.is_cancelled() {
-        observer.checkpoint(solver.state(), solver.state().generation);
+        let (_, generation, _) = solver.counters();
+        observer.checkpoint(solver.current(), generation);
         return Ok(WriteOp::Requeue { job_id });
     }
-    let result = solver.result(reason).map_err(|e| e.to_string())?;
+    let (plan, result, schedules) = solver.outcome(layout, reason).map_err(|e| e.to_string())?;
     let status = if reason == StopReason::Cancelled { JobStatus::Cancelled } else { JobStatus::Succeeded };
-    Ok(WriteOp::Finish {
-        job_id,
-        status,
-        result: Some((result.plan.to_value(layout), result_details(layout, &result))),
-        schedules: Vec::new(),
-        error: None,
-    })
-}
-
-/// Runs the two-objective solver; the result is the robust summary, and
-/// every front point is stored as a schedule.
-fn run_robust(
-    a: &Assignment,
-    ctx: &WorkerContext,
-    layout: &Layout,
-    warm: impl FnOnce() -> Result<Option<Plan>, String>,
-) -> Result<WriteOp, String> {
-    let job_id = a.job.id.clone();
-    let mut solver = match &a.checkpoint {
-        Some(text) => {
-            let state: RobustState =
-                serde_json::from_str(text).map_err(|e| format!("cannot read the robust checkpoint: {e}"))?;
-            RobustSolver::resume(layout, state).map_err(|e| e.to_string())?
-        }
-        None => RobustSolver::new(layout, a.job.parameters.0.clone(), warm()?).map_err(|e| e.to_string())?,
-    };
-    let s = solver.state();
-    let mut observer = JobObserver::new(
-        &job_id,
-        ctx.writes.clone(),
-        ctx.stats.clone(),
-        s.parameters.generations,
-        s.generation,
-        s.evaluations,
-    );
-    let reason = solver.run(&mut observer, &a.control.stop).map_err(|e| e.to_string())?;
-    if reason == StopReason::Cancelled && !a.control.is_cancelled() {
-        observer.checkpoint(solver.state(), solver.state().generation);
-        return Ok(WriteOp::Requeue { job_id });
-    }
-    let result = solver.result(reason).map_err(|e| e.to_string())?;
-    let status = if reason == StopReason::Cancelled { JobStatus::Cancelled } else { JobStatus::Succeeded };
-    let summary = robust_summary(layout, &result);
-    let plan = summary["plan"].clone();
-    let schedules = result.front.iter().map(|p| front_point(layout, p, true)).collect();
-    Ok(WriteOp::Finish { job_id, status, result: Some((plan, summary)), schedules, error: None })
+    Ok(WriteOp::Finish { job_id, status, result: Some((plan, result)), schedules, error: None })
 }
