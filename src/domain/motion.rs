@@ -29,18 +29,6 @@ pub enum MotionKind {
 }
 
 impl MotionKind {
-    /// Every kind, in the order a weld cycle performs them.
-    pub const ALL: [MotionKind; 8] = [
-        MotionKind::Approach,
-        MotionKind::Descend,
-        MotionKind::Sense,
-        MotionKind::Weld,
-        MotionKind::Ascend,
-        MotionKind::Retreat,
-        MotionKind::Service,
-        MotionKind::Return,
-    ];
-
     /// The name used in JSON and CSV.
     pub fn as_str(self) -> &'static str {
         match self {

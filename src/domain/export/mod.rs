@@ -33,15 +33,6 @@ impl TraceFormat {
             TraceFormat::Csv => "text/csv; charset=utf-8",
         }
     }
-
-    /// The usual file extension.
-    pub fn extension(self) -> &'static str {
-        match self {
-            TraceFormat::Json => "trace.json",
-            TraceFormat::Chrome => "chrome.json",
-            TraceFormat::Csv => "csv",
-        }
-    }
 }
 
 impl std::str::FromStr for TraceFormat {
