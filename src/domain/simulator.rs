@@ -348,27 +348,15 @@ impl<'l> Simulator<'l> {
         self.run(&mut NoRecord)
     }
 
-    /// Like [`Simulator::evaluate_perturbed`], also filling `spans` with every
-    /// executed motion in start order (reusing its allocation).
-    pub fn timeline_perturbed(
-        &mut self,
-        plan: &Plan,
-        factor: &mut dyn FnMut(RobotIndex, &Motion) -> f64,
-        spans: &mut Vec<Span>,
-    ) -> Result<Outcome, SimulationError> {
+    /// Simulates `plan` and fills `spans` with every executed motion in start
+    /// order, reusing its allocation: the timeline without the trace's ids.
+    pub fn timeline(&mut self, plan: &Plan, spans: &mut Vec<Span>) -> Result<Outcome, SimulationError> {
         self.load(plan)?;
-        self.perturb(factor)?;
         spans.clear();
         let mut rec = SpanRecorder { spans: std::mem::take(spans) };
         let out = self.run(&mut rec);
         *spans = rec.spans;
         out
-    }
-
-    /// Simulates `plan` and fills `spans` with every executed motion in start
-    /// order, reusing its allocation: the timeline without the trace's ids.
-    pub fn timeline(&mut self, plan: &Plan, spans: &mut Vec<Span>) -> Result<Outcome, SimulationError> {
-        self.timeline_perturbed(plan, &mut |_, _| 1.0, spans)
     }
 
     fn perturb(&mut self, factor: &mut dyn FnMut(RobotIndex, &Motion) -> f64) -> Result<(), SimulationError> {
