@@ -9,7 +9,7 @@ use crate::domain::layout::Layout;
 use crate::domain::motion::{Motion, NO_WELD};
 use crate::domain::optimizer::params::Distribution;
 use crate::domain::plan::Plan;
-use crate::domain::simulator::{SimulationError, Simulator};
+use crate::domain::simulator::{Outcome, SimulationError, Simulator};
 
 /// How durations are perturbed.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -84,7 +84,8 @@ pub fn factor(p: Perturbation, seed: u64, scenario: u64, robot: usize, motion: &
     }
 }
 
-/// Simulates `plan` under `samples` scenarios numbered from `first_scenario`.
+/// Simulates `plan` once unperturbed and under `samples` scenarios numbered
+/// from `first_scenario`; returns the nominal outcome and the figures.
 pub fn monte_carlo(
     sim: &mut Simulator<'_>,
     plan: &Plan,
@@ -92,7 +93,7 @@ pub fn monte_carlo(
     seed: u64,
     first_scenario: u64,
     samples: usize,
-) -> Result<MonteCarloFigures, SimulationError> {
+) -> Result<(Outcome, MonteCarloFigures), SimulationError> {
     let nominal = sim.evaluate(plan)?;
     let mut makespans = Vec::with_capacity(samples);
     let (mut wait, mut deadlocked) = (0.0, 0usize);
@@ -106,14 +107,15 @@ pub fn monte_carlo(
     let n = samples.max(1) as f64;
     makespans.sort_by(f64::total_cmp);
     let rank = ((0.95 * samples as f64).ceil() as usize).clamp(1, samples.max(1));
-    Ok(MonteCarloFigures {
+    let figures = MonteCarloFigures {
         samples,
         nominal_makespan: nominal.makespan,
         mean_makespan: makespans.iter().sum::<f64>() / n,
         p95_makespan: makespans.get(rank - 1).copied().unwrap_or(nominal.makespan),
         mean_added_wait: wait / n - nominal.total_wait,
         deadlock_probability: deadlocked as f64 / n,
-    })
+    };
+    Ok((nominal, figures))
 }
 
 /// Monte Carlo figures of `plan` on `layout`, with a fresh simulator.
@@ -125,7 +127,7 @@ pub fn figures(
     seed: u64,
     samples: usize,
 ) -> Result<MonteCarloFigures, SimulationError> {
-    monte_carlo(&mut Simulator::new(layout, lambda), plan, p, seed, 0, samples)
+    monte_carlo(&mut Simulator::new(layout, lambda), plan, p, seed, 0, samples).map(|(_, f)| f)
 }
 
 #[cfg(test)]

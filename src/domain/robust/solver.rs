@@ -229,9 +229,8 @@ impl Context<'_> {
             }
             Robustness::MonteCarlo => {
                 let samples = self.params.robust.mc_samples;
-                let f = monte_carlo(&mut ws.sim, &plan, self.perturbation(), self.params.seed, 0, samples)?;
-                let out = ws.sim.evaluate(&plan)?;
-                (out, f.objective(lambda), samples as u64 + 2)
+                let (out, f) = monte_carlo(&mut ws.sim, &plan, self.perturbation(), self.params.seed, 0, samples)?;
+                (out, f.objective(lambda), samples as u64 + 1)
             }
         };
         let m = RobustMember {
@@ -550,7 +549,7 @@ impl<'l> RobustSolver<'l> {
         let evaluate = |m: &RobustMember| -> Result<FrontPoint, SimulationError> {
             let mut sim = Simulator::new(ctx.layout, params.lambda);
             let plan = m.plan();
-            let mc =
+            let (_, mc) =
                 monte_carlo(&mut sim, &plan, perturbation, params.seed, FINAL_SCENARIOS, params.robust.final_samples)?;
             Ok(FrontPoint {
                 index: 0,
