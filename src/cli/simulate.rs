@@ -60,7 +60,8 @@ pub fn run(args: SimulateArgs) -> Result<(), CliError> {
     }
     let summary = sim.summary();
     if let Some(path) = &args.trace {
-        let text = render_trace(&layout, &plan, args.lambda, args.trace_format).map_err(internal)?;
+        let text = render_trace(&layout, &plan, args.lambda, args.trace_format)
+            .map_err(|e| CliError::Internal(e.to_string()))?;
         std::fs::write(path, text).map_err(|e| CliError::Internal(format!("cannot write {}: {e}", path.display())))?;
     }
     print_json(&summary)

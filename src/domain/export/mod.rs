@@ -47,13 +47,24 @@ impl std::str::FromStr for TraceFormat {
     }
 }
 
+/// Why a trace could not be rendered.
+#[derive(Debug, thiserror::Error)]
+pub enum ExportError {
+    /// The simulation failed.
+    #[error(transparent)]
+    Simulation(#[from] SimulationError),
+    /// The trace could not be serialised.
+    #[error("cannot serialise the trace: {0}")]
+    Serialise(#[from] serde_json::Error),
+}
+
 /// Simulates `plan` and renders its trace in `format`.
-pub fn render_trace(layout: &Layout, plan: &Plan, lambda: f64, format: TraceFormat) -> Result<String, SimulationError> {
+pub fn render_trace(layout: &Layout, plan: &Plan, lambda: f64, format: TraceFormat) -> Result<String, ExportError> {
     let trace = Simulator::new(layout, lambda).trace(plan)?;
     let full = viewer::ViewerTrace::new(layout, plan, trace);
     Ok(match format {
-        TraceFormat::Json => serde_json::to_string(&full).unwrap_or_default(),
-        TraceFormat::Chrome => serde_json::to_string(&chrome::chrome_trace(&full)).unwrap_or_default(),
+        TraceFormat::Json => serde_json::to_string(&full)?,
+        TraceFormat::Chrome => serde_json::to_string(&chrome::chrome_trace(&full))?,
         TraceFormat::Csv => csv::motions_csv(&full.trace.motions),
     })
 }
