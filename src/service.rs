@@ -11,7 +11,7 @@ use tokio::sync::watch;
 
 use crate::db::jobs::{NewJob, Submitted};
 use crate::db::layouts::NewLayout;
-use crate::db::{Db, DbError};
+use crate::db::{Db, DbError, OpenOptions};
 use crate::domain::layout::Layout;
 use crate::domain::optimizer::params::ParameterRequest;
 use crate::http::metrics::RequestMetrics;
@@ -36,6 +36,8 @@ pub struct Config {
     pub token: Option<String>,
     /// Store the demo layout and start a job on it.
     pub demo: bool,
+    /// Open a database that fails its integrity check anyway.
+    pub allow_corrupt: bool,
 }
 
 /// Why the service could not start.
@@ -73,8 +75,8 @@ pub struct Service {
 impl Service {
     /// Opens the database, recovers and starts the worker pool, binds and serves.
     pub async fn start(config: Config) -> Result<Service, StartError> {
-        let db = Db::open(&config.db).await?;
-        let pool = JobPool::start(db.clone(), config.workers).await?;
+        let db = Db::open(&config.db, OpenOptions { allow_corrupt: config.allow_corrupt }).await?;
+        let pool = JobPool::start(db.clone(), config.workers, config.limits.layout).await?;
         if config.demo {
             let id = start_demo(&db, &pool).await?;
             tracing::info!(job = %id, "demo job submitted: follow it at /v1/jobs/{id}/events");

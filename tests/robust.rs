@@ -31,8 +31,7 @@ fn params(robustness: Robustness, population: usize, generations: u64, threads: 
 
 fn solve(layout: &Layout, p: Parameters) -> RobustResult {
     let mut s = RobustSolver::new(layout, p, None).unwrap();
-    let reason = s.run(&mut NoRobustObserver, &AtomicBool::new(false)).unwrap();
-    s.result(reason).unwrap()
+    s.complete(&mut NoRobustObserver, &AtomicBool::new(false)).unwrap()
 }
 
 fn comparable(mut r: RobustResult) -> RobustResult {
@@ -57,8 +56,8 @@ fn a_robust_run_resumed_from_its_state_ends_identical() {
     let mut state: RobustState = serde_json::from_str(&serde_json::to_string(first.state()).unwrap()).unwrap();
     state.parameters.generations = 8;
     let mut resumed = RobustSolver::resume(&layout, state).unwrap();
-    let reason = resumed.run(&mut NoRobustObserver, &AtomicBool::new(false)).unwrap();
-    assert_eq!(comparable(whole), comparable(resumed.result(reason).unwrap()));
+    let resumed = resumed.complete(&mut NoRobustObserver, &AtomicBool::new(false)).unwrap();
+    assert_eq!(comparable(whole), comparable(resumed));
 }
 
 #[test]
@@ -98,8 +97,8 @@ fn the_most_robust_schedule_is_more_robust_than_the_fastest() {
     p.robust.final_samples = 400;
     let r = solve(&layout, p);
     assert!(r.front.len() >= 2, "front of {}", r.front.len());
-    let fast = &r.front[r.fastest].monte_carlo;
-    let robust = &r.front[r.most_robust].monte_carlo;
+    let fast = r.front[r.fastest].monte_carlo.as_ref().expect("every point is measured");
+    let robust = r.front[r.most_robust].monte_carlo.as_ref().expect("every point is measured");
     assert_ne!(r.fastest, r.most_robust);
     assert!(robust.p95_makespan < fast.p95_makespan, "p95 {} vs {}", robust.p95_makespan, fast.p95_makespan);
     assert!(
@@ -108,4 +107,50 @@ fn the_most_robust_schedule_is_more_robust_than_the_fastest() {
         robust.deadlock_probability,
         fast.deadlock_probability
     );
+}
+
+/// Sets the stop flag once the final phase has measured its first batch.
+struct StopAfterFirstFinal<'a>(&'a AtomicBool);
+
+impl weldpath::domain::robust::solver::RobustObserver for StopAfterFirstFinal<'_> {
+    fn on_generation(&mut self, _: &weldpath::domain::robust::solver::RobustRecord, _: &RobustState) {}
+    fn on_final_point(&mut self, _: &RobustState) {
+        self.0.store(true, std::sync::atomic::Ordering::SeqCst);
+    }
+}
+
+#[test]
+fn an_interrupted_final_phase_keeps_its_points_and_resumes_identically() {
+    use weldpath::domain::optimizer::solver::{SolverError, StopReason};
+    let layout = example();
+    let p = params(Robustness::Slack, 12, 6, 1);
+    let whole = solve(&layout, p.clone());
+    assert!(whole.front.len() >= 2, "a front of {} cannot show a partial phase", whole.front.len());
+    assert!(whole.front.iter().all(|f| f.monte_carlo.is_some()));
+
+    let mut s = RobustSolver::new(&layout, p, None).unwrap();
+    let reason = s.run(&mut NoRobustObserver, &AtomicBool::new(false)).unwrap();
+    let stop = AtomicBool::new(false);
+    let err = s.finish(reason, &mut StopAfterFirstFinal(&stop), &stop).unwrap_err();
+    assert!(matches!(err, SolverError::Interrupted), "{err}");
+    // A cancel now: the first point keeps its figures, the others have none.
+    let cancelled = s.result(StopReason::Cancelled).unwrap();
+    assert_eq!(cancelled.front[0].monte_carlo, whole.front[0].monte_carlo);
+    assert!(cancelled.front[1..].iter().all(|f| f.monte_carlo.is_none()));
+    // A shutdown instead: the checkpointed state resumes the phase where it was.
+    let text = serde_json::to_string(s.state()).unwrap();
+    let mut resumed = RobustSolver::resume(&layout, serde_json::from_str(&text).unwrap()).unwrap();
+    let again = resumed.complete(&mut NoRobustObserver, &AtomicBool::new(false)).unwrap();
+    assert_eq!(comparable(again), comparable(whole));
+}
+
+#[test]
+fn a_generation_interrupted_by_the_stop_flag_is_discarded() {
+    let layout = example();
+    let mut s = RobustSolver::new(&layout, params(Robustness::MonteCarlo, 12, 6, 1), None).unwrap();
+    let before = s.state().clone();
+    let err = s.step_until(&AtomicBool::new(true)).unwrap_err();
+    assert!(matches!(err, weldpath::domain::optimizer::solver::SolverError::Interrupted), "{err}");
+    assert_eq!(s.state(), &before);
+    assert_eq!(s.step().unwrap().generation, 1);
 }

@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 use app::{Options, assert_problem, example, example_json, long_job, spawn_app, spawn_app_with};
 use reqwest::StatusCode;
 use serde_json::{Value, json};
-use weldpath::domain::layout::Layout;
+use weldpath::domain::layout::{Layout, LayoutLimits};
 use weldpath::domain::optimizer::params::ParameterRequest;
 use weldpath::domain::optimizer::report::result_details;
 use weldpath::domain::optimizer::solver::{NoObserver, Solver};
@@ -23,7 +23,7 @@ fn reference_result(layout: &Value, request: ParameterRequest) -> Value {
     let params = request.resolve(0, 1).unwrap();
     let mut solver = Solver::new(&layout, params, None).unwrap();
     let reason = solver.run(&mut NoObserver, &AtomicBool::new(false)).unwrap();
-    result_details(&layout, &solver.result(reason).unwrap())
+    result_details(&layout, &solver.result(reason).unwrap()).unwrap()
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -314,7 +314,12 @@ async fn lists_are_paginated_newest_first() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn every_error_is_problem_json_with_the_right_status() {
-    let limits = Limits { max_body_bytes: 50_000, max_welds: 100, max_work: 1_000_000, max_queued: 1 };
+    let limits = Limits {
+        max_body_bytes: 50_000,
+        layout: LayoutLimits { max_welds: 100, ..LayoutLimits::DEFAULT },
+        max_work: 1_000_000,
+        max_queued: 1,
+    };
     let app = spawn_app_with(Options { workers: 1, limits, token: None }).await;
     let layout_id = app.store_layout(&example_json("tiny-wait.json")).await;
     let post_raw = |path: &str, ct: Option<&str>, body: String| {
@@ -518,7 +523,7 @@ async fn simulate_matches_the_cli_summary_and_compare_gives_differences() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn bearer_auth_guards_everything_but_health_and_docs() {
     let app = spawn_app_with(Options { token: Some("s3cret".into()), ..Options::default() }).await;
-    for path in ["/v1/jobs", "/v1/layouts", "/metrics", "/openapi.json", "/v1/jobs/x", "/nope"] {
+    for path in ["/v1/jobs", "/v1/layouts", "/metrics", "/v1/jobs/x", "/nope"] {
         let p = assert_problem(app.get(path).await, StatusCode::UNAUTHORIZED, "/problems/unauthorized").await;
         assert!(p["detail"].is_string());
         let r = app.client.get(app.url(path)).bearer_auth("wrong").send().await.unwrap();
@@ -538,7 +543,7 @@ async fn bearer_auth_guards_everything_but_health_and_docs() {
         .await
         .unwrap();
     assert_eq!(r.status(), StatusCode::CREATED);
-    for path in ["/healthz", "/readyz", "/docs/", "/docs/openapi.json"] {
+    for path in ["/healthz", "/readyz", "/docs/", "/docs/openapi.json", "/openapi.json"] {
         assert_eq!(app.get(path).await.status(), StatusCode::OK, "{path}");
     }
     app.stop().await;
@@ -795,6 +800,7 @@ async fn a_queued_job_wider_than_the_pool_still_runs_after_a_restart_with_fewer_
         limits: Limits::default(),
         token: None,
         demo: false,
+        allow_corrupt: false,
     };
     let client = reqwest::Client::new();
     let wide = Service::start(config(2)).await.unwrap();

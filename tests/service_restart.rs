@@ -90,7 +90,7 @@ async fn a_killed_job_resumes_from_its_checkpoint_with_the_same_result() {
             .unwrap();
             let mut solver = Solver::new(&layout, params, None).unwrap();
             let reason = solver.run(&mut NoObserver, &AtomicBool::new(false)).unwrap();
-            result_details(&layout, &solver.result(reason).unwrap())
+            result_details(&layout, &solver.result(reason).unwrap()).unwrap()
         }
     });
 

@@ -35,8 +35,7 @@ fn reference_summary(layout: &Value, population: usize, generations: u64, seed: 
     .resolve(0, 1)
     .unwrap();
     let mut solver = RobustSolver::new(&layout, params, None).unwrap();
-    let reason = solver.run(&mut NoRobustObserver, &AtomicBool::new(false)).unwrap();
-    robust_summary(&layout, &solver.result(reason).unwrap())
+    robust_summary(&layout, &solver.complete(&mut NoRobustObserver, &AtomicBool::new(false)).unwrap()).unwrap()
 }
 
 /// The keys of a robust summary that do not depend on wall time.
@@ -312,6 +311,7 @@ async fn start(db: &Path) -> (Service, String) {
         limits: Limits::default(),
         token: None,
         demo: false,
+        allow_corrupt: false,
     };
     let service = Service::start(config).await.expect("the service starts");
     let base = format!("http://{}", service.addr());
@@ -395,4 +395,60 @@ async fn a_robust_job_stopped_by_a_shutdown_resumes_to_the_identical_result() {
     let gens: Vec<u64> = page["items"].as_array().unwrap().iter().map(|g| g["generation"].as_u64().unwrap()).collect();
     assert_eq!(gens, (0..=generations).collect::<Vec<_>>(), "every generation stored once");
     service.stop().await;
+}
+
+/// Cancels a running job and returns how long the job took to show `cancelled`.
+async fn cancel_latency(app: &app::TestApp, id: &str) -> Duration {
+    let asked = Instant::now();
+    let r = app.client.post(app.url(&format!("/v1/jobs/{id}/cancel"))).send().await.unwrap();
+    assert_eq!(r.status(), StatusCode::ACCEPTED);
+    app.wait_for(id, Duration::from_secs(60), |j| j["status"] != "running").await;
+    asked.elapsed()
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_robust_job_cancelled_mid_generation_stops_within_a_second() {
+    let app = spawn_app().await;
+    // Monte Carlo robustness with many scenarios: one generation takes seconds.
+    let body = json!({"layout": example_json("trans-panel.json"), "parameters": {
+        "objective": "robust", "robustness": "monte_carlo", "mc_samples": 2000, "population": 8,
+        "generations": 100, "seed": 1, "final_samples": 10, "threads": 1}});
+    let job = app.submit(&body).await;
+    let id = job["id"].as_str().unwrap().to_string();
+    app.wait_for(&id, Duration::from_secs(120), |j| j["progress"]["generation"].as_u64() == Some(0)).await;
+    let latency = cancel_latency(&app, &id).await;
+    let done = app.wait_finished(&id).await;
+    assert_eq!(done["status"], "cancelled", "{done}");
+    assert!(latency < Duration::from_secs(1), "cancel took {latency:?}");
+    // The interrupted generation was discarded: only generation 0 exists.
+    let (_, result) = app.get_json(&format!("/v1/jobs/{id}/result")).await;
+    assert_eq!(result["generations"], json!(0), "{result}");
+    assert_eq!(result["stop_reason"], "cancelled");
+    app.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_robust_job_cancelled_in_its_final_phase_stops_within_a_second_with_its_front() {
+    let app = spawn_app().await;
+    let body = json!({"layout": example_json("trans-panel.json"), "parameters": {
+        "objective": "robust", "robustness": "slack", "population": 16, "generations": 2, "seed": 3,
+        "final_samples": 100_000, "threads": 1}});
+    let job = app.submit(&body).await;
+    let id = job["id"].as_str().unwrap().to_string();
+    // The search ends after generation 2; the final phase then takes seconds per point.
+    app.wait_for(&id, Duration::from_secs(120), |j| j["progress"]["generation"].as_u64() == Some(2)).await;
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    let latency = cancel_latency(&app, &id).await;
+    let done = app.wait_finished(&id).await;
+    assert_eq!(done["status"], "cancelled", "{done}");
+    assert!(latency < Duration::from_secs(1), "cancel took {latency:?}");
+    let (status, result) = app.get_json(&format!("/v1/jobs/{id}/result")).await;
+    assert_eq!(status, StatusCode::OK, "{result}");
+    let front = result["front"].as_array().unwrap();
+    assert!(front.len() >= 2, "{result}");
+    // Points are measured in front order: a prefix has figures, the rest has none.
+    let measured = front.iter().take_while(|p| p["monte_carlo"].is_object()).count();
+    assert!(measured < front.len(), "the cancel came before the last point was measured");
+    assert!(front[measured..].iter().all(|p| p["monte_carlo"].is_null()), "{result}");
+    app.stop().await;
 }

@@ -51,7 +51,8 @@ pub fn run(args: RobustnessArgs) -> Result<(), CliError> {
     let plan = read_plan(&layout, &args.plan)?;
     let internal = |e: crate::domain::simulator::SimulationError| CliError::Internal(e.to_string());
     let p = Perturbation { distribution: args.distribution, amount: args.perturbation };
-    let f = figures(&layout, &plan, args.lambda, p, args.seed, args.samples as usize).map_err(internal)?;
+    let f = figures(&layout, &plan, args.lambda, p, args.seed, args.samples as usize)
+        .map_err(|e| CliError::Internal(e.to_string()))?;
     let (_, slack) =
         SlackMeter::new(&layout).measure(&mut Simulator::new(&layout, args.lambda), &plan).map_err(internal)?;
     print_json(&json!({

@@ -1,10 +1,12 @@
 //! `weldpath serve`: runs the HTTP service until SIGINT or SIGTERM.
 
 use clap::Args;
+use clap::builder::TypedValueParser;
 use std::path::PathBuf;
 
 use super::CliError;
 use super::solve::available_cores;
+use crate::domain::layout::LayoutLimits;
 use crate::http::Limits;
 use crate::service::{Config, Service};
 
@@ -26,9 +28,18 @@ pub struct ServeArgs {
     /// Largest request body in bytes; larger ones get 413.
     #[arg(long, env = "WELDPATH_MAX_BODY_BYTES", default_value_t = 10_485_760)]
     pub max_body_bytes: usize,
-    /// Most welds in a layout.
-    #[arg(long, env = "WELDPATH_MAX_WELDS", default_value_t = 5000)]
+    /// Most robots in a layout. Memory and time of a simulation grow with it.
+    #[arg(long, env = "WELDPATH_MAX_ROBOTS", default_value_t = LayoutLimits::DEFAULT.max_robots,
+        value_parser = clap::value_parser!(u64).range(1..=100_000).map(|n| n as usize))]
+    pub max_robots: usize,
+    /// Most welds in a layout, over all workpieces.
+    #[arg(long, env = "WELDPATH_MAX_WELDS", default_value_t = LayoutLimits::DEFAULT.max_welds,
+        value_parser = clap::value_parser!(u64).range(1..=1_000_000).map(|n| n as usize))]
     pub max_welds: usize,
+    /// Most workpieces in a layout.
+    #[arg(long, env = "WELDPATH_MAX_WORKPIECES", default_value_t = LayoutLimits::DEFAULT.max_workpieces,
+        value_parser = clap::value_parser!(u64).range(1..=1_000_000).map(|n| n as usize))]
+    pub max_workpieces: usize,
     /// Largest work of a job in simulations (default 10^8): population × generations, for robust
     /// monte_carlo jobs × (mc_samples + 2), for robust jobs plus archive_size × final_samples.
     #[arg(long, env = "WELDPATH_MAX_WORK", default_value_t = 100_000_000)]
@@ -36,6 +47,9 @@ pub struct ServeArgs {
     /// Store examples/trans-panel.json (compiled in) and start a job on it.
     #[arg(long, env = "WELDPATH_DEMO")]
     pub demo: bool,
+    /// Open a database that fails `PRAGMA quick_check` anyway, to read what is left.
+    #[arg(long, env = "WELDPATH_ALLOW_CORRUPT")]
+    pub allow_corrupt: bool,
 }
 
 /// Runs `weldpath serve`.
@@ -47,12 +61,17 @@ pub fn run(args: ServeArgs) -> Result<(), CliError> {
         workers: args.workers.map_or_else(available_cores, |w| w as usize),
         limits: Limits {
             max_body_bytes: args.max_body_bytes,
-            max_welds: args.max_welds,
+            layout: LayoutLimits {
+                max_robots: args.max_robots,
+                max_welds: args.max_welds,
+                max_workpieces: args.max_workpieces,
+            },
             max_work: args.max_work,
             max_queued: args.max_queued,
         },
         token,
         demo: args.demo,
+        allow_corrupt: args.allow_corrupt,
     };
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()

@@ -232,9 +232,9 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
         "done"
     );
     if let Some(path) = &args.out {
-        write_json(path, &result_details(&layout, &result))?;
+        write_json(path, &result_details(&layout, &result).map_err(|e| CliError::Internal(e.to_string()))?)?;
     }
-    print_json(&result_summary(&layout, &result))
+    print_json(&result_summary(&layout, &result).map_err(|e| CliError::Internal(e.to_string()))?)
 }
 
 /// The command-line flag for a parameter name.
@@ -283,12 +283,11 @@ fn run_robust(
     let internal = |e: crate::domain::optimizer::solver::SolverError| CliError::Internal(e.to_string());
     let mut solver = RobustSolver::new(layout, params, warm).map_err(internal)?;
     let mut progress = RobustProgress { bar, last_log: Instant::now() };
-    let reason = solver.run(&mut progress, &cancel_on_interrupt()).map_err(internal)?;
+    let result = solver.complete(&mut progress, &cancel_on_interrupt()).map_err(internal)?;
     if let Some(bar) = &progress.bar {
         bar.finish_and_clear();
     }
-    let result = solver.result(reason).map_err(internal)?;
-    let summary = robust_summary(layout, &result);
+    let summary = robust_summary(layout, &result).map_err(|e| CliError::Internal(e.to_string()))?;
     if let Some(path) = out {
         write_json(path, &summary)?;
     }

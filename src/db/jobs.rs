@@ -2,8 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
-use sqlx::FromRow;
 use sqlx::types::Json;
+use sqlx::{FromRow, Row};
 
 use super::{Db, DbError, now};
 use crate::domain::optimizer::params::Parameters;
@@ -127,8 +127,32 @@ pub struct NewJob<'a> {
     pub parameters: &'a Parameters,
     /// The warm-start plan document.
     pub warm_start_plan: Option<&'a Value>,
-    /// The idempotency key and the hash of the request body.
-    pub idempotency: Option<(&'a str, &'a str)>,
+    /// The idempotency key and the hashes of the request body.
+    pub idempotency: Option<(&'a str, &'a BodyHash)>,
+}
+
+/// A request body's hash under every hash version, so that a key stored
+/// under an older version still matches its retries.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct BodyHash {
+    /// Version 1: the SHA-256 of the request as serialised (key-order sensitive).
+    pub v1: String,
+    /// Version 2, the current one: the SHA-256 of its canonical JSON.
+    pub v2: String,
+}
+
+impl BodyHash {
+    /// The version new keys are stored with.
+    pub const CURRENT_VERSION: i64 = 2;
+
+    /// Whether a stored hash of this version is this body's.
+    pub fn matches(&self, stored: Option<&str>, version: i64) -> bool {
+        match version {
+            1 => stored == Some(self.v1.as_str()),
+            2 => stored == Some(self.v2.as_str()),
+            _ => false,
+        }
+    }
 }
 
 /// What became of a submission.
@@ -157,6 +181,18 @@ pub enum CancelOutcome {
     NotFound,
 }
 
+/// Counted crashes after which a job fails instead of running again.
+pub const MAX_CRASHES: i64 = 3;
+
+/// What crash recovery did.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Recovered {
+    /// Jobs put back in the queue.
+    pub requeued: u64,
+    /// Jobs failed for crashing the service too often.
+    pub failed: Vec<String>,
+}
+
 /// A job claimed by a worker, with everything it needs to run.
 #[derive(Debug, Clone, FromRow)]
 pub struct ClaimedJob {
@@ -182,13 +218,16 @@ impl Db {
             struct Seen {
                 id: String,
                 body_hash: Option<String>,
+                body_hash_version: i64,
             }
-            let seen = sqlx::query_as::<_, Seen>("SELECT id, body_hash FROM jobs WHERE idempotency_key = ?")
-                .bind(key)
-                .fetch_optional(&mut *tx)
-                .await?;
+            let seen = sqlx::query_as::<_, Seen>(
+                "SELECT id, body_hash, body_hash_version FROM jobs WHERE idempotency_key = ?",
+            )
+            .bind(key)
+            .fetch_optional(&mut *tx)
+            .await?;
             if let Some(seen) = seen {
-                if seen.body_hash.as_deref() != Some(hash) {
+                if !hash.matches(seen.body_hash.as_deref(), seen.body_hash_version) {
                     return Ok(Submitted::KeyReused);
                 }
                 let record =
@@ -206,7 +245,7 @@ impl Db {
         }
         let record = sqlx::query_as::<_, JobRecord>(concat!(
             "INSERT INTO jobs (id, layout_id, layout, parameters, warm_start_plan, threads, status, created_at, \
-             idempotency_key, body_hash) VALUES (?, ?, ?, ?, ?, ?, 'queued', ?, ?, ?) RETURNING ",
+             idempotency_key, body_hash, body_hash_version) VALUES (?, ?, ?, ?, ?, ?, 'queued', ?, ?, ?, ?) RETURNING ",
             job_columns!()
         ))
         .bind(job.id)
@@ -217,50 +256,65 @@ impl Db {
         .bind(job.parameters.threads as i64)
         .bind(now())
         .bind(job.idempotency.map(|(k, _)| k))
-        .bind(job.idempotency.map(|(_, h)| h))
+        .bind(job.idempotency.map(|(_, h)| h.v2.as_str()))
+        .bind(BodyHash::CURRENT_VERSION)
         .fetch_one(&mut *tx)
         .await?;
         tx.commit().await?;
         Ok(Submitted::Created(record))
     }
 
-    /// The job submitted with this idempotency key, and the hash of its body.
-    pub async fn job_by_idempotency_key(&self, key: &str) -> Result<Option<(JobRecord, Option<String>)>, DbError> {
+    /// The job submitted with this idempotency key, and whether `hash` is its body's.
+    pub async fn job_by_idempotency_key(
+        &self,
+        key: &str,
+        hash: &BodyHash,
+    ) -> Result<Option<(JobRecord, bool)>, DbError> {
         #[derive(FromRow)]
         struct Row {
             #[sqlx(flatten)]
             record: JobRecord,
             body_hash: Option<String>,
+            body_hash_version: i64,
         }
         let row = sqlx::query_as::<_, Row>(concat!(
             "SELECT ",
             job_columns!(),
-            ", body_hash FROM jobs WHERE idempotency_key = ?"
+            ", body_hash, body_hash_version FROM jobs WHERE idempotency_key = ?"
         ))
         .bind(key)
         .fetch_optional(self.reader())
         .await?;
-        Ok(row.map(|r| (r.record, r.body_hash)))
+        Ok(row.map(|r| {
+            let same = hash.matches(r.body_hash.as_deref(), r.body_hash_version);
+            (r.record, same)
+        }))
     }
 
-    /// The job with this id.
+    /// The job with this id. A stored row that cannot be read back is
+    /// [`DbError::Undecodable`], naming the job.
     pub async fn job(&self, id: &str) -> Result<Option<JobRecord>, DbError> {
-        let row = sqlx::query_as::<_, JobRecord>(concat!("SELECT ", job_columns!(), " FROM jobs WHERE id = ?"))
+        let row = sqlx::query(concat!("SELECT ", job_columns!(), " FROM jobs WHERE id = ?"))
             .bind(id)
             .fetch_optional(self.reader())
             .await?;
-        Ok(row)
+        row.map(|row| {
+            JobRecord::from_row(&row)
+                .map_err(|e| DbError::Undecodable { what: format!("job {id:?}"), cause: e.to_string() })
+        })
+        .transpose()
     }
 
     /// Up to `limit` jobs, newest first, older than `before` (a `seq`) when
-    /// given, with this status when given.
+    /// given, with this status when given. A row that cannot be read back is
+    /// skipped and logged, so one damaged job never hides the others.
     pub async fn jobs(
         &self,
         status: Option<JobStatus>,
         before: Option<i64>,
         limit: u32,
     ) -> Result<Vec<JobRecord>, DbError> {
-        let rows = sqlx::query_as::<_, JobRecord>(concat!(
+        let rows = sqlx::query(concat!(
             "SELECT ",
             job_columns!(),
             " FROM jobs WHERE seq < ? AND (? IS NULL OR status = ?) ORDER BY seq DESC LIMIT ?"
@@ -271,7 +325,17 @@ impl Db {
         .bind(i64::from(limit))
         .fetch_all(self.reader())
         .await?;
-        Ok(rows)
+        Ok(rows
+            .iter()
+            .filter_map(|row| match JobRecord::from_row(row) {
+                Ok(record) => Some(record),
+                Err(e) => {
+                    let id: Option<String> = row.try_get("id").ok();
+                    tracing::error!(job = id.as_deref().unwrap_or("?"), error = %e, "skipping a stored job that cannot be read");
+                    None
+                }
+            })
+            .collect())
     }
 
     /// Cancels a queued job, or reports where the job is.
@@ -296,26 +360,51 @@ impl Db {
         Ok(outcome)
     }
 
-    /// Crash recovery: puts every `running` job back in the queue; returns how many.
-    pub async fn requeue_running(&self) -> Result<u64, DbError> {
-        let done =
-            sqlx::query("UPDATE jobs SET status = 'queued' WHERE status = 'running'").execute(self.writer()).await?;
-        Ok(done.rows_affected())
+    /// Crash recovery at start-up: every job still `running` was running
+    /// when the process died. It goes back to the queue to resume from its
+    /// checkpoint, and its crash counts when no checkpoint was written since
+    /// its claim (a SIGTERM requeues jobs as `queued`, so it never counts).
+    /// The [`MAX_CRASHES`]th counted crash fails the job instead.
+    pub async fn recover_crashed(&self) -> Result<Recovered, DbError> {
+        let mut tx = self.writer().begin_with("BEGIN IMMEDIATE").await?;
+        sqlx::query("UPDATE jobs SET crashes = crashes + 1 WHERE status = 'running' AND checkpointed_since_claim = 0")
+            .execute(&mut *tx)
+            .await?;
+        let failed: Vec<(String,)> = sqlx::query_as(
+            "UPDATE jobs SET status = 'failed', finished_at = ?, error = ? \
+             WHERE status = 'running' AND crashes >= ? RETURNING id",
+        )
+        .bind(now())
+        .bind(format!(
+            "the service stopped abnormally {MAX_CRASHES} times while running this job before it wrote a checkpoint; \
+             it is not retried"
+        ))
+        .bind(MAX_CRASHES)
+        .fetch_all(&mut *tx)
+        .await?;
+        let requeued =
+            sqlx::query("UPDATE jobs SET status = 'queued' WHERE status = 'running'").execute(&mut *tx).await?;
+        tx.commit().await?;
+        Ok(Recovered { requeued: requeued.rows_affected(), failed: failed.into_iter().map(|(id,)| id).collect() })
     }
 
     /// Claims the oldest queued job if it needs at most `free_slots` worker
-    /// slots; marks it running.
+    /// slots, and marks it running. The claim is returned only once its
+    /// transaction has committed, so a claim whose write failed (a full disk)
+    /// is never acted on.
     pub async fn claim_job(&self, free_slots: usize) -> Result<Option<ClaimedJob>, DbError> {
-        let row = sqlx::query_as::<_, ClaimedJob>(
-            "UPDATE jobs SET status = 'running', started_at = COALESCE(started_at, ?) \
+        let mut tx = self.writer().begin_with("BEGIN IMMEDIATE").await?;
+        let rows = sqlx::query_as::<_, ClaimedJob>(
+            "UPDATE jobs SET status = 'running', started_at = COALESCE(started_at, ?), checkpointed_since_claim = 0 \
              WHERE id = (SELECT id FROM jobs WHERE status = 'queued' ORDER BY seq LIMIT 1) AND threads <= ? \
              RETURNING id, layout, parameters, warm_start_plan, threads",
         )
         .bind(now())
         .bind(i64::try_from(free_slots).unwrap_or(i64::MAX))
-        .fetch_optional(self.writer())
+        .fetch_all(&mut *tx)
         .await?;
-        Ok(row)
+        tx.commit().await?;
+        Ok(rows.into_iter().next())
     }
 
     /// The number of jobs in each status.

@@ -14,7 +14,7 @@ pub mod writes;
 
 use sqlx::SqlitePool;
 use sqlx::sqlite::{SqliteConnectOptions, SqliteJournalMode, SqlitePoolOptions, SqliteSynchronous};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 /// How long a connection waits for a lock before failing.
@@ -34,6 +34,43 @@ pub enum DbError {
     /// A stored JSON column could not be read back.
     #[error("corrupt stored JSON: {0}")]
     Json(#[from] serde_json::Error),
+    /// A stored row could not be read back.
+    #[error("the stored {what} cannot be read: {cause}")]
+    Undecodable {
+        /// Which row, e.g. `job "…"`.
+        what: String,
+        /// The decoding error.
+        cause: String,
+    },
+    /// The database file could not be opened; says which file and why.
+    #[error("cannot open the database {}: {cause}", path.display())]
+    Open {
+        /// The database file.
+        path: PathBuf,
+        /// Why, in plain words.
+        cause: String,
+    },
+}
+
+impl DbError {
+    /// Whether SQLite reports the file as corrupt (`SQLITE_CORRUPT`, `SQLITE_NOTADB`).
+    pub fn is_corrupt(&self) -> bool {
+        match self {
+            DbError::Sqlx(sqlx::Error::Database(e)) => {
+                let code = e.code();
+                let primary = code.as_deref().and_then(|c| c.parse::<i32>().ok()).map(|c| c & 0xff);
+                matches!(primary, Some(11 | 26))
+            }
+            _ => false,
+        }
+    }
+}
+
+/// How to open the job store.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct OpenOptions {
+    /// Open a file that fails `PRAGMA quick_check` anyway (to rescue what can be read).
+    pub allow_corrupt: bool,
 }
 
 /// The job store: one writer connection and a pool of readers.
@@ -43,11 +80,78 @@ pub struct Db {
     writer: SqlitePool,
     /// Connections for reads.
     reader: SqlitePool,
+    /// The database file.
+    path: PathBuf,
+    /// The file's identity when it was opened, to notice it being deleted or replaced.
+    identity: Option<FileIdentity>,
+}
+
+/// A file's device and inode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FileIdentity {
+    /// Device.
+    dev: u64,
+    /// Inode.
+    ino: u64,
+}
+
+impl FileIdentity {
+    /// The identity of the file at `path`, if it exists.
+    fn of(path: &Path) -> Option<FileIdentity> {
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::MetadataExt;
+            std::fs::metadata(path).ok().map(|m| FileIdentity { dev: m.dev(), ino: m.ino() })
+        }
+        #[cfg(not(unix))]
+        {
+            std::fs::metadata(path).ok().map(|_| FileIdentity { dev: 0, ino: 0 })
+        }
+    }
+}
+
+/// Checks, before SQLite sees the path, the causes SQLite reports only as
+/// "unable to open database file".
+fn check_path(path: &Path) -> Result<(), String> {
+    let parent = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    match std::fs::metadata(&parent) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            return Err(format!("the directory {} does not exist", parent.display()));
+        }
+        Err(e) => return Err(format!("cannot read the directory {}: {e}", parent.display())),
+        Ok(m) if !m.is_dir() => return Err(format!("{} is not a directory", parent.display())),
+        Ok(_) => {}
+    }
+    match std::fs::metadata(path) {
+        Ok(m) if m.is_dir() => return Err("it is a directory, not a file".into()),
+        Ok(m) if !m.is_file() => return Err("it is not a regular file".into()),
+        _ => {}
+    }
+    // Opening for writing tells a read-only mount or a missing permission apart.
+    let exists = path.exists();
+    let opened = std::fs::OpenOptions::new().read(true).write(true).create(!exists).truncate(false).open(path);
+    let result = match opened {
+        Ok(_) => Ok(()),
+        Err(e) if e.raw_os_error() == Some(30) => Err("the file system is read-only".to_string()),
+        Err(e) if e.kind() == std::io::ErrorKind::PermissionDenied => Err(format!("permission denied ({e})")),
+        Err(e) => Err(e.to_string()),
+    };
+    if !exists && result.is_err() {
+        let _ = std::fs::remove_file(path);
+    }
+    result
 }
 
 impl Db {
-    /// Opens (creating if missing) the database file and applies migrations.
-    pub async fn open(path: &Path) -> Result<Db, DbError> {
+    /// Opens (creating if missing) the database file, checks its integrity
+    /// with `PRAGMA quick_check` and applies migrations. Every failure names
+    /// the file and the cause.
+    pub async fn open(path: &Path, open: OpenOptions) -> Result<Db, DbError> {
+        let fail = |cause: String| DbError::Open { path: path.to_path_buf(), cause };
+        check_path(path).map_err(fail)?;
         let options = SqliteConnectOptions::new()
             .filename(path)
             .create_if_missing(true)
@@ -60,14 +164,49 @@ impl Db {
             .min_connections(1)
             .acquire_timeout(Duration::from_secs(30))
             .connect_with(options.clone())
-            .await?;
-        sqlx::migrate!("./migrations").run(&writer).await?;
+            .await
+            .map_err(|e| fail(describe(&DbError::Sqlx(e))))?;
+        let checked: Result<Vec<(String,)>, DbError> =
+            sqlx::query_as("PRAGMA quick_check").fetch_all(&writer).await.map_err(DbError::from);
+        let problem = match checked {
+            Ok(rows) if rows.first().map(|(s,)| s.as_str()) == Some("ok") => None,
+            Ok(rows) => Some(rows.first().map_or("no answer".to_string(), |(s,)| s.clone())),
+            // SQLite may refuse to read a damaged page at all.
+            Err(e) if e.is_corrupt() => Some(e.to_string()),
+            Err(e) => return Err(fail(describe(&e))),
+        };
+        if let Some(first) = problem.as_deref() {
+            if open.allow_corrupt {
+                tracing::error!(path = %path.display(), problem = first, "the database fails its integrity check; opened anyway (--allow-corrupt)");
+            } else {
+                return Err(fail(format!(
+                    "the file is corrupt (PRAGMA quick_check: {first}); restore a backup, or start with --allow-corrupt to read what is left"
+                )));
+            }
+        }
+        sqlx::migrate!("./migrations").run(&writer).await.map_err(|e| match e {
+            sqlx::migrate::MigrateError::VersionMissing(v) => fail(format!(
+                "its schema is newer than this weldpath (migration {v} is unknown here); run the weldpath version that wrote it"
+            )),
+            other => fail(format!("migration failed: {other}")),
+        })?;
         let reader = SqlitePoolOptions::new()
             .max_connections(READERS)
             .acquire_timeout(Duration::from_secs(30))
             .connect_with(options)
-            .await?;
-        Ok(Db { writer, reader })
+            .await
+            .map_err(|e| fail(describe(&DbError::Sqlx(e))))?;
+        Ok(Db { writer, reader, path: path.to_path_buf(), identity: FileIdentity::of(path) })
+    }
+
+    /// The database file.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Whether the file at the database's path is still the one opened.
+    pub fn is_same_file(&self) -> bool {
+        self.identity.is_some() && FileIdentity::of(&self.path) == self.identity
     }
 
     /// The writer connection's pool.
@@ -80,9 +219,12 @@ impl Db {
         &self.reader
     }
 
-    /// Checks that the database answers a query.
-    pub async fn ping(&self) -> Result<(), DbError> {
-        sqlx::query("SELECT 1").execute(&self.reader).await?;
+    /// The readiness probe: one row written and committed through the writer.
+    pub async fn probe_write(&self) -> Result<(), DbError> {
+        sqlx::query("INSERT INTO probe (id, at) VALUES (1, ?) ON CONFLICT (id) DO UPDATE SET at = excluded.at")
+            .bind(now())
+            .execute(self.writer())
+            .await?;
         Ok(())
     }
 
@@ -91,6 +233,14 @@ impl Db {
         self.reader.close().await;
         self.writer.close().await;
     }
+}
+
+/// A database error in plain words: the causes SQLite names by code.
+fn describe(e: &DbError) -> String {
+    if e.is_corrupt() {
+        return format!("it is not a weldpath database or it is corrupt ({e})");
+    }
+    e.to_string()
 }
 
 /// The current time as RFC 3339 text in UTC, the format of every stored timestamp.

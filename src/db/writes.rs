@@ -99,6 +99,10 @@ impl Db {
                     .bind(now())
                     .execute(&mut *tx)
                     .await?;
+                    sqlx::query("UPDATE jobs SET checkpointed_since_claim = 1 WHERE id = ?")
+                        .bind(job_id)
+                        .execute(&mut *tx)
+                        .await?;
                 }
                 WriteOp::Finish { job_id, status, result, schedules, error } => {
                     if let Some((plan, summary)) = result {

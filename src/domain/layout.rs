@@ -7,8 +7,8 @@ use std::collections::HashMap;
 
 use super::geometry::{Aabb, Vec2, distance};
 use super::validation::{
-    Collector, ObjectReader, Problems, read_array, read_bool, read_id, read_non_negative, read_number, read_point,
-    read_positive, read_string,
+    Collector, ObjectReader, Problems, ranges, read_array, read_bool, read_id, read_in_range, read_margin, read_point,
+    read_size, read_speed, read_string, read_time,
 };
 
 /// Tolerance (mm) for containment tests on computed world coordinates, so a
@@ -161,19 +161,71 @@ pub struct Layout {
     document: Value,
 }
 
+/// The largest layout a caller accepts. Everything that scales the work or
+/// the memory of a simulation is bounded here, and checked before any of
+/// the layout's contents are read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LayoutLimits {
+    /// Most robots.
+    pub max_robots: usize,
+    /// Most welds, over every workpiece.
+    pub max_welds: usize,
+    /// Most workpieces.
+    pub max_workpieces: usize,
+}
+
+impl LayoutLimits {
+    /// The service's and the CLI's defaults: 64 robots, 5 000 welds, 5 000 workpieces.
+    pub const DEFAULT: LayoutLimits = LayoutLimits { max_robots: 64, max_welds: 5000, max_workpieces: 5000 };
+
+    /// Checks the sizes of a layout document's arrays against the limits,
+    /// without reading their contents.
+    pub fn check(&self, doc: &Value) -> Result<(), Problems> {
+        let len = |v: Option<&Value>| v.and_then(Value::as_array).map_or(0, Vec::len);
+        let robots = len(doc.get("robots"));
+        let workpieces = doc.get("workpieces").and_then(Value::as_array);
+        let welds: usize = workpieces.map_or(0, |w| w.iter().map(|wp| len(wp.get("welds"))).sum());
+        let mut c = Collector::default();
+        for (path, what, n, max) in [
+            ("/robots", "robots", robots, self.max_robots),
+            ("/workpieces", "workpieces", workpieces.map_or(0, Vec::len), self.max_workpieces),
+            ("/workpieces", "welds", welds, self.max_welds),
+        ] {
+            if n > max {
+                c.push(path, format!("the layout has {n} {what}; the limit is {max}"));
+            }
+        }
+        c.into_result()
+    }
+}
+
+impl Default for LayoutLimits {
+    fn default() -> LayoutLimits {
+        LayoutLimits::DEFAULT
+    }
+}
+
 /// The keys of `defaults`, which robots may override as flat keys.
 const PARAM_KEYS: [&str; 6] =
     ["travel_speed", "weld_speed", "descend_time", "sense_time", "ascend_time", "service_time"];
 
 impl Layout {
-    /// Parses and validates a layout from JSON text, reporting every problem.
+    /// Parses and validates a layout from JSON text within the default
+    /// limits, reporting every problem.
     pub fn from_json_str(text: &str) -> Result<Layout, Problems> {
         let value: Value = serde_json::from_str(text).map_err(|e| Problems::malformed_json(&e))?;
         Layout::from_value(&value)
     }
 
-    /// Validates a layout document, reporting every problem.
+    /// Validates a layout document within the default limits, reporting every problem.
     pub fn from_value(doc: &Value) -> Result<Layout, Problems> {
+        Layout::from_value_within(doc, &LayoutLimits::DEFAULT)
+    }
+
+    /// Validates a layout document, reporting every problem. A layout over
+    /// `limits` is refused before its contents are read.
+    pub fn from_value_within(doc: &Value, limits: &LayoutLimits) -> Result<Layout, Problems> {
+        limits.check(doc)?;
         let mut c = Collector::default();
         let Some(mut top) = ObjectReader::new(doc, "", &mut c) else {
             c.into_result()?;
@@ -252,15 +304,15 @@ const FALLBACK_PARAMS: MotionParams = MotionParams {
 
 fn read_table(v: &Value, c: &mut Collector) -> Option<Table> {
     let mut r = ObjectReader::new(v, "/table", c)?;
-    let width = r.required("width", c).and_then(|v| read_positive(v, "/table/width", c));
-    let height = r.required("height", c).and_then(|v| read_positive(v, "/table/height", c));
+    let width = r.required("width", c).and_then(|v| read_size(v, "/table/width", c));
+    let height = r.required("height", c).and_then(|v| read_size(v, "/table/height", c));
     r.finish(c);
     Some(Table { width: width?, height: height? })
 }
 
-/// Reads one motion parameter: speeds must be > 0, times >= 0.
+/// Reads one motion parameter: a speed or a static time, each in its documented range.
 fn read_param(key: &str, v: &Value, path: &str, c: &mut Collector) -> Option<f64> {
-    if key.ends_with("_speed") { read_positive(v, path, c) } else { read_non_negative(v, path, c) }
+    if key.ends_with("_speed") { read_speed(v, path, c) } else { read_time(v, path, c) }
 }
 
 fn set_param(p: &mut MotionParams, key: &str, x: f64) {
@@ -301,7 +353,7 @@ fn read_interference(v: &Value, c: &mut Collector) -> Option<Interference> {
         let path = format!("/interference/{key}");
         let raw = if enabled { r.required(key, c) } else { r.optional(key) };
         match raw {
-            Some(v) => read_non_negative(v, &path, c),
+            Some(v) => read_margin(v, &path, c),
             None if !enabled => Some(0.0),
             None => None,
         }
@@ -402,7 +454,13 @@ fn read_workpieces(
         let id = r.required("id", c).and_then(|v| read_id(v, &format!("{path}/id"), c));
         let origin = r.required("origin", c).and_then(|v| read_point(v, &format!("{path}/origin"), c));
         let rotation_deg = match r.optional("rotation_deg") {
-            Some(v) => read_number(v, &format!("{path}/rotation_deg"), c),
+            Some(v) => read_in_range(
+                v,
+                &format!("{path}/rotation_deg"),
+                -ranges::MAX_ROTATION_DEG,
+                ranges::MAX_ROTATION_DEG,
+                c,
+            ),
             None => Some(0.0),
         };
         let weld_items = r.required("welds", c).and_then(|v| read_array(v, &format!("{path}/welds"), c));
@@ -445,7 +503,7 @@ fn read_weld(
     let start = r.required("start", c).and_then(|v| read_point(v, &format!("{path}/start"), c));
     let end = r.required("end", c).and_then(|v| read_point(v, &format!("{path}/end"), c));
     let weld_speed = match r.optional("weld_speed") {
-        Some(v) => Some(read_positive(v, &format!("{path}/weld_speed"), c)?),
+        Some(v) => Some(read_speed(v, &format!("{path}/weld_speed"), c)?),
         None => None,
     };
     let pin = r.optional("robot").and_then(|v| read_id(v, &format!("{path}/robot"), c));
@@ -528,6 +586,37 @@ pub(crate) mod tests {
 
     fn paths(doc: Value) -> Vec<(String, String)> {
         Layout::from_value(&doc).unwrap_err().0.into_iter().map(|p| (p.path, p.message)).collect()
+    }
+
+    #[test]
+    fn layouts_over_the_limits_are_refused_before_they_are_read() {
+        let mut doc = two_robot_doc();
+        let robot = doc["robots"][0].clone();
+        // 40 000 robots whose reaches all overlap: refused by count, not by memory.
+        doc["robots"] = Value::Array(vec![robot; 40_000]);
+        let err = Layout::from_value(&doc).unwrap_err().0;
+        assert_eq!(err.len(), 1, "{err:?}");
+        assert_eq!(err[0].path, "/robots");
+        assert_eq!(err[0].message, "the layout has 40000 robots; the limit is 64");
+        let limits = LayoutLimits { max_robots: 2, max_welds: 1, max_workpieces: 1 };
+        let err = Layout::from_value_within(&two_robot_doc(), &limits).unwrap_err().0;
+        assert!(err.iter().any(|p| p.message.contains("welds; the limit is 1")), "{err:?}");
+        assert!(Layout::from_value_within(&two_robot_doc(), &LayoutLimits { max_welds: 10, ..limits }).is_ok());
+    }
+
+    #[test]
+    fn absurd_numbers_are_refused() {
+        for (pointer, value) in [
+            ("/defaults/travel_speed", json!(5e-324)),
+            ("/defaults/descend_time", json!(1e308)),
+            ("/table/width", json!(1e300)),
+            ("/interference/delta_along", json!(1e30)),
+        ] {
+            let mut doc = two_robot_doc();
+            *doc.pointer_mut(pointer).unwrap() = value;
+            let err = Layout::from_value(&doc).unwrap_err().0;
+            assert!(err.iter().any(|p| p.path == pointer), "{pointer}: {err:?}");
+        }
     }
 
     #[test]

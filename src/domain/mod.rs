@@ -3,7 +3,9 @@
 //! randomness is always passed in as a seeded generator.
 
 pub mod boundary;
+pub mod checkpoint;
 pub mod export;
+pub mod finite;
 pub mod geometry;
 pub mod layout;
 pub mod motion;

@@ -12,8 +12,10 @@ pub struct RobotSummary {
     /// The robot's id.
     pub id: String,
     /// When the robot's last motion ends, s (0 for a robot without welds).
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub completion_time: f64,
     /// Total time the robot spent waiting for others, s.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub wait_time: f64,
     /// Number of welds in the robot's sequence.
     pub welds: usize,
@@ -23,12 +25,15 @@ pub struct RobotSummary {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
     /// max over robots of the completion time, s.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub makespan: f64,
     /// Number of deadlocks N_D.
     pub deadlocks: u32,
     /// J = makespan + λ·N_D.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub objective: f64,
     /// Sum of every robot's wait time, s.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub total_wait: f64,
     /// Every robot, in layout order.
     pub robots: Vec<RobotSummary>,
@@ -44,14 +49,17 @@ pub struct MotionRecord {
     /// The kind of motion.
     pub kind: MotionKind,
     /// Start time, s.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub start: f64,
     /// End time, s.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub end: f64,
     /// Position at the start.
     pub from: Vec2,
     /// Position at the end.
     pub to: Vec2,
     /// Time between the first failed attempt to start this motion and its start, s.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub wait_before: f64,
     /// Every robot that blocked an attempt to start this motion, in layout order.
     pub waited_for: Vec<String>,
@@ -66,6 +74,7 @@ pub struct MotionRecord {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DeadlockEvent {
     /// When it happened, s.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub time: f64,
     /// The robot whose start was blocked.
     pub robot: String,

@@ -152,9 +152,46 @@ pub fn read_number(v: &Value, path: &str, c: &mut Collector) -> Option<f64> {
     }
 }
 
-/// Reads a number that must be strictly positive (a speed or a size).
-pub fn read_positive(v: &Value, path: &str, c: &mut Collector) -> Option<f64> {
+/// The documented ranges of every number a layout holds. They keep every
+/// derived figure (a travel time, a makespan, a sum over thousands of
+/// motions) far inside the finite range of `f64`.
+pub mod ranges {
+    /// Slowest speed, mm/s.
+    pub const MIN_SPEED: f64 = 1e-3;
+    /// Fastest speed, mm/s.
+    pub const MAX_SPEED: f64 = 1e7;
+    /// Longest static time (descend, sense, ascend, service), s.
+    pub const MAX_TIME: f64 = 1e6;
+    /// Largest coordinate magnitude, size or margin, mm.
+    pub const MAX_COORDINATE: f64 = 1e7;
+    /// Largest rotation magnitude, degrees.
+    pub const MAX_ROTATION_DEG: f64 = 360.0;
+}
+
+/// Reads a number in `[min, max]`.
+pub fn read_in_range(v: &Value, path: &str, min: f64, max: f64, c: &mut Collector) -> Option<f64> {
     let x = read_number(v, path, c)?;
+    if (min..=max).contains(&x) {
+        Some(x)
+    } else {
+        c.push(path, format!("must be in [{min:e}, {max:e}], found {x}"));
+        None
+    }
+}
+
+/// Reads a speed, mm/s: in [`ranges::MIN_SPEED`], [`ranges::MAX_SPEED`].
+pub fn read_speed(v: &Value, path: &str, c: &mut Collector) -> Option<f64> {
+    read_in_range(v, path, ranges::MIN_SPEED, ranges::MAX_SPEED, c)
+}
+
+/// Reads a static time, s: in [0, [`ranges::MAX_TIME`]].
+pub fn read_time(v: &Value, path: &str, c: &mut Collector) -> Option<f64> {
+    read_in_range(v, path, 0.0, ranges::MAX_TIME, c)
+}
+
+/// Reads a size, mm: in (0, [`ranges::MAX_COORDINATE`]].
+pub fn read_size(v: &Value, path: &str, c: &mut Collector) -> Option<f64> {
+    let x = read_in_range(v, path, 0.0, ranges::MAX_COORDINATE, c)?;
     if x > 0.0 {
         Some(x)
     } else {
@@ -163,15 +200,14 @@ pub fn read_positive(v: &Value, path: &str, c: &mut Collector) -> Option<f64> {
     }
 }
 
-/// Reads a number that must be zero or more (a time or a margin).
-pub fn read_non_negative(v: &Value, path: &str, c: &mut Collector) -> Option<f64> {
-    let x = read_number(v, path, c)?;
-    if x >= 0.0 {
-        Some(x)
-    } else {
-        c.push(path, format!("must be 0 or more, found {x}"));
-        None
-    }
+/// Reads a margin, mm: in [0, [`ranges::MAX_COORDINATE`]].
+pub fn read_margin(v: &Value, path: &str, c: &mut Collector) -> Option<f64> {
+    read_in_range(v, path, 0.0, ranges::MAX_COORDINATE, c)
+}
+
+/// Reads a coordinate, mm: its magnitude at most [`ranges::MAX_COORDINATE`].
+pub fn read_coordinate(v: &Value, path: &str, c: &mut Collector) -> Option<f64> {
+    read_in_range(v, path, -ranges::MAX_COORDINATE, ranges::MAX_COORDINATE, c)
 }
 
 /// Reads a boolean.
@@ -185,9 +221,16 @@ pub fn read_bool(v: &Value, path: &str, c: &mut Collector) -> Option<bool> {
     }
 }
 
-/// Reads a string.
+/// Longest string a document may hold (an id or a name), in characters.
+pub const MAX_STRING_CHARS: usize = 256;
+
+/// Reads a string of at most [`MAX_STRING_CHARS`] characters.
 pub fn read_string(v: &Value, path: &str, c: &mut Collector) -> Option<String> {
     match v {
+        Value::String(s) if s.chars().count() > MAX_STRING_CHARS => {
+            c.push(path, format!("must be at most {MAX_STRING_CHARS} characters, found {}", s.chars().count()));
+            None
+        }
         Value::String(s) => Some(s.clone()),
         other => {
             c.push(path, format!("must be a string, found {}", type_name(other)));
@@ -218,7 +261,7 @@ pub fn read_array<'v>(v: &'v Value, path: &str, c: &mut Collector) -> Option<&'v
     }
 }
 
-/// Reads a point `[x, y]` of two finite numbers.
+/// Reads a point `[x, y]` of two coordinates (see [`read_coordinate`]).
 pub fn read_point(v: &Value, path: &str, c: &mut Collector) -> Option<Vec2> {
     let arr = match v {
         Value::Array(a) if a.len() == 2 => a,
@@ -227,8 +270,8 @@ pub fn read_point(v: &Value, path: &str, c: &mut Collector) -> Option<Vec2> {
             return None;
         }
     };
-    let x = read_number(&arr[0], &format!("{path}/0"), c);
-    let y = read_number(&arr[1], &format!("{path}/1"), c);
+    let x = read_coordinate(&arr[0], &format!("{path}/0"), c);
+    let y = read_coordinate(&arr[1], &format!("{path}/1"), c);
     Some(Vec2::new(x?, y?))
 }
 
@@ -258,6 +301,30 @@ mod tests {
         let problems = c.finish(()).unwrap_err().0;
         assert_eq!(problems[0].path, "/p");
         assert_eq!(problems[1].path, "/q/1");
+    }
+
+    #[test]
+    fn numbers_outside_their_documented_ranges_are_rejected() {
+        let mut c = Collector::default();
+        assert_eq!(read_speed(&json!(5e-324), "/s", &mut c), None);
+        assert_eq!(read_time(&json!(1e308), "/t", &mut c), None);
+        assert_eq!(read_point(&json!([2e7, 0]), "/p", &mut c), None);
+        assert_eq!(read_size(&json!(0), "/w", &mut c), None);
+        assert_eq!(read_speed(&json!(1e-3), "/ok", &mut c), Some(1e-3));
+        assert_eq!(read_time(&json!(1e6), "/ok", &mut c), Some(1e6));
+        let problems = c.finish(()).unwrap_err().0;
+        let paths: Vec<_> = problems.iter().map(|p| p.path.as_str()).collect();
+        assert_eq!(paths, ["/s", "/t", "/p/0", "/w"]);
+        assert!(problems[0].message.contains("1e-3"), "{}", problems[0].message);
+    }
+
+    #[test]
+    fn overlong_strings_are_rejected() {
+        let mut c = Collector::default();
+        let long = "x".repeat(MAX_STRING_CHARS + 1);
+        assert_eq!(read_string(&json!(long), "/id", &mut c), None);
+        assert_eq!(read_string(&json!("x".repeat(MAX_STRING_CHARS)), "/ok", &mut c).map(|s| s.len()), Some(256));
+        assert_eq!(c.finish(()).unwrap_err().0[0].path, "/id");
     }
 
     #[test]

@@ -767,8 +767,10 @@ pub struct ParetoPoint {
     /// robust), or `monte_carlo`: p95 makespan + λ × deadlock probability
     /// over the search's scenarios (smaller is more robust).
     pub robustness: f64,
-    /// Monte Carlo figures with `final_samples` scenarios.
-    pub monte_carlo: MonteCarlo,
+    /// Monte Carlo figures with `final_samples` scenarios. `null` only on a
+    /// job cancelled during its final Monte Carlo phase, for the points it
+    /// had not yet evaluated (points are evaluated in front order).
+    pub monte_carlo: Option<MonteCarlo>,
 }
 
 /// `GET /v1/jobs/{id}/pareto`: the final front.
@@ -816,8 +818,10 @@ pub struct RobustPick {
     pub objective: f64,
     /// Robustness in the job's measure.
     pub robustness: f64,
-    /// Monte Carlo figures with `final_samples` scenarios.
-    pub monte_carlo: MonteCarlo,
+    /// Monte Carlo figures with `final_samples` scenarios. `null` only on a
+    /// job cancelled during its final Monte Carlo phase, for the points it
+    /// had not yet evaluated (points are evaluated in front order).
+    pub monte_carlo: Option<MonteCarlo>,
     /// Its plan.
     #[schema(value_type = Object)]
     pub plan: Value,
@@ -836,8 +840,10 @@ pub struct RobustFrontPoint {
     pub objective: f64,
     /// Robustness in the job's measure.
     pub robustness: f64,
-    /// Monte Carlo figures with `final_samples` scenarios.
-    pub monte_carlo: MonteCarlo,
+    /// Monte Carlo figures with `final_samples` scenarios. `null` only on a
+    /// job cancelled during its final Monte Carlo phase, for the points it
+    /// had not yet evaluated (points are evaluated in front order).
+    pub monte_carlo: Option<MonteCarlo>,
 }
 
 /// A robust job's result: the same summary as `weldpath solve --objective robust` prints.

@@ -1,7 +1,8 @@
 //! RFC 9457 problem details: every error the API answers, as
 //! `application/problem+json`, with a stable `type` per kind.
 
-use axum::extract::rejection::{JsonRejection, QueryRejection};
+use axum::extract::path::ErrorKind;
+use axum::extract::rejection::{JsonRejection, PathRejection, QueryRejection};
 use axum::http::{HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use serde::{Deserialize, Serialize};
@@ -52,6 +53,12 @@ pub enum ProblemType {
     /// 500: something failed inside the service.
     #[serde(rename = "/problems/internal-error")]
     InternalError,
+    /// 414: the request URI is longer than the limit.
+    #[serde(rename = "/problems/uri-too-long")]
+    UriTooLong,
+    /// 400 (or another 4xx): the request could not be read.
+    #[serde(rename = "/problems/bad-request")]
+    BadRequest,
 }
 
 impl ProblemType {
@@ -70,6 +77,8 @@ impl ProblemType {
             ProblemType::Unauthorized => (StatusCode::UNAUTHORIZED, "Unauthorized"),
             ProblemType::NotReady => (StatusCode::SERVICE_UNAVAILABLE, "Not ready"),
             ProblemType::InternalError => (StatusCode::INTERNAL_SERVER_ERROR, "Internal error"),
+            ProblemType::UriTooLong => (StatusCode::URI_TOO_LONG, "URI too long"),
+            ProblemType::BadRequest => (StatusCode::BAD_REQUEST, "Bad request"),
         }
     }
 }
@@ -114,8 +123,10 @@ pub struct Problem {
 pub struct ApiError {
     /// The problem document.
     pub problem: Problem,
-    /// Seconds for `Retry-After`, on a full queue.
+    /// Seconds for `Retry-After`, on a full queue or a degraded store.
     pub retry_after: Option<u32>,
+    /// The cause, when the database file was found corrupt.
+    pub corrupt: Option<String>,
 }
 
 impl ApiError {
@@ -131,6 +142,7 @@ impl ApiError {
                 errors: Vec::new(),
             },
             retry_after: None,
+            corrupt: None,
         }
     }
 
@@ -178,10 +190,47 @@ impl ApiError {
     }
 }
 
+/// Marks a response whose handler met a corrupt database file, so the
+/// storage guard hears of it (see [`track_storage`]).
+#[derive(Debug, Clone)]
+pub struct StorageCorrupt(pub String);
+
 impl From<DbError> for ApiError {
     fn from(e: DbError) -> ApiError {
-        ApiError::internal(&e)
+        match &e {
+            DbError::Undecodable { what, .. } => {
+                tracing::error!(error = %e, "a stored row cannot be read");
+                ApiError::new(
+                    ProblemType::InternalError,
+                    format!("the stored {what} cannot be read; the error is logged"),
+                )
+            }
+            e if e.is_corrupt() => {
+                tracing::error!(error = %e, "the database file is corrupt");
+                let mut api = ApiError::new(
+                    ProblemType::InternalError,
+                    "the database file is corrupt; the service reports not ready until it is restored",
+                );
+                api.corrupt = Some(e.to_string());
+                api
+            }
+            _ => ApiError::internal(&e),
+        }
     }
+}
+
+/// Middleware: tells the storage guard of every response that met a corrupt
+/// database file, so `/readyz` turns 503.
+pub async fn track_storage(
+    axum::extract::State(state): axum::extract::State<super::AppState>,
+    request: axum::extract::Request,
+    next: axum::middleware::Next,
+) -> Response {
+    let response = next.run(request).await;
+    if let Some(StorageCorrupt(cause)) = response.extensions().get::<StorageCorrupt>() {
+        state.pool.storage().corrupt(cause);
+    }
+    response
 }
 
 impl IntoResponse for ApiError {
@@ -196,6 +245,9 @@ impl IntoResponse for ApiError {
         }
         if self.problem.kind == ProblemType::Unauthorized {
             headers.insert(header::WWW_AUTHENTICATE, HeaderValue::from_static("Bearer"));
+        }
+        if let Some(cause) = self.corrupt {
+            response.extensions_mut().insert(StorageCorrupt(cause));
         }
         response
     }
@@ -220,11 +272,11 @@ impl From<JsonRejection> for ApiError {
                 let mut source = std::error::Error::source(e);
                 while let Some(err) = source {
                     if let Some(p) = err.downcast_ref::<serde_path_to_error::Error<serde_json::Error>>() {
-                        return ApiError::invalid(pointer(&p.path().to_string()), p.inner().to_string());
+                        return ApiError::invalid(pointer(&p.path().to_string()), plain_words(&p.inner().to_string()));
                     }
                     source = err.source();
                 }
-                ApiError::invalid("", e.body_text())
+                ApiError::invalid("", plain_words(&e.body_text()))
             }
             JsonRejection::JsonSyntaxError(e) => ApiError::new(ProblemType::MalformedJson, e.body_text()),
             JsonRejection::MissingJsonContentType(_) => ApiError::new(
@@ -241,8 +293,83 @@ impl From<JsonRejection> for ApiError {
 
 impl From<QueryRejection> for ApiError {
     fn from(rejection: QueryRejection) -> ApiError {
-        ApiError::invalid("", rejection.body_text())
+        // "Failed to deserialize query string: page_size: invalid digit found in string"
+        let text = rejection.body_text();
+        let text = text.strip_prefix("Failed to deserialize query string: ").unwrap_or(&text);
+        match text.split_once(": ") {
+            Some((name, message)) if !name.contains(' ') => ApiError::invalid(name, plain_words(message)),
+            _ => ApiError::invalid("", plain_words(text)),
+        }
     }
+}
+
+impl From<PathRejection> for ApiError {
+    fn from(rejection: PathRejection) -> ApiError {
+        let PathRejection::FailedToDeserializePathParams(e) = &rejection else {
+            return ApiError::new(ProblemType::InternalError, "the route's path parameters are missing");
+        };
+        let (name, message) = match e.kind() {
+            ErrorKind::InvalidUtf8InPathParam { key } => {
+                (key.clone(), "must be valid UTF-8 once percent-decoded".into())
+            }
+            ErrorKind::ParseErrorAtKey { key, expected_type, .. } => {
+                (key.clone(), format!("must be {}", plain_words(expected_type)))
+            }
+            ErrorKind::ParseErrorAtIndex { index, expected_type, .. } => {
+                (format!("#{index}"), format!("must be {}", plain_words(expected_type)))
+            }
+            ErrorKind::ParseError { expected_type, .. } => {
+                (String::new(), format!("must be {}", plain_words(expected_type)))
+            }
+            other => (String::new(), plain_words(&other.to_string())),
+        };
+        let mut e = ApiError::invalid(name.clone(), message.clone());
+        e.problem.detail = if name.is_empty() {
+            format!("a path parameter {message}")
+        } else {
+            format!("path parameter `{name}` {message}")
+        };
+        e
+    }
+}
+
+/// A serde message without Rust type names: `expected u32` → `expected a
+/// non-negative integer`, `struct SubmitJob` → `an object`.
+pub fn plain_words(message: &str) -> String {
+    let mut out = message.to_string();
+    for (rust, plain) in [
+        ("u8", "a non-negative integer"),
+        ("u16", "a non-negative integer"),
+        ("u32", "a non-negative integer"),
+        ("u64", "a non-negative integer"),
+        ("usize", "a non-negative integer"),
+        ("i32", "an integer"),
+        ("i64", "an integer"),
+        ("f32", "a number"),
+        ("f64", "a number"),
+        ("alloc::string::String", "a string"),
+        ("String", "a string"),
+    ] {
+        for pattern in [format!("expected {rust}"), format!("type {rust}")] {
+            if out.ends_with(&pattern) || out.contains(&format!("{pattern} ")) || out.contains(&format!("{pattern},")) {
+                out = out.replace(&pattern, &format!("expected {plain}"));
+            }
+        }
+        if out == rust {
+            out = plain.to_string();
+        }
+    }
+    // `expected struct SubmitJob with 4 elements`, `expected struct Foo`
+    while let Some(at) = out.find("struct ") {
+        let rest = &out[at + 7..];
+        let name_len = rest.find(|c: char| !c.is_alphanumeric() && c != '_').unwrap_or(rest.len());
+        let mut tail = &rest[name_len..];
+        if let Some(t) = tail.strip_prefix(" with ") {
+            tail = t.find(" elements").map_or(tail, |e| &t[e + 9..]);
+        }
+        out = format!("{}an object{tail}", &out[..at]);
+    }
+    out.replace("expected expected", "expected")
 }
 
 #[cfg(test)]
@@ -254,5 +381,18 @@ mod tests {
         assert_eq!(pointer("parameters.population"), "/parameters/population");
         assert_eq!(pointer("plans[1].sequences"), "/plans/1/sequences");
         assert_eq!(pointer("."), "");
+    }
+
+    #[test]
+    fn messages_name_no_rust_type() {
+        assert_eq!(
+            plain_words("invalid type: sequence, expected struct SubmitJob with 4 elements"),
+            "invalid type: sequence, expected an object"
+        );
+        assert_eq!(
+            plain_words("invalid type: string \"x\", expected u32"),
+            "invalid type: string \"x\", expected a non-negative integer"
+        );
+        assert_eq!(plain_words("u64"), "a non-negative integer");
     }
 }

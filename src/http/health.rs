@@ -19,15 +19,17 @@ pub async fn healthz() -> ApiJson<Health> {
     ApiJson(Health { status: "ok".into() })
 }
 
-/// Readiness: the database answers and every worker thread is alive.
+/// Readiness: the store takes writes (a probe at most every 5 s: the
+/// database file is still the one opened, and a one-row write commits), its
+/// file is not corrupt, and every worker thread is alive.
 #[utoipa::path(get, path = "/readyz", tag = "operations",
     responses(
         (status = 200, description = "Ready to take jobs.", body = Health),
-        (status = 503, description = "The database or the workers are down, or a shutdown is under way.", body = Problem, content_type = "application/problem+json"),
+        (status = 503, description = "The database does not take writes, is corrupt or was deleted; the workers are down; or a shutdown is under way. `detail` says which.", body = Problem, content_type = "application/problem+json"),
     ))]
 pub async fn readyz(State(state): State<AppState>) -> Result<ApiJson<Health>, ApiError> {
-    if let Err(e) = state.db.ping().await {
-        return Err(ApiError::new(ProblemType::NotReady, format!("the database does not answer: {e}")));
+    if let Err(reason) = state.pool.storage().probe().await {
+        return Err(ApiError::new(ProblemType::NotReady, reason));
     }
     if !state.pool.is_alive() {
         return Err(ApiError::new(ProblemType::NotReady, "the worker pool is not running"));
@@ -63,6 +65,12 @@ pub async fn metrics(State(state): State<AppState>) -> Result<Response, ApiError
         "# HELP weldpath_evaluations_total Simulator evaluations since start-up.\n\
          # TYPE weldpath_evaluations_total counter\nweldpath_evaluations_total {}",
         stats.evaluations.load(std::sync::atomic::Ordering::Relaxed)
+    );
+    let _ = writeln!(
+        out,
+        "# HELP weldpath_checkpoints_discarded_total Checkpoints that could not be used; their jobs started over.\n\
+         # TYPE weldpath_checkpoints_discarded_total counter\nweldpath_checkpoints_discarded_total {}",
+        stats.checkpoints_discarded.load(std::sync::atomic::Ordering::Relaxed)
     );
     let _ = writeln!(
         out,

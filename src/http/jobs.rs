@@ -1,26 +1,22 @@
 //! `/v1/jobs`: submit (idempotently), list, fetch and cancel optimization jobs.
 
-use axum::extract::{Path, State};
+use axum::extract::State;
 use axum::http::{HeaderMap, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use serde::Deserialize;
-use sha2::{Digest, Sha256};
 use utoipa::IntoParams;
 
 use super::AppState;
 use super::dto::{Job, JobState, SubmitJob};
 use super::error::{ApiError, FieldError, Problem, ProblemType};
-use super::extract::{ApiJson, ApiQuery};
+use super::extract::{ApiJson, ApiPath, ApiQuery};
+use super::idempotency;
 use super::layouts::request_layout;
 use super::pagination::{Page, PageQuery, page};
 use crate::db::jobs::{CancelOutcome, JobRecord, NewJob, Submitted};
 use crate::domain::optimizer::params::{Objective, ParameterRequest, Parameters, Robustness};
 use crate::domain::plan::Plan;
 
-/// The idempotency header.
-const IDEMPOTENCY_KEY: &str = "idempotency-key";
-/// Longest accepted idempotency key.
-const MAX_KEY_LEN: usize = 255;
 /// Seconds a client should wait when the queue is full.
 const RETRY_AFTER_S: u32 = 5;
 
@@ -50,12 +46,6 @@ pub fn work(p: &Parameters) -> (u128, &'static str) {
     }
 }
 
-/// The hex SHA-256 of the request as it was understood.
-fn body_hash(request: &SubmitJob) -> String {
-    let bytes = serde_json::to_vec(request).unwrap_or_default();
-    Sha256::digest(&bytes).iter().map(|b| format!("{b:02x}")).collect()
-}
-
 /// The job's answer with its `Location`.
 fn job_response(status: StatusCode, record: JobRecord) -> Response {
     let location = format!("/v1/jobs/{}", record.id);
@@ -78,6 +68,8 @@ fn job_response(status: StatusCode, record: JobRecord) -> Response {
         (status = 422, description = "Invalid values, a limit exceeded, or an `Idempotency-Key` reused with a different body. The limit on work counts simulations: population × generations, for robust `monte_carlo` jobs × (mc_samples + 2), for robust jobs plus archive_size × final_samples.", body = Problem, content_type = "application/problem+json"),
         (status = 429, description = "The queue is full; retry after `Retry-After` seconds.", body = Problem, content_type = "application/problem+json",
             headers(("Retry-After" = u32, description = "Seconds to wait."))),
+        (status = 503, description = "The database does not take writes (a full disk, a deleted or corrupt file); retry after `Retry-After` seconds. `/readyz` says why.", body = Problem, content_type = "application/problem+json",
+            headers(("Retry-After" = u32, description = "Seconds to wait."))),
     )
 )]
 pub async fn submit_job(
@@ -85,18 +77,17 @@ pub async fn submit_job(
     headers: HeaderMap,
     ApiJson(request): ApiJson<SubmitJob>,
 ) -> Result<Response, ApiError> {
-    let key = match headers.get(IDEMPOTENCY_KEY) {
-        None => None,
-        Some(v) => match v.to_str() {
-            Ok(k) if !k.is_empty() && k.len() <= MAX_KEY_LEN => Some(k.to_string()),
-            _ => return Err(ApiError::invalid("Idempotency-Key", "must be 1 to 255 visible ASCII characters")),
-        },
-    };
-    let hash = body_hash(&request);
+    let key = idempotency::key(&headers)?;
+    let hash = idempotency::body_hash(&request);
     if let Some(key) = &key
-        && let Some((record, seen_hash)) = state.db.job_by_idempotency_key(key).await?
+        && let Some((record, same)) = state.db.job_by_idempotency_key(key, &hash).await?
     {
-        return replay(record, seen_hash.as_deref(), &hash);
+        return if same { Ok(job_response(StatusCode::OK, record)) } else { Err(key_reused()) };
+    }
+    if let Some(reason) = state.pool.storage().problem() {
+        let mut e = ApiError::new(ProblemType::NotReady, format!("jobs cannot be stored now: {reason}"));
+        e.retry_after = Some(RETRY_AFTER_S);
+        return Err(e);
     }
 
     let layout = request_layout(&state, request.layout_id.as_deref(), request.layout.as_ref()).await?;
@@ -141,7 +132,7 @@ pub async fn submit_job(
                 layout: layout.document(),
                 parameters: &params,
                 warm_start_plan: request.warm_start_plan.as_ref(),
-                idempotency: key.as_deref().map(|k| (k, hash.as_str())),
+                idempotency: key.as_deref().map(|k| (k, &hash)),
             },
             state.limits.max_queued,
         )
@@ -162,11 +153,6 @@ pub async fn submit_job(
             Err(e)
         }
     }
-}
-
-/// The answer to a repeated idempotency key.
-fn replay(record: JobRecord, seen_hash: Option<&str>, hash: &str) -> Result<Response, ApiError> {
-    if seen_hash == Some(hash) { Ok(job_response(StatusCode::OK, record)) } else { Err(key_reused()) }
 }
 
 /// The problem of a key reused with another body.
@@ -215,7 +201,7 @@ pub async fn list_jobs(
         (status = 404, description = "No such job.", body = Problem, content_type = "application/problem+json"),
     )
 )]
-pub async fn get_job(State(state): State<AppState>, Path(id): Path<String>) -> Result<ApiJson<Job>, ApiError> {
+pub async fn get_job(State(state): State<AppState>, ApiPath(id): ApiPath<String>) -> Result<ApiJson<Job>, ApiError> {
     let record = state.db.job(&id).await?.ok_or_else(|| ApiError::not_found("job", &id))?;
     Ok(ApiJson(record.into()))
 }
@@ -231,7 +217,7 @@ pub async fn get_job(State(state): State<AppState>, Path(id): Path<String>) -> R
         (status = 409, description = "The job has already finished.", body = Problem, content_type = "application/problem+json"),
     )
 )]
-pub async fn cancel_job(State(state): State<AppState>, Path(id): Path<String>) -> Result<Response, ApiError> {
+pub async fn cancel_job(State(state): State<AppState>, ApiPath(id): ApiPath<String>) -> Result<Response, ApiError> {
     match state.pool.cancel(&id).await? {
         CancelOutcome::NotFound => Err(ApiError::not_found("job", &id)),
         CancelOutcome::Finished(status) => {

@@ -1,6 +1,6 @@
 //! `/v1/layouts`: store, list, fetch and delete layouts.
 
-use axum::extract::{Path, State};
+use axum::extract::State;
 use axum::http::{StatusCode, header};
 use axum::response::IntoResponse;
 use serde_json::Value;
@@ -8,22 +8,15 @@ use serde_json::Value;
 use super::AppState;
 use super::dto::{LayoutDetail, LayoutInfo};
 use super::error::{ApiError, Problem};
-use super::extract::{ApiJson, ApiQuery};
+use super::extract::{ApiJson, ApiPath, ApiQuery};
 use super::pagination::{Page, PageQuery, page};
 use crate::db::layouts::NewLayout;
 use crate::domain::layout::Layout;
 
-/// Validates a layout document, including the weld limit; problems are
-/// reported under `prefix` (a JSON pointer).
+/// Validates a layout document within the service's layout limits;
+/// problems are reported under `prefix` (a JSON pointer).
 pub fn validate_layout(state: &AppState, doc: &Value, prefix: &str) -> Result<Layout, ApiError> {
-    let layout = Layout::from_value(doc).map_err(|p| ApiError::problems(prefix, p))?;
-    if layout.welds.len() > state.limits.max_welds {
-        return Err(ApiError::invalid(
-            format!("{prefix}/workpieces"),
-            format!("the layout has {} welds; the limit is {}", layout.welds.len(), state.limits.max_welds),
-        ));
-    }
-    Ok(layout)
+    Layout::from_value_within(doc, &state.limits.layout).map_err(|p| ApiError::problems(prefix, p))
 }
 
 /// The layout of a request that gives either `layout_id` or an inline `layout`.
@@ -113,7 +106,7 @@ pub async fn list_layouts(
 )]
 pub async fn get_layout(
     State(state): State<AppState>,
-    Path(id): Path<String>,
+    ApiPath(id): ApiPath<String>,
 ) -> Result<ApiJson<LayoutDetail>, ApiError> {
     let (record, layout) = state.db.layout(&id).await?.ok_or_else(|| ApiError::not_found("layout", &id))?;
     Ok(ApiJson(LayoutDetail { info: record.into(), layout }))
@@ -128,7 +121,10 @@ pub async fn get_layout(
         (status = 404, description = "No such layout.", body = Problem, content_type = "application/problem+json"),
     )
 )]
-pub async fn delete_layout(State(state): State<AppState>, Path(id): Path<String>) -> Result<StatusCode, ApiError> {
+pub async fn delete_layout(
+    State(state): State<AppState>,
+    ApiPath(id): ApiPath<String>,
+) -> Result<StatusCode, ApiError> {
     if state.db.delete_layout(&id).await? {
         Ok(StatusCode::NO_CONTENT)
     } else {

@@ -6,6 +6,7 @@ pub mod dto;
 pub mod error;
 pub mod extract;
 pub mod health;
+pub mod idempotency;
 pub mod jobs;
 pub mod layouts;
 pub mod metrics;
@@ -13,6 +14,7 @@ pub mod openapi;
 pub mod pagination;
 pub mod progress;
 pub mod robust;
+pub mod security;
 pub mod simulate;
 pub mod trace;
 pub mod viewer;
@@ -31,6 +33,7 @@ use utoipa_swagger_ui::SwaggerUi;
 use self::error::{ApiError, ProblemType};
 use self::metrics::RequestMetrics;
 use crate::db::Db;
+use crate::domain::layout::LayoutLimits;
 use crate::jobs::JobPool;
 
 /// The limits the API enforces.
@@ -38,8 +41,8 @@ use crate::jobs::JobPool;
 pub struct Limits {
     /// Largest request body, bytes.
     pub max_body_bytes: usize,
-    /// Most welds in a layout.
-    pub max_welds: usize,
+    /// Most robots, welds and workpieces in a layout.
+    pub layout: LayoutLimits,
     /// Largest work of a job in simulations: population × generations, for
     /// robust `monte_carlo` jobs × (mc_samples + 2), for robust jobs plus
     /// archive_size × final_samples (see [`jobs::work`]).
@@ -50,7 +53,12 @@ pub struct Limits {
 
 impl Default for Limits {
     fn default() -> Limits {
-        Limits { max_body_bytes: 10 * 1024 * 1024, max_welds: 5000, max_work: 100_000_000, max_queued: 1000 }
+        Limits {
+            max_body_bytes: 10 * 1024 * 1024,
+            layout: LayoutLimits::DEFAULT,
+            max_work: 100_000_000,
+            max_queued: 1000,
+        }
     }
 }
 
@@ -130,7 +138,9 @@ pub fn router(state: AppState) -> Router {
         .method_not_allowed_fallback(method_not_allowed)
         .layer(DefaultBodyLimit::max(state.limits.max_body_bytes))
         .layer(axum::middleware::from_fn_with_state(state.clone(), auth::require_token))
+        .layer(axum::middleware::from_fn_with_state(state.clone(), error::track_storage))
         .layer(axum::middleware::from_fn_with_state(state.clone(), metrics::track_latency))
+        .layer(axum::middleware::from_fn(security::harden))
         .layer(tower_http::trace::TraceLayer::new_for_http())
         .with_state(state)
 }

@@ -4,7 +4,7 @@
 use std::convert::Infallible;
 use std::time::Duration;
 
-use axum::extract::{Path, State};
+use axum::extract::State;
 use axum::http::HeaderMap;
 use axum::response::sse::{Event, KeepAlive, Sse};
 use futures_util::Stream;
@@ -17,7 +17,7 @@ use utoipa::IntoParams;
 use super::AppState;
 use super::dto::{AnyJobResult, Generation, GenerationPage, Job, ProgressEvent};
 use super::error::{ApiError, Problem};
-use super::extract::{ApiJson, ApiQuery};
+use super::extract::{ApiJson, ApiPath, ApiQuery};
 use crate::db::jobs::JobStatus;
 
 /// Default and largest `limit` of `GET /v1/jobs/{id}/generations`.
@@ -51,7 +51,7 @@ pub struct GenerationQuery {
 )]
 pub async fn list_generations(
     State(state): State<AppState>,
-    Path(id): Path<String>,
+    ApiPath(id): ApiPath<String>,
     ApiQuery(query): ApiQuery<GenerationQuery>,
 ) -> Result<ApiJson<GenerationPage>, ApiError> {
     let limit = query.limit.unwrap_or(DEFAULT_LIMIT);
@@ -91,7 +91,7 @@ fn progress_event(p: ProgressEvent) -> Event {
 )]
 pub async fn job_events(
     State(state): State<AppState>,
-    Path(id): Path<String>,
+    ApiPath(id): ApiPath<String>,
     headers: HeaderMap,
 ) -> Result<Sse<impl Stream<Item = Result<Event, Infallible>>>, ApiError> {
     if state.db.job_status(&id).await?.is_none() {
@@ -160,7 +160,10 @@ async fn stream_events(state: AppState, id: String, last_id: Option<u64>, tx: mp
         (status = 409, description = "The job has not finished, failed, or was cancelled before it started.", body = Problem, content_type = "application/problem+json"),
     )
 )]
-pub async fn job_result(State(state): State<AppState>, Path(id): Path<String>) -> Result<ApiJson<Value>, ApiError> {
+pub async fn job_result(
+    State(state): State<AppState>,
+    ApiPath(id): ApiPath<String>,
+) -> Result<ApiJson<Value>, ApiError> {
     let status = state.db.job_status(&id).await?.ok_or_else(|| ApiError::not_found("job", &id))?;
     if !status.is_finished() {
         return Err(ApiError::conflict(format!("the job is {}; its result exists once it finishes", status.as_str())));

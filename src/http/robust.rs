@@ -3,14 +3,14 @@
 //! makespan, from 0; the points are stored when the job finishes (a
 //! cancelled job keeps the front it had found).
 
-use axum::extract::{Path, State};
+use axum::extract::State;
 use axum::response::Response;
 use serde_json::Value;
 
 use super::AppState;
 use super::dto::{ParetoFront, ParetoPoint, RobustnessName, Schedule};
 use super::error::{ApiError, Problem};
-use super::extract::{ApiJson, ApiQuery};
+use super::extract::{ApiJson, ApiPath, ApiQuery};
 use super::trace::{TraceQuery, parse_format, trace_response};
 use crate::db::jobs::{JobRecord, JobStatus};
 use crate::domain::layout::Layout;
@@ -70,7 +70,7 @@ async fn stored_schedule(state: &AppState, id: &str, n: &str) -> Result<(JobReco
 )]
 pub async fn job_pareto(
     State(state): State<AppState>,
-    Path(id): Path<String>,
+    ApiPath(id): ApiPath<String>,
 ) -> Result<ApiJson<ParetoFront>, ApiError> {
     let (_, result) = finished_robust_job(&state, &id).await?;
     let front = result.get("front").and_then(Value::as_array).cloned().unwrap_or_default();
@@ -104,7 +104,7 @@ pub async fn job_pareto(
 )]
 pub async fn job_schedule(
     State(state): State<AppState>,
-    Path((id, n)): Path<(String, String)>,
+    ApiPath((id, n)): ApiPath<(String, String)>,
 ) -> Result<ApiJson<Schedule>, ApiError> {
     let (_, k, mut point) = stored_schedule(&state, &id, &n).await?;
     let plan = point.get_mut("plan").map(Value::take).unwrap_or(Value::Null);
@@ -130,13 +130,13 @@ pub async fn job_schedule(
 )]
 pub async fn job_schedule_trace(
     State(state): State<AppState>,
-    Path((id, n)): Path<(String, String)>,
+    ApiPath((id, n)): ApiPath<(String, String)>,
     ApiQuery(query): ApiQuery<TraceQuery>,
 ) -> Result<Response, ApiError> {
     let format = parse_format(query.format.as_deref(), "format")?;
     let (job, _, point) = stored_schedule(&state, &id, &n).await?;
     let doc = state.db.job_layout(&id).await?.ok_or_else(|| ApiError::not_found("job", &id))?;
-    let layout = Layout::from_value(&doc).map_err(|e| ApiError::internal(&e))?;
+    let layout = Layout::from_value_within(&doc, &state.limits.layout).map_err(|e| ApiError::internal(&e))?;
     let plan = Plan::from_value(&layout, &point["plan"]).map_err(|e| ApiError::internal(&e))?;
     trace_response(layout, plan, job.parameters.0.lambda, format).await
 }

@@ -3,7 +3,7 @@
 //! deterministically from the plan and the job's own layout copy; none is
 //! stored as a file and no request names a path.
 
-use axum::extract::{Path, State};
+use axum::extract::State;
 use axum::http::header;
 use axum::response::{IntoResponse, Response};
 use serde::Deserialize;
@@ -12,7 +12,7 @@ use utoipa::IntoParams;
 
 use super::AppState;
 use super::error::{ApiError, Problem};
-use super::extract::ApiQuery;
+use super::extract::{ApiPath, ApiQuery};
 use crate::db::jobs::JobStatus;
 use crate::domain::export::{TraceFormat, render_trace};
 use crate::domain::layout::Layout;
@@ -62,7 +62,7 @@ pub async fn job_plan(state: &AppState, id: &str) -> Result<(Layout, Value, f64)
         _ => ApiError::conflict("the job was cancelled before it started; it has no plan"),
     })?;
     let doc = state.db.job_layout(id).await?.ok_or_else(|| ApiError::not_found("job", id))?;
-    let layout = Layout::from_value(&doc).map_err(|e| ApiError::internal(&e))?;
+    let layout = Layout::from_value_within(&doc, &state.limits.layout).map_err(|e| ApiError::internal(&e))?;
     Ok((layout, result, job.parameters.lambda))
 }
 
@@ -84,7 +84,7 @@ pub async fn job_plan(state: &AppState, id: &str) -> Result<(Layout, Value, f64)
 )]
 pub async fn job_trace(
     State(state): State<AppState>,
-    Path(id): Path<String>,
+    ApiPath(id): ApiPath<String>,
     ApiQuery(query): ApiQuery<TraceQuery>,
 ) -> Result<Response, ApiError> {
     let format = parse_format(query.format.as_deref(), "format")?;

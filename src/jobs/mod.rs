@@ -8,6 +8,7 @@ pub mod control;
 pub mod observer;
 pub mod scheduler;
 pub mod stats;
+pub mod storage;
 pub mod worker;
 pub mod writer;
 
@@ -20,9 +21,11 @@ use tokio::sync::{Notify, Semaphore, watch};
 use self::control::Controls;
 use self::scheduler::Scheduler;
 use self::stats::{SAMPLE_EVERY, Stats};
+use self::storage::StorageHealth;
 use self::worker::{WorkerContext, spawn_workers};
 use crate::db::jobs::CancelOutcome;
 use crate::db::{Db, DbError};
+use crate::domain::layout::LayoutLimits;
 
 /// Why the pool could not start.
 #[derive(Debug, thiserror::Error)]
@@ -55,6 +58,8 @@ pub struct JobPool {
     controls: Arc<Controls>,
     /// Counters for metrics and readiness.
     stats: Arc<Stats>,
+    /// The store's health.
+    storage: Arc<StorageHealth>,
     /// Wakes the scheduler.
     wake: Arc<Notify>,
     /// Turns true on shutdown.
@@ -65,20 +70,34 @@ pub struct JobPool {
 
 impl JobPool {
     /// Recovers jobs left running by a crash, then starts `workers` worker
-    /// threads, the scheduler and the writer. Must be called inside a tokio runtime.
-    pub async fn start(db: Db, workers: usize) -> Result<Arc<JobPool>, PoolError> {
+    /// threads, the scheduler and the writer. Stored layouts are read within
+    /// `layout_limits`. Must be called inside a tokio runtime.
+    pub async fn start(db: Db, workers: usize, layout_limits: LayoutLimits) -> Result<Arc<JobPool>, PoolError> {
         let workers = workers.max(1);
-        let recovered = db.requeue_running().await?;
-        if recovered > 0 {
-            tracing::info!(jobs = recovered, "recovered jobs that were running; they resume from their checkpoints");
+        let recovered = db.recover_crashed().await?;
+        if recovered.requeued > 0 {
+            tracing::info!(
+                jobs = recovered.requeued,
+                "recovered jobs that were running; they resume from their checkpoints"
+            );
+        }
+        for id in &recovered.failed {
+            tracing::error!(job = %id, "the job crashed the service repeatedly before its first checkpoint; failed");
         }
         let controls = Arc::new(Controls::default());
         let stats = Arc::new(Stats::default());
         let wake = Arc::new(Notify::new());
+        let storage = Arc::new(StorageHealth::new(db.clone(), wake.clone()));
         let (shutdown, shutdown_rx) = watch::channel(false);
-        let (writes, writer) = writer::spawn(db.clone());
+        let (writes, writer) = writer::spawn(db.clone(), storage.clone());
         let (to_workers, from_scheduler) = std::sync::mpsc::channel();
-        let ctx = WorkerContext { writes, stats: stats.clone(), controls: controls.clone(), slots_freed: wake.clone() };
+        let ctx = WorkerContext {
+            writes,
+            stats: stats.clone(),
+            controls: controls.clone(),
+            slots_freed: wake.clone(),
+            layout_limits,
+        };
         let threads = spawn_workers(workers, from_scheduler, &ctx)?;
         drop(ctx);
         let scheduler = Scheduler {
@@ -89,8 +108,10 @@ impl JobPool {
             controls: controls.clone(),
             workers: to_workers,
             shutdown: shutdown_rx.clone(),
+            storage: storage.clone(),
         };
         let scheduler = tokio::spawn(scheduler.run());
+        tokio::spawn(storage::watch(storage.clone(), shutdown_rx.clone()));
         tokio::spawn(sample_rate(stats.clone(), shutdown_rx));
         tracing::info!(workers, "worker pool started");
         Ok(Arc::new(JobPool {
@@ -98,6 +119,7 @@ impl JobPool {
             workers,
             controls,
             stats,
+            storage,
             wake,
             shutdown,
             running: Mutex::new(Some(Running { scheduler, writer, workers: threads })),
@@ -112,6 +134,11 @@ impl JobPool {
     /// Counters for metrics.
     pub fn stats(&self) -> &Stats {
         &self.stats
+    }
+
+    /// The store's health.
+    pub fn storage(&self) -> &StorageHealth {
+        &self.storage
     }
 
     /// Tells the scheduler a job was queued.

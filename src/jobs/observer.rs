@@ -2,7 +2,6 @@
 //! the writer task, thins out ranked values and takes checkpoints. It runs
 //! on the worker thread and never touches the database itself.
 
-use serde::Serialize;
 use std::sync::Arc;
 use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
@@ -11,6 +10,7 @@ use super::stats::Stats;
 use super::writer::WriteSender;
 use crate::db::generations::GenerationRow;
 use crate::db::writes::WriteOp;
+use crate::domain::checkpoint::CheckpointRef;
 use crate::domain::optimizer::solver::{GenerationRecord, Observer, SolverState};
 use crate::domain::robust::solver::{RobustObserver, RobustRecord, RobustState};
 
@@ -67,8 +67,8 @@ impl JobObserver {
     }
 
     /// Sends a checkpoint of a solver state taken after `generation`.
-    pub fn checkpoint<S: Serialize>(&mut self, state: &S, generation: u64) {
-        match serde_json::to_string(state) {
+    pub fn checkpoint(&mut self, state: CheckpointRef<'_>, generation: u64) {
+        match state.to_json() {
             Ok(text) => {
                 self.writes.send(WriteOp::Checkpoint { job_id: self.job_id.clone(), generation, state: text });
                 self.last_checkpoint = (Instant::now(), generation);
@@ -83,7 +83,7 @@ impl JobObserver {
     }
 
     /// Counts evaluations, stores the row and checkpoints when due.
-    fn record<S: Serialize>(&mut self, row: GenerationRow, state: &S) {
+    fn record(&mut self, row: GenerationRow, state: CheckpointRef<'_>) {
         self.stats.evaluations.fetch_add(row.evaluations.saturating_sub(self.counted), Ordering::Relaxed);
         self.counted = row.evaluations;
         let g = row.generation;
@@ -112,7 +112,7 @@ impl Observer for JobObserver {
             front_size: None,
             hypervolume: None,
         };
-        self.record(row, state);
+        self.record(row, CheckpointRef::Makespan(state));
     }
 }
 
@@ -144,7 +144,13 @@ impl RobustObserver for JobObserver {
             front_size: Some(u32::try_from(r.front.len()).unwrap_or(u32::MAX)),
             hypervolume: Some(r.hypervolume),
         };
-        self.record(row, state);
+        self.record(row, CheckpointRef::Robust(state));
+    }
+
+    /// Every batch of final points is checkpointed: a shutdown in the final
+    /// phase resumes it where it was.
+    fn on_final_point(&mut self, state: &RobustState) {
+        self.checkpoint(CheckpointRef::Robust(state), state.generation);
     }
 }
 

@@ -8,6 +8,7 @@ use std::time::Duration;
 use tokio::sync::{Notify, Semaphore, watch};
 
 use super::control::Controls;
+use super::storage::StorageHealth;
 use super::worker::Assignment;
 use crate::db::Db;
 
@@ -30,6 +31,8 @@ pub struct Scheduler {
     pub workers: Sender<Assignment>,
     /// Turns true on shutdown.
     pub shutdown: watch::Receiver<bool>,
+    /// The store's health: nothing is claimed while it is degraded.
+    pub storage: Arc<StorageHealth>,
 }
 
 impl Scheduler {
@@ -53,7 +56,7 @@ impl Scheduler {
     /// Claims and hands out the next job if it fits; true if one was handed out.
     async fn claim_one(&mut self) -> bool {
         let free = self.slots.available_permits();
-        if free == 0 {
+        if free == 0 || self.storage.problem().is_some() {
             return false;
         }
         // With every slot free, the oldest job is claimed whatever it asks

@@ -12,6 +12,9 @@ pub struct Stats {
     pub workers_alive: AtomicUsize,
     /// Worker slots in use by running jobs.
     pub busy_slots: AtomicUsize,
+    /// Checkpoints that could not be used (unreadable, another kind, or not
+    /// fitting the layout), whose jobs started over.
+    pub checkpoints_discarded: AtomicU64,
     /// Evaluations per second over the last sampling window, as f64 bits.
     rate_bits: AtomicU64,
 }

@@ -7,8 +7,6 @@ use std::sync::mpsc::Receiver;
 use std::sync::{Arc, Mutex, PoisonError};
 use std::thread::JoinHandle;
 
-use serde::Serialize;
-use serde::de::DeserializeOwned;
 use serde_json::Value;
 
 use super::control::{Controls, JobControl};
@@ -17,13 +15,14 @@ use super::stats::Stats;
 use super::writer::WriteSender;
 use crate::db::jobs::{ClaimedJob, JobStatus};
 use crate::db::writes::WriteOp;
-use crate::domain::layout::Layout;
+use crate::domain::checkpoint::{Checkpoint, CheckpointRef};
+use crate::domain::layout::{Layout, LayoutLimits};
 use crate::domain::optimizer::params::{Objective, Parameters};
 use crate::domain::optimizer::report::result_details;
-use crate::domain::optimizer::solver::{Solver, SolverError, SolverState, StopReason};
+use crate::domain::optimizer::solver::{Solver, SolverError, StopReason};
 use crate::domain::plan::Plan;
 use crate::domain::robust::report::{front_point, robust_summary};
-use crate::domain::robust::solver::{RobustSolver, RobustState};
+use crate::domain::robust::solver::RobustSolver;
 
 /// A claimed job handed to a worker, with the worker slots it holds.
 pub struct Assignment {
@@ -48,6 +47,8 @@ pub struct WorkerContext {
     pub controls: Arc<Controls>,
     /// Woken when slots free up.
     pub slots_freed: Arc<tokio::sync::Notify>,
+    /// The limits stored layouts are read within.
+    pub layout_limits: LayoutLimits,
 }
 
 /// Decrements the live-worker count when a worker thread ends, even by a panic.
@@ -123,7 +124,8 @@ fn run_assignment(a: Assignment, ctx: &WorkerContext) {
 /// The job's `objective` says which solver runs, and so which state its
 /// checkpoint holds.
 fn run_job(a: &Assignment, ctx: &WorkerContext) -> Result<WriteOp, String> {
-    let layout = Layout::from_value(&a.job.layout.0).map_err(|p| format!("stored layout is invalid: {p}"))?;
+    let layout = Layout::from_value_within(&a.job.layout.0, &ctx.layout_limits)
+        .map_err(|p| format!("stored layout is invalid: {p}"))?;
     let warm = || -> Result<Option<Plan>, String> {
         match &a.job.warm_start_plan {
             Some(doc) => Plan::from_value(&layout, &doc.0)
@@ -145,32 +147,41 @@ type Outcome = (Value, Value, Vec<Value>);
 /// What a worker needs of a solver: start it or resume it from its
 /// checkpointed state, run it, and turn its end into what is stored.
 trait JobSolver<'l>: Sized {
-    /// The serialisable state its checkpoints hold.
-    type State: DeserializeOwned + Serialize;
     /// Starts a fresh run.
     fn start(layout: &'l Layout, params: Parameters, warm: Option<Plan>) -> Result<Self, SolverError>;
-    /// Resumes from a checkpointed state.
-    fn resume(layout: &'l Layout, state: Self::State) -> Result<Self, SolverError>;
-    /// The current state.
-    fn current(&self) -> &Self::State;
+    /// Resumes from a checkpoint, if it holds this solver's state.
+    fn resume(layout: &'l Layout, checkpoint: Checkpoint) -> Option<Result<Self, SolverError>>;
+    /// The current state as a checkpoint.
+    fn current(&self) -> CheckpointRef<'_>;
     /// (generation limit, generations done, evaluations so far).
     fn counters(&self) -> (u64, u64, u64);
     /// Runs until a limit, the stop flag or a cancellation.
     fn run_observed(&mut self, observer: &mut JobObserver, stop: &AtomicBool) -> Result<StopReason, SolverError>;
+    /// The work after the search, if any (the robust final phase).
+    fn finish(
+        &mut self,
+        _reason: StopReason,
+        _observer: &mut JobObserver,
+        _stop: &AtomicBool,
+    ) -> Result<(), SolverError> {
+        Ok(())
+    }
     /// The stored outcome after stopping for `reason`.
     fn outcome(&self, layout: &Layout, reason: StopReason) -> Result<Outcome, SolverError>;
 }
 
 impl<'l> JobSolver<'l> for Solver<'l> {
-    type State = SolverState;
     fn start(layout: &'l Layout, params: Parameters, warm: Option<Plan>) -> Result<Self, SolverError> {
         Solver::new(layout, params, warm)
     }
-    fn resume(layout: &'l Layout, state: SolverState) -> Result<Self, SolverError> {
-        Solver::resume(layout, state)
+    fn resume(layout: &'l Layout, checkpoint: Checkpoint) -> Option<Result<Self, SolverError>> {
+        match checkpoint {
+            Checkpoint::Makespan(state) => Some(Solver::resume(layout, state)),
+            Checkpoint::Robust(_) => None,
+        }
     }
-    fn current(&self) -> &SolverState {
-        self.state()
+    fn current(&self) -> CheckpointRef<'_> {
+        CheckpointRef::Makespan(self.state())
     }
     fn counters(&self) -> (u64, u64, u64) {
         let s = self.state();
@@ -181,20 +192,22 @@ impl<'l> JobSolver<'l> for Solver<'l> {
     }
     fn outcome(&self, layout: &Layout, reason: StopReason) -> Result<Outcome, SolverError> {
         let result = self.result(reason)?;
-        Ok((result.plan.to_value(layout), result_details(layout, &result), Vec::new()))
+        Ok((result.plan.to_value(layout), result_details(layout, &result)?, Vec::new()))
     }
 }
 
 impl<'l> JobSolver<'l> for RobustSolver<'l> {
-    type State = RobustState;
     fn start(layout: &'l Layout, params: Parameters, warm: Option<Plan>) -> Result<Self, SolverError> {
         RobustSolver::new(layout, params, warm)
     }
-    fn resume(layout: &'l Layout, state: RobustState) -> Result<Self, SolverError> {
-        RobustSolver::resume(layout, state)
+    fn resume(layout: &'l Layout, checkpoint: Checkpoint) -> Option<Result<Self, SolverError>> {
+        match checkpoint {
+            Checkpoint::Robust(state) => Some(RobustSolver::resume(layout, state)),
+            Checkpoint::Makespan(_) => None,
+        }
     }
-    fn current(&self) -> &RobustState {
-        self.state()
+    fn current(&self) -> CheckpointRef<'_> {
+        CheckpointRef::Robust(self.state())
     }
     fn counters(&self) -> (u64, u64, u64) {
         let s = self.state();
@@ -203,18 +216,48 @@ impl<'l> JobSolver<'l> for RobustSolver<'l> {
     fn run_observed(&mut self, observer: &mut JobObserver, stop: &AtomicBool) -> Result<StopReason, SolverError> {
         self.run(observer, stop)
     }
+    fn finish(&mut self, reason: StopReason, observer: &mut JobObserver, stop: &AtomicBool) -> Result<(), SolverError> {
+        RobustSolver::finish(self, reason, observer, stop)
+    }
     /// The robust summary is the result; every front point is stored as a schedule.
     fn outcome(&self, layout: &Layout, reason: StopReason) -> Result<Outcome, SolverError> {
         let result = self.result(reason)?;
-        let summary = robust_summary(layout, &result);
+        let summary = robust_summary(layout, &result)?;
         let plan = summary["plan"].clone();
-        let schedules = result.front.iter().map(|p| front_point(layout, p, true)).collect();
+        let schedules = result.front.iter().map(|p| front_point(layout, p, true)).collect::<Result<_, _>>()?;
         Ok((plan, summary, schedules))
     }
 }
 
+/// The solver of a job: resumed from its checkpoint when that holds a state
+/// of the right kind that fits the layout, started afresh otherwise. A
+/// checkpoint that cannot be used is logged, counted and ignored: it never
+/// fails the job.
+fn open_solver<'l, S: JobSolver<'l>>(
+    a: &Assignment,
+    ctx: &WorkerContext,
+    layout: &'l Layout,
+    warm: impl FnOnce() -> Result<Option<Plan>, String>,
+) -> Result<S, String> {
+    if let Some(text) = &a.checkpoint {
+        let why = match Checkpoint::from_json(text) {
+            Err(e) => format!("it does not parse ({e})"),
+            Ok(checkpoint) => match S::resume(layout, checkpoint) {
+                Some(Ok(solver)) => return Ok(solver),
+                Some(Err(e)) => e.to_string(),
+                None => "it holds another kind of solver state".to_string(),
+            },
+        };
+        tracing::warn!(job = %a.job.id, reason = %why, "ignoring the job's checkpoint; the job starts over");
+        ctx.stats.checkpoints_discarded.fetch_add(1, Ordering::Relaxed);
+    }
+    S::start(layout, a.job.parameters.0.clone(), warm()?).map_err(|e| e.to_string())
+}
+
 /// Runs a job's solver from its checkpoint or from scratch; returns the
-/// final write: the finished job, or a requeue when the pool stops for shutdown.
+/// final write: the finished job, or a requeue when the pool stops for
+/// shutdown. A cancel or a shutdown takes effect within a generation, or
+/// within a few scenarios of the robust final phase.
 fn drive<'l, S: JobSolver<'l>>(
     a: &Assignment,
     ctx: &WorkerContext,
@@ -222,16 +265,17 @@ fn drive<'l, S: JobSolver<'l>>(
     warm: impl FnOnce() -> Result<Option<Plan>, String>,
 ) -> Result<WriteOp, String> {
     let job_id = a.job.id.clone();
-    let mut solver = match &a.checkpoint {
-        Some(text) => {
-            let state: S::State = serde_json::from_str(text).map_err(|e| format!("cannot read the checkpoint: {e}"))?;
-            S::resume(layout, state).map_err(|e| e.to_string())?
-        }
-        None => S::start(layout, a.job.parameters.0.clone(), warm()?).map_err(|e| e.to_string())?,
-    };
+    let mut solver: S = open_solver(a, ctx, layout, warm)?;
     let (limit, generation, evaluations) = solver.counters();
     let mut observer = JobObserver::new(&job_id, ctx.writes.clone(), ctx.stats.clone(), limit, generation, evaluations);
-    let reason = solver.run_observed(&mut observer, &a.control.stop).map_err(|e| e.to_string())?;
+    let mut reason = solver.run_observed(&mut observer, &a.control.stop).map_err(|e| e.to_string())?;
+    if reason != StopReason::Cancelled {
+        match solver.finish(reason, &mut observer, &a.control.stop) {
+            Ok(()) => {}
+            Err(SolverError::Interrupted) => reason = StopReason::Cancelled,
+            Err(e) => return Err(e.to_string()),
+        }
+    }
     if reason == StopReason::Cancelled && !a.control.is_cancelled() {
         let (_, generation, _) = solver.counters();
         observer.checkpoint(solver.current(), generation);

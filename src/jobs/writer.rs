@@ -1,8 +1,11 @@
 //! The writer task: receives the workers' writes over a channel and applies
 //! them to the database in batches, in order.
 
+use std::sync::Arc;
+
 use tokio::sync::mpsc;
 
+use super::storage::StorageHealth;
 use crate::db::Db;
 use crate::db::writes::WriteOp;
 
@@ -28,8 +31,9 @@ impl WriteSender {
 }
 
 /// Starts the writer task; it ends once every sender is dropped and the
-/// channel is drained.
-pub fn spawn(db: Db) -> (WriteSender, tokio::task::JoinHandle<()>) {
+/// channel is drained. A batch given up after [`ATTEMPTS`] marks the store
+/// degraded, with the jobs whose final writes it held.
+pub fn spawn(db: Db, health: Arc<StorageHealth>) -> (WriteSender, tokio::task::JoinHandle<()>) {
     let (tx, mut rx) = mpsc::channel::<WriteOp>(CHANNEL);
     let task = tokio::spawn(async move {
         let mut batch = Vec::with_capacity(BATCH);
@@ -38,6 +42,7 @@ pub fn spawn(db: Db) -> (WriteSender, tokio::task::JoinHandle<()>) {
             while let Err(e) = db.apply(&batch).await {
                 if attempt >= ATTEMPTS {
                     tracing::error!(error = %e, writes = batch.len(), "giving up a batch of writes");
+                    health.writes_lost(&e, &batch);
                     break;
                 }
                 tracing::warn!(error = %e, attempt, "a batch of writes failed; retrying");

@@ -54,6 +54,7 @@ pub async fn spawn_app_with(options: Options) -> TestApp {
         limits: options.limits,
         token: options.token,
         demo: false,
+        allow_corrupt: false,
     };
     let service = Service::start(config).await.expect("the service starts");
     let base = format!("http://{}", service.addr());

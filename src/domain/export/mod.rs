@@ -65,7 +65,11 @@ pub fn render_trace(layout: &Layout, plan: &Plan, lambda: f64, format: TraceForm
     Ok(match format {
         TraceFormat::Json => serde_json::to_string(&full)?,
         TraceFormat::Chrome => serde_json::to_string(&chrome::chrome_trace(&full))?,
-        TraceFormat::Csv => csv::motions_csv(&full.trace.motions),
+        TraceFormat::Csv => {
+            // The JSON serialisers refuse a non-finite number; CSV would write `inf`.
+            serde_json::to_writer(std::io::sink(), &full.trace)?;
+            csv::motions_csv(&full.trace.motions)
+        }
     })
 }
 

@@ -3,6 +3,7 @@
 use serde_json::{Value, json};
 
 use super::solver::{BaselineSource, SolveResult};
+use crate::domain::finite::{self, NonFinite};
 use crate::domain::layout::Layout;
 
 impl BaselineSource {
@@ -15,9 +16,27 @@ impl BaselineSource {
     }
 }
 
-/// The summary of a run, as `weldpath solve` prints it.
-pub fn result_summary(layout: &Layout, r: &SolveResult) -> Value {
-    json!({
+/// The summary of a run, as `weldpath solve` prints it; an error if a
+/// figure is not finite.
+pub fn result_summary(layout: &Layout, r: &SolveResult) -> Result<Value, NonFinite> {
+    finite::check(&[
+        ("objective", r.objective),
+        ("makespan", r.makespan),
+        ("lower_bound", r.lower_bound),
+        ("gap", r.gap.unwrap_or(0.0)),
+        ("baseline.objective", r.baseline.objective),
+        ("baseline.makespan", r.baseline.makespan),
+        ("improvement", r.improvement.unwrap_or(0.0)),
+        ("elapsed_s", r.elapsed_s),
+    ])?;
+    for robot in &r.robots {
+        finite::check(&[
+            ("robots.completion_time", robot.completion_time),
+            ("robots.wait_time", robot.wait_time),
+            ("robots.travel_distance", robot.travel_distance),
+        ])?;
+    }
+    Ok(json!({
         "objective": r.objective,
         "makespan": r.makespan,
         "deadlocks": r.deadlocks,
@@ -36,12 +55,12 @@ pub fn result_summary(layout: &Layout, r: &SolveResult) -> Value {
         "seed": r.seed,
         "stop_reason": r.stop_reason.as_str(),
         "plan": r.plan.to_value(layout),
-    })
+    }))
 }
 
 /// The summary plus each robot's completion, wait, welds and travel distance.
-pub fn result_details(layout: &Layout, r: &SolveResult) -> Value {
-    let mut v = result_summary(layout, r);
+pub fn result_details(layout: &Layout, r: &SolveResult) -> Result<Value, NonFinite> {
+    let mut v = result_summary(layout, r)?;
     v["robots"] = serde_json::to_value(&r.robots).unwrap_or(Value::Null);
-    v
+    Ok(v)
 }

@@ -193,6 +193,23 @@ pub enum SolverError {
     /// The thread pool could not be built.
     #[error("cannot start {0} threads")]
     Threads(usize),
+    /// The stop flag was set during a generation or the final phase; the
+    /// unfinished work was discarded and the state is as before it.
+    #[error("interrupted by a cancel or a shutdown")]
+    Interrupted,
+    /// A result figure is not a finite number.
+    #[error("the result cannot be reported: {0}")]
+    NonFinite(#[from] crate::domain::finite::NonFinite),
+}
+
+impl From<crate::domain::robust::monte_carlo::MonteCarloError> for SolverError {
+    fn from(e: crate::domain::robust::monte_carlo::MonteCarloError) -> SolverError {
+        use crate::domain::robust::monte_carlo::MonteCarloError;
+        match e {
+            MonteCarloError::Simulation(e) => SolverError::Simulation(e),
+            MonteCarloError::Interrupted => SolverError::Interrupted,
+        }
+    }
 }
 
 /// Per-robot figures of the final plan.

@@ -4,6 +4,7 @@
 //! same motion: common random numbers make comparisons between plans fair.
 
 use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::domain::layout::Layout;
 use crate::domain::motion::{Motion, NO_WELD};
@@ -26,14 +27,19 @@ pub struct MonteCarloFigures {
     /// Scenarios simulated.
     pub samples: usize,
     /// Makespan without perturbation, s.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub nominal_makespan: f64,
     /// Mean makespan over the scenarios, s.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub mean_makespan: f64,
     /// 95th-percentile makespan (nearest rank), s.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub p95_makespan: f64,
     /// Mean over scenarios of the total wait minus the nominal total wait, s.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub mean_added_wait: f64,
     /// Share of scenarios with at least one deadlock.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub deadlock_probability: f64,
 }
 
@@ -84,8 +90,24 @@ pub fn factor(p: Perturbation, seed: u64, scenario: u64, robot: usize, motion: &
     }
 }
 
+/// Scenarios between two looks at the stop flag.
+const STOP_CHECK_EVERY: u64 = 32;
+
+/// Why a Monte Carlo evaluation did not finish.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MonteCarloError {
+    /// The simulator failed.
+    #[error(transparent)]
+    Simulation(#[from] SimulationError),
+    /// The stop flag was set; nothing was measured.
+    #[error("interrupted")]
+    Interrupted,
+}
+
 /// Simulates `plan` once unperturbed and under `samples` scenarios numbered
-/// from `first_scenario`; returns the nominal outcome and the figures.
+/// from `first_scenario`; returns the nominal outcome and the figures. Stops
+/// with [`MonteCarloError::Interrupted`] within [`STOP_CHECK_EVERY`]
+/// scenarios of `stop` being set.
 pub fn monte_carlo(
     sim: &mut Simulator<'_>,
     plan: &Plan,
@@ -93,11 +115,15 @@ pub fn monte_carlo(
     seed: u64,
     first_scenario: u64,
     samples: usize,
-) -> Result<(Outcome, MonteCarloFigures), SimulationError> {
+    stop: &AtomicBool,
+) -> Result<(Outcome, MonteCarloFigures), MonteCarloError> {
     let nominal = sim.evaluate(plan)?;
     let mut makespans = Vec::with_capacity(samples);
     let (mut wait, mut deadlocked) = (0.0, 0usize);
     for s in 0..samples as u64 {
+        if s % STOP_CHECK_EVERY == 0 && stop.load(Ordering::Relaxed) {
+            return Err(MonteCarloError::Interrupted);
+        }
         let scenario = first_scenario + s;
         let out = sim.evaluate_perturbed(plan, &mut |r, m| factor(p, seed, scenario, r, m))?;
         makespans.push(out.makespan);
@@ -126,8 +152,9 @@ pub fn figures(
     p: Perturbation,
     seed: u64,
     samples: usize,
-) -> Result<MonteCarloFigures, SimulationError> {
-    monte_carlo(&mut Simulator::new(layout, lambda), plan, p, seed, 0, samples).map(|(_, f)| f)
+) -> Result<MonteCarloFigures, MonteCarloError> {
+    let never = AtomicBool::new(false);
+    monte_carlo(&mut Simulator::new(layout, lambda), plan, p, seed, 0, samples, &never).map(|(_, f)| f)
 }
 
 #[cfg(test)]

@@ -25,10 +25,13 @@ use crate::domain::optimizer::solver::{
     limit_reached, stream, thread_pool,
 };
 use crate::domain::plan::Plan;
-use crate::domain::simulator::{SimulationError, Simulator};
+use crate::domain::simulator::Simulator;
+use std::sync::atomic::Ordering;
 
-/// Version of the serialised state.
-pub const ROBUST_STATE_VERSION: u32 = 1;
+/// Version of the serialised state: 2 added the final phase.
+pub const ROBUST_STATE_VERSION: u32 = 2;
+/// A stop flag that is never set, for work that cannot be interrupted.
+static NEVER: AtomicBool = AtomicBool::new(false);
 /// First scenario number of the final front's Monte Carlo evaluation, apart
 /// from the search's scenarios so the final figures are not fitted to them.
 const FINAL_SCENARIOS: u64 = 1 << 40;
@@ -101,6 +104,20 @@ pub struct RobustState {
     pub baseline: Baseline,
     /// The makespan lower bound.
     pub lower_bound: f64,
+    /// Once the search has ended: the final front's Monte Carlo phase so far.
+    #[serde(default)]
+    pub finals: Option<FinalPhase>,
+}
+
+/// The final phase of a robust run: the archive is frozen, and each point,
+/// by makespan, gets Monte Carlo figures with `final_samples` scenarios.
+/// It is checkpointed per point, so a shutdown resumes it where it was.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FinalPhase {
+    /// Why the search ended.
+    pub stop_reason: StopReason,
+    /// The figures of the first points of the front, in front order.
+    pub figures: Vec<MonteCarloFigures>,
 }
 
 /// One generation of a robust run.
@@ -130,6 +147,8 @@ pub struct RobustRecord {
 pub trait RobustObserver {
     /// Called after every generation, and once for the initial population.
     fn on_generation(&mut self, record: &RobustRecord, state: &RobustState);
+    /// Called after each point of the final phase got its figures.
+    fn on_final_point(&mut self, _state: &RobustState) {}
 }
 
 /// Ignores everything.
@@ -154,8 +173,9 @@ pub struct FrontPoint {
     pub objective: f64,
     /// Its robustness in the run's measure.
     pub robustness: f64,
-    /// Monte Carlo figures with `final_samples` scenarios.
-    pub monte_carlo: MonteCarloFigures,
+    /// Monte Carlo figures with `final_samples` scenarios; `None` for the
+    /// points a cancel left unevaluated.
+    pub monte_carlo: Option<MonteCarloFigures>,
 }
 
 /// The outcome of a robust run.
@@ -204,6 +224,8 @@ struct Context<'a> {
     proxy: &'a Proxy,
     shared: &'a [WeldIndex],
     params: &'a Parameters,
+    /// Set to interrupt the work.
+    stop: &'a AtomicBool,
 }
 
 impl Context<'_> {
@@ -220,7 +242,7 @@ impl Context<'_> {
     }
 
     /// Evaluates both objectives; returns the member and the simulations used.
-    fn member(&self, ws: &mut Workspace<'_>, plan: Plan) -> Result<(RobustMember, u64), SimulationError> {
+    fn member(&self, ws: &mut Workspace<'_>, plan: Plan) -> Result<(RobustMember, u64), SolverError> {
         let lambda = self.params.lambda;
         let (out, robustness, used) = match self.params.robust.robustness {
             Robustness::Slack => {
@@ -229,7 +251,8 @@ impl Context<'_> {
             }
             Robustness::MonteCarlo => {
                 let samples = self.params.robust.mc_samples;
-                let (out, f) = monte_carlo(&mut ws.sim, &plan, self.perturbation(), self.params.seed, 0, samples)?;
+                let (out, f) =
+                    monte_carlo(&mut ws.sim, &plan, self.perturbation(), self.params.seed, 0, samples, self.stop)?;
                 (out, f.objective(lambda), samples as u64 + 1)
             }
         };
@@ -249,8 +272,11 @@ impl Context<'_> {
         parents: &[RobustMember],
         g: u64,
         i: u64,
-    ) -> Result<(Vec<RobustMember>, u64), SimulationError> {
+    ) -> Result<(Vec<RobustMember>, u64), SolverError> {
         use rand::RngExt;
+        if self.stop.load(Ordering::Relaxed) {
+            return Err(SolverError::Interrupted);
+        }
         let mut rng = stream(self.params.seed, g, i);
         let child = breed(self.layout, self.proxy, self.shared, parents, &mut rng);
         let improve = self.params.memetic() && rng.random_bool(LS_RATE);
@@ -349,6 +375,7 @@ impl<'l> RobustSolver<'l> {
                     deadlocks: base.deadlocks,
                 },
                 lower_bound: lb,
+                finals: None,
             },
             started,
             elapsed_before: 0.0,
@@ -403,8 +430,8 @@ impl<'l> RobustSolver<'l> {
         self.elapsed_before + self.started.elapsed().as_secs_f64()
     }
 
-    fn context(&self) -> Context<'_> {
-        Context { layout: self.layout, proxy: &self.proxy, shared: &self.shared, params: &self.state.parameters }
+    fn context<'s>(&'s self, stop: &'s AtomicBool) -> Context<'s> {
+        Context { layout: self.layout, proxy: &self.proxy, shared: &self.shared, params: &self.state.parameters, stop }
     }
 
     fn offer(&mut self, m: RobustMember) {
@@ -413,8 +440,8 @@ impl<'l> RobustSolver<'l> {
     }
 
     fn evaluate_all(&self, plans: Vec<Plan>) -> Result<(Vec<RobustMember>, u64), SolverError> {
-        let ctx = self.context();
-        let out: Result<Vec<(RobustMember, u64)>, SimulationError> = match &self.pool {
+        let ctx = self.context(&NEVER);
+        let out: Result<Vec<(RobustMember, u64)>, SolverError> = match &self.pool {
             Some(pool) => pool.install(|| {
                 use rayon::prelude::*;
                 plans.into_par_iter().map_init(|| ctx.workspace(), |ws, p| ctx.member(ws, p)).collect()
@@ -457,12 +484,19 @@ impl<'l> RobustSolver<'l> {
 
     /// Runs one generation.
     pub fn step(&mut self) -> Result<RobustRecord, SolverError> {
+        self.step_until(&NEVER)
+    }
+
+    /// Runs one generation, unless `stop` is set before it ends: then the
+    /// generation is discarded, the state stays as it was, and the answer is
+    /// [`SolverError::Interrupted`].
+    pub fn step_until(&mut self, stop: &AtomicBool) -> Result<RobustRecord, SolverError> {
         let g = self.state.generation + 1;
         let n = self.state.parameters.population;
         let children: Vec<(Vec<RobustMember>, u64)> = {
-            let ctx = self.context();
+            let ctx = self.context(stop);
             let parents = &self.state.population;
-            let r: Result<Vec<_>, SimulationError> = match &self.pool {
+            let r: Result<Vec<_>, SolverError> = match &self.pool {
                 Some(pool) => pool.install(|| {
                     use rayon::prelude::*;
                     (0..n as u64)
@@ -523,8 +557,13 @@ impl<'l> RobustSolver<'l> {
         limit_reached(&self.state.parameters, &progress, cancel)
     }
 
-    /// Runs until a limit is reached or `cancel` is set.
+    /// Runs the search until a limit is reached or `cancel` is set; a
+    /// generation under way when `cancel` is set is discarded. A run resumed
+    /// in its final phase answers at once with the search's stop reason.
     pub fn run(&mut self, observer: &mut dyn RobustObserver, cancel: &AtomicBool) -> Result<StopReason, SolverError> {
+        if let Some(finals) = &self.state.finals {
+            return Ok(finals.stop_reason);
+        }
         if self.state.generation == 0 {
             observer.on_generation(&self.record(), &self.state);
         }
@@ -532,46 +571,109 @@ impl<'l> RobustSolver<'l> {
             if let Some(reason) = self.stop_reason(cancel) {
                 return Ok(reason);
             }
-            let record = self.step()?;
-            observer.on_generation(&record, &self.state);
+            match self.step_until(cancel) {
+                Ok(record) => observer.on_generation(&record, &self.state),
+                Err(SolverError::Interrupted) => return Ok(StopReason::Cancelled),
+                Err(e) => return Err(e),
+            }
         }
     }
 
-    /// The final front with Monte Carlo figures, its fastest, knee and most robust points.
+    /// The archive's schedules in front order: by makespan, then J.
+    fn front_members(&self) -> Vec<&RobustMember> {
+        let mut entries: Vec<&RobustMember> = self.state.archive.entries.iter().map(|e| &e.item).collect();
+        entries.sort_by(|a, b| a.makespan.total_cmp(&b.makespan).then(a.objective.total_cmp(&b.objective)));
+        entries
+    }
+
+    /// Whether the final phase has evaluated every point.
+    pub fn is_finished(&self) -> bool {
+        self.state.finals.as_ref().is_some_and(|f| f.figures.len() == self.state.archive.entries.len())
+    }
+
+    /// The final phase, after the search stopped for `search_stop`: gives
+    /// each front point its Monte Carlo figures, as many points at a time as
+    /// there are threads, telling `observer` after each batch so it can
+    /// checkpoint. When `stop` is set it returns within a few scenarios with
+    /// [`SolverError::Interrupted`], keeping the points already evaluated.
+    pub fn finish(
+        &mut self,
+        search_stop: StopReason,
+        observer: &mut dyn RobustObserver,
+        stop: &AtomicBool,
+    ) -> Result<(), SolverError> {
+        self.state.finals.get_or_insert_with(|| FinalPhase { stop_reason: search_stop, figures: Vec::new() });
+        let batch = self.pool.as_ref().map_or(1, |p| p.current_num_threads()).max(1);
+        while !self.is_finished() {
+            let done = self.state.finals.as_ref().map_or(0, |f| f.figures.len());
+            let plans: Vec<Plan> = self.front_members().iter().skip(done).take(batch).map(|m| m.plan()).collect();
+            let params = &self.state.parameters;
+            let perturbation =
+                Perturbation { distribution: params.robust.distribution, amount: params.robust.perturbation };
+            let (layout, lambda, seed, samples) =
+                (self.layout, params.lambda, params.seed, params.robust.final_samples);
+            let evaluate = |plan: &Plan| -> Result<MonteCarloFigures, SolverError> {
+                let mut sim = Simulator::new(layout, lambda);
+                let (_, mc) = monte_carlo(&mut sim, plan, perturbation, seed, FINAL_SCENARIOS, samples, stop)?;
+                Ok(mc)
+            };
+            let figures: Result<Vec<MonteCarloFigures>, SolverError> = match &self.pool {
+                Some(pool) => pool.install(|| {
+                    use rayon::prelude::*;
+                    plans.par_iter().map(evaluate).collect()
+                }),
+                None => plans.iter().map(evaluate).collect(),
+            };
+            let figures = figures?;
+            self.state.evaluations += (figures.len() * (samples + 1)) as u64;
+            if let Some(f) = self.state.finals.as_mut() {
+                f.figures.extend(figures);
+            }
+            self.state.elapsed_s = self.elapsed();
+            observer.on_final_point(&self.state);
+        }
+        Ok(())
+    }
+
+    /// Runs to the end: the search, then the final phase, then the result.
+    /// A cancel stops either; the result then holds the figures measured so
+    /// far and stops for [`StopReason::Cancelled`].
+    pub fn complete(
+        &mut self,
+        observer: &mut dyn RobustObserver,
+        cancel: &AtomicBool,
+    ) -> Result<RobustResult, SolverError> {
+        let mut reason = self.run(observer, cancel)?;
+        if reason != StopReason::Cancelled {
+            match self.finish(reason, observer, cancel) {
+                Ok(()) => {}
+                Err(SolverError::Interrupted) => reason = StopReason::Cancelled,
+                Err(e) => return Err(e),
+            }
+        }
+        self.result(reason)
+    }
+
+    /// The final front with the Monte Carlo figures the final phase has
+    /// measured so far, its fastest, knee and most robust points.
     pub fn result(&self, stop_reason: StopReason) -> Result<RobustResult, SolverError> {
         let params = &self.state.parameters;
         let measure = params.robust.robustness;
-        let perturbation =
-            Perturbation { distribution: params.robust.distribution, amount: params.robust.perturbation };
-        let mut entries: Vec<&RobustMember> = self.state.archive.entries.iter().map(|e| &e.item).collect();
-        entries.sort_by(|a, b| a.makespan.total_cmp(&b.makespan).then(a.objective.total_cmp(&b.objective)));
-        let ctx = self.context();
-        let evaluate = |m: &RobustMember| -> Result<FrontPoint, SimulationError> {
-            let mut sim = Simulator::new(ctx.layout, params.lambda);
-            let plan = m.plan();
-            let (_, mc) =
-                monte_carlo(&mut sim, &plan, perturbation, params.seed, FINAL_SCENARIOS, params.robust.final_samples)?;
-            Ok(FrontPoint {
-                index: 0,
-                plan,
+        let measured: &[MonteCarloFigures] = self.state.finals.as_ref().map_or(&[], |f| &f.figures);
+        let front: Vec<FrontPoint> = self
+            .front_members()
+            .into_iter()
+            .enumerate()
+            .map(|(index, m)| FrontPoint {
+                index,
+                plan: m.plan(),
                 makespan: m.makespan,
                 deadlocks: m.deadlocks,
                 objective: m.objective,
                 robustness: m.robustness,
-                monte_carlo: mc,
+                monte_carlo: measured.get(index).cloned(),
             })
-        };
-        let points: Result<Vec<FrontPoint>, SimulationError> = match &self.pool {
-            Some(pool) => pool.install(|| {
-                use rayon::prelude::*;
-                entries.par_iter().map(|m| evaluate(m)).collect()
-            }),
-            None => entries.iter().map(|m| evaluate(m)).collect(),
-        };
-        let mut front = points?;
-        for (i, p) in front.iter_mut().enumerate() {
-            p.index = i;
-        }
+            .collect();
         let fastest = front.iter().position(|p| p.deadlocks == 0).unwrap_or(0);
         let loss = |p: &FrontPoint| match measure {
             Robustness::Slack => -p.robustness,
