@@ -3,6 +3,7 @@
 //! randomness is always passed in as a seeded generator.
 
 pub mod boundary;
+pub mod broad_phase;
 pub mod export;
 pub mod geometry;
 pub mod layout;

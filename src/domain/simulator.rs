@@ -10,6 +10,7 @@
 //! nothing once its buffers have grown; [`Simulator::trace`] runs the very same
 //! event loop with a recorder attached.
 
+use super::broad_phase::touching_lists;
 use super::geometry::{Aabb, INTERFERENCE_EPSILON, Region, Vec2, regions_interfere};
 use super::layout::{Layout, RobotIndex};
 use super::motion::{Motion, build_motions};
@@ -187,7 +188,9 @@ impl Recorder for SpanRecorder {
 struct TraceRecorder<'l> {
     layout: &'l Layout,
     first_fail: Vec<Option<f64>>,
-    waited_for: Vec<Vec<bool>>,
+    /// The robots each robot has been blocked by since its last start: a few
+    /// of its neighbours, never a row of all robots.
+    waited_for: Vec<Vec<RobotIndex>>,
     motions: Vec<MotionRecord>,
     deadlocks: Vec<DeadlockEvent>,
 }
@@ -198,7 +201,7 @@ impl<'l> TraceRecorder<'l> {
         TraceRecorder {
             layout,
             first_fail: vec![None; n],
-            waited_for: vec![vec![false; n]; n],
+            waited_for: vec![Vec::new(); n],
             motions: Vec::new(),
             deadlocks: Vec::new(),
         }
@@ -212,15 +215,18 @@ impl<'l> TraceRecorder<'l> {
 impl Recorder for TraceRecorder<'_> {
     fn blocked(&mut self, k: RobotIndex, t: f64, blockers: &[RobotIndex]) {
         self.first_fail[k].get_or_insert(t);
+        let waited = &mut self.waited_for[k];
         for &b in blockers {
-            self.waited_for[k][b] = true;
+            if !waited.contains(&b) {
+                waited.push(b);
+            }
         }
     }
 
     fn started(&mut self, k: RobotIndex, motion: &Motion, start: f64, end: f64, deadlock: bool) {
         let wait_before = self.first_fail[k].take().map_or(0.0, |t0| start - t0);
-        let waited: Vec<RobotIndex> = (0..self.waited_for[k].len()).filter(|&j| self.waited_for[k][j]).collect();
-        self.waited_for[k].iter_mut().for_each(|b| *b = false);
+        let mut waited = std::mem::take(&mut self.waited_for[k]);
+        waited.sort_unstable();
         self.motions.push(MotionRecord {
             robot: self.layout.robots[k].id.clone(),
             weld: motion.weld_index().map(|w| self.layout.welds[w].id.clone()),
@@ -271,11 +277,12 @@ pub struct Simulator<'l> {
 }
 
 /// For each robot, the robots whose reach rectangles, each grown by the
-/// largest distance a region extends from its robot's segment, overlap its own.
+/// largest distance a region extends from its robot's segment, overlap its
+/// own, in layout order. Found by a grid, not by comparing every pair.
 pub fn neighbour_lists(layout: &Layout) -> Vec<Vec<RobotIndex>> {
     let margin = layout.interference.reach_margin();
     let grown: Vec<_> = layout.robots.iter().map(|r| r.reach.grown(margin)).collect();
-    (0..grown.len()).map(|k| (0..grown.len()).filter(|&j| j != k && grown[k].touches(&grown[j])).collect()).collect()
+    touching_lists(&grown)
 }
 
 impl<'l> Simulator<'l> {
@@ -700,3 +707,73 @@ impl Simulator<'_> {
 #[cfg(test)]
 #[path = "simulator_scenarios.rs"]
 mod scenarios;
+
+#[cfg(test)]
+mod scale {
+    use serde_json::{Value, json};
+
+    use super::*;
+
+    /// `n` robots in a row of 400 mm areas, each reaching 100 mm into its
+    /// neighbours' areas, δ1 = δ2 = 100 mm: grown by √2·100 mm, each reach
+    /// meets those of the two robots on either side and no others.
+    fn row_of_robots(n: usize, welds: Value) -> Layout {
+        let robots: Vec<Value> = (0..n)
+            .map(|i| {
+                let x0 = 400.0 * i as f64;
+                json!({"id": format!("R{i}"), "home": [x0 + 200.0, 500],
+                       "reach": {"min": [(x0 - 100.0).max(0.0), 0], "max": [x0 + 500.0, 1000]}})
+            })
+            .collect();
+        Layout::from_value(&json!({
+            "table": {"width": 400.0 * n as f64 + 100.0, "height": 1000},
+            "defaults": {"travel_speed": 100, "weld_speed": 10, "descend_time": 1, "sense_time": 1,
+                         "ascend_time": 1, "service_time": 0},
+            "interference": {"delta_along": 100, "delta_across": 100},
+            "robots": robots,
+            "workpieces": [{"id": "P", "origin": [0, 0], "welds": welds}]
+        }))
+        .unwrap()
+    }
+
+    /// The neighbour lists by definition, comparing every pair.
+    fn all_pairs_lists(layout: &Layout) -> Vec<Vec<RobotIndex>> {
+        let margin = layout.interference.reach_margin();
+        let grown: Vec<_> = layout.robots.iter().map(|r| r.reach.grown(margin)).collect();
+        (0..grown.len())
+            .map(|k| (0..grown.len()).filter(|&j| j != k && grown[k].touches(&grown[j])).collect())
+            .collect()
+    }
+
+    #[test]
+    fn neighbour_lists_equal_the_all_pairs_definition() {
+        let layout = row_of_robots(300, json!([{"id": "W1", "start": [100, 500], "end": [300, 500]}]));
+        let lists = neighbour_lists(&layout);
+        assert_eq!(lists, all_pairs_lists(&layout));
+        // Two on either side, fewer at the ends: 2·((n − 1) + (n − 2)) entries.
+        assert_eq!(lists.iter().map(Vec::len).sum::<usize>(), 2 * (299 + 298));
+    }
+
+    #[test]
+    fn a_long_row_of_robots_costs_memory_linear_in_robots() {
+        // 40 000 robots: all pairs would be 1.6·10⁹ comparisons and a
+        // 40 000 × 40 000 table in the trace; the lists hold 4 per robot.
+        let n = 40_000;
+        let welds = json!([{"id": "W1", "start": [8450, 400], "end": [8450, 600]},
+                           {"id": "W2", "start": [8350, 400], "end": [8350, 600], "robot": "R20"}]);
+        let layout = row_of_robots(n, welds);
+        let mut sim = Simulator::new(&layout, DEFAULT_LAMBDA);
+        let entries: usize = sim.neighbours().iter().map(Vec::len).sum();
+        assert_eq!(entries, 2 * ((n - 1) + (n - 2)));
+        assert!(sim.neighbours().iter().all(|l| l.len() <= 4));
+        assert_eq!(sim.neighbours()[20], vec![18, 19, 21, 22]);
+        // R20 and R21 weld 100 mm apart at the same time: one waits for the other.
+        let plan = Plan::from_value(&layout, &json!({"sequences": {"R20": ["W2"], "R21": ["W1"]}})).unwrap();
+        let trace = sim.trace(&plan).unwrap();
+        assert_eq!(trace.summary.robots.len(), n);
+        assert!(trace.summary.total_wait > 0.0);
+        let waited: Vec<&MotionRecord> = trace.motions.iter().filter(|m| m.wait_before > 0.0).collect();
+        assert!(!waited.is_empty());
+        assert!(waited.iter().all(|m| m.waited_for.len() == 1));
+    }
+}
