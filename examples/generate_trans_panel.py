@@ -33,25 +33,48 @@ Coordinates in the output are local to each workpiece; the generator designs
 every line in local coordinates and uses the inverse placement transform only
 to find where the world area boundaries fall along a stiffener.
 
-Deterministic: no randomness. Run from anywhere:
+Without options it is deterministic with no randomness. Run from anywhere:
 
     python3 examples/generate_trans_panel.py
 
 It writes examples/trans-panel.json next to this script (2-space indent).
+
+Scaled cells (the grid option): `--columns C --rows R` tiles the 5 x 2 block
+of robot areas above into C columns x R rows of 3200 x 4000 mm areas, a
+(3200 C) x (4000 R) mm table with C R robots; C must be a multiple of 5 and R
+of 2. The three panels are repeated in every 5 x 2 block. Robots of the first
+and last rows keep their service station on the table edge; robots of the
+interior rows have no table edge, so their station is inside their own area,
+1000 mm from its centre towards the nearer table edge (half-way between the
+centre and the boundary band). `--seed S` moves every stiffener and web frame
+of every block by a multiple of 10 mm up to +-150 mm, drawn from Python's
+`random.Random(S)`, so that the blocks differ; `--frames-per-bay N` adds N - 1
+evenly spaced web frames between neighbouring frames (denser panels, more
+welds). For example:
+
+    python3 examples/generate_trans_panel.py --columns 10 --rows 4 --seed 1 \
+        --out examples/trans-panel-C10R4.json
 """
 
+import argparse
 import json
 import math
 import os
+import random
 
 # ---------------------------------------------------------------- the cell
 
-TABLE_W = 16000
-TABLE_H = 8000
-COLS = 5
-ROWS = 2
-AREA_W = TABLE_W // COLS  # 3200
-AREA_H = TABLE_H // ROWS  # 4000
+BLOCK_W = 16000  # one 5 x 2 block of areas, the original cell
+BLOCK_H = 8000
+BLOCK_COLS = 5
+BLOCK_ROWS = 2
+AREA_W = BLOCK_W // BLOCK_COLS  # 3200
+AREA_H = BLOCK_H // BLOCK_ROWS  # 4000
+# The grid, set by main() from the options; the defaults are the original cell.
+COLS = BLOCK_COLS
+ROWS = BLOCK_ROWS
+TABLE_W = AREA_W * COLS
+TABLE_H = AREA_H * ROWS
 OVERLAP = 400  # how far a reach extends into each neighbouring area
 SERVICE_INSET = 250  # distance of the service station from the table edge
 
@@ -81,8 +104,16 @@ def robots():
             reach_min = [max(0, x0 - OVERLAP), max(0, y0 - OVERLAP)]
             reach_max = [min(TABLE_W, x1 + OVERLAP), min(TABLE_H, y1 + OVERLAP)]
             cx, cy = (x0 + x1) // 2, (y0 + y1) // 2
-            # The torch station sits on the outer rail of the robot's own area.
-            sy = SERVICE_INSET if row == 0 else TABLE_H - SERVICE_INSET
+            # The torch station sits on the outer rail of the robot's own area;
+            # an interior row has no rail, so it sits inside the area.
+            if row == 0:
+                sy = SERVICE_INSET
+            elif row == ROWS - 1:
+                sy = TABLE_H - SERVICE_INSET
+            elif row < ROWS / 2:
+                sy = cy - AREA_H // 4
+            else:
+                sy = cy + AREA_H // 4
             out.append(
                 {
                     "id": f"R{n}",
@@ -180,62 +211,127 @@ def panel(pid, origin, deg, length, breadth, stiffeners, frames, edge_webs=True)
     return {"id": pid, "origin": list(origin), "rotation_deg": deg, "welds": welds}
 
 
-def workpieces():
-    # P1: front row, left three areas, world x 400..9200, y 400..3800.
-    p1 = panel(
-        "P1",
-        origin=(400, 400),
-        deg=0,
-        length=8800,
-        breadth=3400,
-        stiffeners=[300, 1000, 1700, 2400, 3250],
-        frames=[550, 1650, 2750, 3850, 4950, 6050, 7150, 8250],
-    )
-    # P2: upright across both rows of the right two areas. Rotated 90 degrees:
-    # local +x is world +y and local +y is world -x. World x 10600..15600,
-    # y 400..7600.
-    p2 = panel(
-        "P2",
-        origin=(15600, 400),
-        deg=90,
-        length=7200,
-        breadth=5000,
-        stiffeners=[500, 1500, 2500, 3500, 4500],
-        frames=[600, 1800, 3000, 4200, 5400, 6600],
-    )
-    # P3: back row, left three areas, turned through 180 degrees: world
-    # x 9200..400 and y 7600..4200.
-    p3 = panel(
-        "P3",
-        origin=(9200, 7600),
-        deg=180,
-        length=8800,
-        breadth=3400,
-        stiffeners=[400, 1200, 2000, 3250],
-        frames=[550, 1650, 2750, 3850, 4950, 6050, 7150, 8250],
-    )
-    return [p1, p2, p3]
+def jittered(values, rng, low, high):
+    """Each value moved by a multiple of 10 mm up to +-150 mm, kept in
+    (low, high) and at least 300 mm from its neighbours; unchanged without rng."""
+    if rng is None:
+        return list(values)
+    out = []
+    for v in values:
+        w = v + 10 * rng.randint(-15, 15)
+        floor = out[-1] + 300 if out else low + 100
+        out.append(min(max(w, floor), high - 100))
+    return out
 
 
-def layout():
+def denser(frames, length, per_bay):
+    """per_bay - 1 extra frames evenly spaced in every bay between frames."""
+    if per_bay <= 1:
+        return frames
+    out = []
+    for a, b in zip(frames, frames[1:]):
+        out += [a + (b - a) * k // per_bay for k in range(per_bay)]
+    return out + [frames[-1]]
+
+
+def block_panels(block, dx, dy, rng, per_bay):
+    """The three panels of one 5 x 2 block whose lower-left corner is (dx, dy)."""
+    specs = [
+        # P1: front row, left three areas, world x 400..9200, y 400..3800.
+        dict(
+            origin=(400, 400),
+            deg=0,
+            length=8800,
+            breadth=3400,
+            stiffeners=[300, 1000, 1700, 2400, 3250],
+            frames=[550, 1650, 2750, 3850, 4950, 6050, 7150, 8250],
+        ),
+        # P2: upright across both rows of the right two areas. Rotated 90
+        # degrees: local +x is world +y and local +y is world -x. World x
+        # 10600..15600, y 400..7600.
+        dict(
+            origin=(15600, 400),
+            deg=90,
+            length=7200,
+            breadth=5000,
+            stiffeners=[500, 1500, 2500, 3500, 4500],
+            frames=[600, 1800, 3000, 4200, 5400, 6600],
+        ),
+        # P3: back row, left three areas, turned through 180 degrees: world
+        # x 9200..400 and y 7600..4200.
+        dict(
+            origin=(9200, 7600),
+            deg=180,
+            length=8800,
+            breadth=3400,
+            stiffeners=[400, 1200, 2000, 3250],
+            frames=[550, 1650, 2750, 3850, 4950, 6050, 7150, 8250],
+        ),
+    ]
+    out = []
+    for i, spec in enumerate(specs, start=1):
+        pid = f"P{3 * block + i}"
+        stiffeners = jittered(spec["stiffeners"], rng, 0, spec["breadth"])
+        frames = jittered(spec["frames"], rng, 0, spec["length"])
+        frames = denser(frames, spec["length"], per_bay)
+        origin = (spec["origin"][0] + dx, spec["origin"][1] + dy)
+        out.append(panel(pid, origin, spec["deg"], spec["length"], spec["breadth"], stiffeners, frames))
+    return out
+
+
+def workpieces(rng=None, per_bay=1):
+    out = []
+    for by in range(ROWS // BLOCK_ROWS):
+        for bx in range(COLS // BLOCK_COLS):
+            block = by * (COLS // BLOCK_COLS) + bx
+            out += block_panels(block, bx * BLOCK_W, by * BLOCK_H, rng, per_bay)
+    return out
+
+
+def layout(name, rng=None, per_bay=1):
     return {
-        "name": "trans-panel: 10-robot trans-panel welding line, 3 stiffened panels",
+        "name": name,
         "table": {"width": TABLE_W, "height": TABLE_H},
         "defaults": DEFAULTS,
         "interference": INTERFERENCE,
         "robots": robots(),
-        "workpieces": workpieces(),
+        "workpieces": workpieces(rng, per_bay),
     }
 
 
 def main():
+    global COLS, ROWS, TABLE_W, TABLE_H
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--columns", type=int, default=BLOCK_COLS, help="robot areas across, a multiple of 5")
+    parser.add_argument("--rows", type=int, default=BLOCK_ROWS, help="robot areas deep, a multiple of 2")
+    parser.add_argument("--seed", type=int, help="jitter stiffeners and frames of every block with this seed")
+    parser.add_argument("--frames-per-bay", type=int, default=1, help="web frames per bay between frames")
+    parser.add_argument("--out", help="output file (default: examples/trans-panel.json)")
+    args = parser.parse_args()
+    if args.columns < BLOCK_COLS or args.columns % BLOCK_COLS or args.rows < BLOCK_ROWS or args.rows % BLOCK_ROWS:
+        parser.error("--columns must be a positive multiple of 5 and --rows of 2")
+    if args.frames_per_bay < 1:
+        parser.error("--frames-per-bay must be at least 1")
+    COLS, ROWS = args.columns, args.rows
+    TABLE_W, TABLE_H = AREA_W * COLS, AREA_H * ROWS
+    rng = None if args.seed is None else random.Random(args.seed)
+    original = (COLS, ROWS) == (BLOCK_COLS, BLOCK_ROWS) and rng is None and args.frames_per_bay == 1
+    if original:
+        name = "trans-panel: 10-robot trans-panel welding line, 3 stiffened panels"
+    else:
+        name = f"trans-panel C{COLS}R{ROWS}: {COLS * ROWS} robots, {COLS // BLOCK_COLS} x {ROWS // BLOCK_ROWS} blocks"
+        if args.seed is not None:
+            name += f", seed {args.seed}"
+        if args.frames_per_bay > 1:
+            name += f", {args.frames_per_bay} frames per bay"
     here = os.path.dirname(os.path.abspath(__file__))
-    path = os.path.join(here, "trans-panel.json")
+    path = args.out or os.path.join(here, "trans-panel.json")
+    doc = layout(name, rng, args.frames_per_bay)
     with open(path, "w") as f:
-        json.dump(layout(), f, indent=2)
+        json.dump(doc, f, indent=2)
         f.write("\n")
-    n = sum(len(w["welds"]) for w in layout()["workpieces"])
-    print(f"wrote {path}: {n} welds")
+    n = sum(len(w["welds"]) for w in doc["workpieces"])
+    print(f"wrote {path}: {COLS * ROWS} robots, {n} welds")
 
 
 if __name__ == "__main__":
