@@ -266,6 +266,8 @@ pub struct Simulator<'l> {
     /// move before it. Both are known once the plan is loaded.
     regions: Vec<Vec<(Region, Aabb)>>,
     last_deadlocks: u32,
+    /// Queue events (starts and blocked attempts) of the last simulation.
+    last_events: u64,
     states: Vec<RobotState>,
     outcomes: Vec<RobotOutcome>,
     /// The start queue: each robot's pending start as (time, insertion
@@ -312,6 +314,7 @@ impl<'l> Simulator<'l> {
             motions: vec![Vec::new(); n],
             regions: vec![Vec::new(); n],
             last_deadlocks: 0,
+            last_events: 0,
             states: vec![RobotState::parked_at_home(Vec2::UNIT_X); n],
             outcomes: vec![RobotOutcome::default(); n],
             queue: vec![(f64::INFINITY, 0); n],
@@ -391,6 +394,12 @@ impl<'l> Simulator<'l> {
     pub fn summarize(&mut self, plan: &Plan) -> Result<Summary, SimulationError> {
         self.evaluate(plan)?;
         Ok(self.summary())
+    }
+
+    /// How many events the start queue handed out in the last simulation:
+    /// every start and every blocked attempt. The unit of "cost per event".
+    pub fn last_events(&self) -> u64 {
+        self.last_events
     }
 
     /// Per-robot figures of the last simulation, in layout order.
@@ -534,6 +543,7 @@ impl Simulator<'_> {
             o.wait = s.wait;
         }
         self.last_deadlocks = deadlocks;
+        self.last_events = events;
         Ok(self.last_outcome())
     }
 

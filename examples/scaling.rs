@@ -1,0 +1,197 @@
+//! The scaling benchmark's program part (issue 13): `solve`'s time to quality
+//! on the scaled trans-panel cells, beside the order-only hill climber, and a
+//! fixed number of simulations of one cell for instruction counting.
+//!
+//! ```sh
+//! cargo build --release --bin weldpath --example scaling
+//! # time to quality: one `weldpath solve` per cell, read from --history at each time
+//! target/release/examples/scaling solve --at 30,60,120 --seed 1 --peer
+//! # instruction counts per simulation: the difference between two repeat counts
+//! valgrind --tool=callgrind target/release/examples/scaling simulate trans-panel-C15R4 --repeat 101
+//! ```
+//!
+//! `solve` runs `weldpath solve CELL --time-limit T --generations 10000000
+//! --stagnation 10000000 --seed S --history CSV`, where T is the last of
+//! `--at`, with the `weldpath` binary next to this program's directory, and
+//! then (with `--peer`) the hill climber of `benches/peers/hill_climber.rs` on
+//! one thread for the same time.
+
+#[path = "../benches/peers/hill_climber.rs"]
+mod hill_climber;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode};
+
+use serde_json::Value;
+use weldpath::domain::layout::Layout;
+use weldpath::domain::plan::Plan;
+use weldpath::domain::simulator::{DEFAULT_LAMBDA, Simulator};
+
+const USAGE: &str = "\
+usage: scaling simulate CELL [--repeat N]
+       scaling solve [--cells A,B,…] [--at 30,60,120] [--seed N] [--threads T] [--peer]
+
+CELL is a name under examples/ without .json (trans-panel-C10R4); its naive
+plan is CELL.plan.json. The default cells are C10R2, C10R4 and C15R4.";
+
+const DEFAULT_CELLS: [&str; 3] = ["trans-panel-C10R2", "trans-panel-C10R4", "trans-panel-C15R4"];
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let result = match args.first().map(String::as_str) {
+        Some("simulate") => simulate(&args[1..]),
+        Some("solve") => solve(&args[1..]),
+        _ => Err(USAGE.to_string()),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("{e}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn examples_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("examples")
+}
+
+fn load(cell: &str) -> Result<(Layout, Plan), String> {
+    let dir = examples_dir();
+    let read = |p: PathBuf| std::fs::read_to_string(&p).map_err(|e| format!("{}: {e}", p.display()));
+    let layout =
+        Layout::from_json_str(&read(dir.join(format!("{cell}.json")))?).map_err(|p| format!("{cell}: {p:?}"))?;
+    let plan = Plan::from_json_str(&layout, &read(dir.join(format!("{cell}.plan.json")))?)
+        .map_err(|p| format!("{cell} plan: {p:?}"))?;
+    Ok((layout, plan))
+}
+
+/// Simulates one cell's naive plan `--repeat` times and prints its figures.
+fn simulate(args: &[String]) -> Result<(), String> {
+    let cell = args.first().ok_or(USAGE)?;
+    let repeat: u64 = match args.get(1..) {
+        Some([flag, n]) if flag == "--repeat" => n.parse().map_err(|_| USAGE.to_string())?,
+        Some([]) => 1,
+        _ => return Err(USAGE.to_string()),
+    };
+    let (layout, plan) = load(cell)?;
+    let mut sim = Simulator::new(&layout, DEFAULT_LAMBDA);
+    let mut out = None;
+    for _ in 0..repeat {
+        out = Some(sim.evaluate(&plan).map_err(|e| e.to_string())?);
+    }
+    if let Some(out) = out {
+        println!(
+            "{cell}: {} robots, {} welds, {} queue events, makespan {}, {} deadlocks, {} simulations",
+            layout.robots.len(),
+            layout.welds.len(),
+            sim.last_events(),
+            out.makespan,
+            out.deadlocks,
+            repeat
+        );
+    }
+    Ok(())
+}
+
+/// One `solve` history row: (elapsed s, best makespan, best J, generation).
+type Row = (f64, f64, f64, u64);
+
+fn solve(args: &[String]) -> Result<(), String> {
+    let mut cells: Vec<String> = DEFAULT_CELLS.iter().map(|c| c.to_string()).collect();
+    let mut at = vec![30.0, 60.0, 120.0];
+    let (mut seed, mut threads, mut peer) = (1u64, None, false);
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        let mut value = || it.next().cloned().ok_or(USAGE.to_string());
+        match a.as_str() {
+            "--cells" => cells = value()?.split(',').map(str::to_string).collect(),
+            "--at" => {
+                at = value()?
+                    .split(',')
+                    .map(|t| t.parse::<f64>().map_err(|_| USAGE.to_string()))
+                    .collect::<Result<_, _>>()?;
+            }
+            "--seed" => seed = value()?.parse().map_err(|_| USAGE.to_string())?,
+            "--threads" => threads = Some(value()?),
+            "--peer" => peer = true,
+            _ => return Err(USAGE.to_string()),
+        }
+    }
+    if at.is_empty() || at.windows(2).any(|w| w[0] >= w[1]) || at[0] <= 0.0 {
+        return Err("--at needs ascending positive times".to_string());
+    }
+    let limit = at[at.len() - 1];
+    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+    let weldpath = exe.parent().and_then(Path::parent).map(|d| d.join("weldpath")).ok_or("no weldpath binary")?;
+    let scratch = std::env::temp_dir();
+    let mut header = "| cell | robots | welds | lower bound s |".to_string();
+    for t in &at {
+        header += &format!(" makespan at {t} s | gap |");
+    }
+    header += " generations/s |";
+    if peer {
+        for t in &at {
+            header += &format!(" hill climber at {t} s |");
+        }
+        header += " ratio at the end |";
+    }
+    let columns = header.matches('|').count() - 1;
+    let mut lines = vec![header, format!("|{}", " --- |".repeat(columns))];
+    for cell in &cells {
+        let (layout, _) = load(cell)?;
+        let history = scratch.join(format!("weldpath-scaling-{cell}-{seed}.csv"));
+        let mut cmd = Command::new(&weldpath);
+        cmd.arg("solve").arg(examples_dir().join(format!("{cell}.json")));
+        cmd.args(["--time-limit", &limit.to_string(), "--generations", "10000000", "--stagnation", "10000000"]);
+        cmd.args(["--seed", &seed.to_string(), "--log-format", "json"]).arg("--history").arg(&history);
+        if let Some(t) = &threads {
+            cmd.args(["--threads", t]);
+        }
+        eprintln!("{cell}: solving for {limit} s");
+        let output = cmd.output().map_err(|e| format!("{}: {e}", weldpath.display()))?;
+        if !output.status.success() {
+            return Err(format!("solve {cell} failed: {}", String::from_utf8_lossy(&output.stderr)));
+        }
+        let result: Value = serde_json::from_slice(&output.stdout).map_err(|e| e.to_string())?;
+        let number = |k: &str| result[k].as_f64().ok_or(format!("{cell}: no {k} in the result"));
+        let (bound, elapsed) = (number("lower_bound")?, number("elapsed_s")?);
+        let generations = number("generations")?;
+        let rows = read_history(&history)?;
+        let mut line = format!("| {cell} | {} | {} | {bound:.1} |", layout.robots.len(), layout.welds.len());
+        let mut last = f64::NAN;
+        for &t in &at {
+            let row = rows.iter().take_while(|r| r.0 <= t).last().ok_or(format!("{cell}: no history by {t} s"))?;
+            let gap = 100.0 * (row.1 - bound) / bound;
+            line += &format!(" {:.1} (J {:.1}, gen {}) | {gap:.2} % |", row.1, row.2, row.3);
+            last = row.2;
+        }
+        line += &format!(" {:.1} |", generations / elapsed);
+        if peer {
+            eprintln!("{cell}: hill climber for {limit} s");
+            let (_, checkpoints) = hill_climber::climb(&layout, seed, limit, &at).map_err(|e| e.to_string())?;
+            for c in checkpoints.iter().take(at.len()) {
+                let (m, j, steps, s) = (c.best.makespan, c.best.objective, c.steps, c.elapsed_s);
+                line += &format!(" {m:.1} (J {j:.1}, {steps} steps in {s:.0} s) |");
+            }
+            let end = checkpoints.last().map_or(f64::NAN, |c| c.best.objective);
+            line += &format!(" {:.3} |", last / end);
+        }
+        println!("{line}");
+        lines.push(line);
+    }
+    println!("\n{}", lines.join("\n"));
+    Ok(())
+}
+
+/// The rows of a `solve --history` file.
+fn read_history(path: &Path) -> Result<Vec<Row>, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut rows = Vec::new();
+    for line in text.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let parse = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).ok_or(format!("bad history row {line}"));
+        rows.push((parse(1)?, parse(4)?, parse(3)?, parse(0)? as u64));
+    }
+    Ok(rows)
+}
