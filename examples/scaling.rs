@@ -25,10 +25,11 @@ use std::process::{Command, ExitCode};
 use serde_json::Value;
 use weldpath::domain::layout::Layout;
 use weldpath::domain::plan::Plan;
-use weldpath::domain::simulator::{DEFAULT_LAMBDA, Simulator};
+use weldpath::domain::simulator::{DEFAULT_LAMBDA, Simulator, SimulatorOptions};
+use weldpath::domain::start_queue::QueueKind;
 
 const USAGE: &str = "\
-usage: scaling simulate CELL [--repeat N]
+usage: scaling simulate CELL [--repeat N] [--queue scan|heap]
        scaling solve [--cells A,B,…] [--at 30,60,120] [--seed N] [--threads T] [--peer]
 
 CELL is a name under examples/ without .json (trans-panel-C10R4); its naive
@@ -69,13 +70,18 @@ fn load(cell: &str) -> Result<(Layout, Plan), String> {
 /// Simulates one cell's naive plan `--repeat` times and prints its figures.
 fn simulate(args: &[String]) -> Result<(), String> {
     let cell = args.first().ok_or(USAGE)?;
-    let repeat: u64 = match args.get(1..) {
-        Some([flag, n]) if flag == "--repeat" => n.parse().map_err(|_| USAGE.to_string())?,
-        Some([]) => 1,
-        _ => return Err(USAGE.to_string()),
-    };
+    let (mut repeat, mut options) = (1u64, SimulatorOptions::default());
+    let mut it = args[1..].iter();
+    while let Some(a) = it.next() {
+        match (a.as_str(), it.next().map(String::as_str)) {
+            ("--repeat", Some(n)) => repeat = n.parse().map_err(|_| USAGE.to_string())?,
+            ("--queue", Some("scan")) => options.queue = QueueKind::Scan,
+            ("--queue", Some("heap")) => options.queue = QueueKind::Heap,
+            _ => return Err(USAGE.to_string()),
+        }
+    }
     let (layout, plan) = load(cell)?;
-    let mut sim = Simulator::new(&layout, DEFAULT_LAMBDA);
+    let mut sim = Simulator::with_options(&layout, DEFAULT_LAMBDA, options);
     let mut out = None;
     for _ in 0..repeat {
         out = Some(sim.evaluate(&plan).map_err(|e| e.to_string())?);

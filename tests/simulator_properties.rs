@@ -8,6 +8,7 @@ use weldpath::domain::geometry::{Region, Vec2, regions_interfere};
 use weldpath::domain::layout::Layout;
 use weldpath::domain::motion::build_motions;
 use weldpath::domain::simulator::{DEFAULT_LAMBDA, Simulator, SimulatorOptions};
+use weldpath::domain::start_queue::QueueKind;
 use weldpath::domain::trace::{MotionRecord, Trace};
 
 /// The region of robot `r` at time `t`, rebuilt from the trace records that
@@ -113,10 +114,25 @@ proptest! {
         let layout = random_layout(seed, true);
         let plan = random_plan(&layout, seed);
         let fast = Simulator::new(&layout, DEFAULT_LAMBDA).trace(&plan).unwrap();
-        let all = Simulator::with_options(&layout, DEFAULT_LAMBDA, SimulatorOptions { all_pairs: true })
+        let all = Simulator::with_options(&layout, DEFAULT_LAMBDA, SimulatorOptions { all_pairs: true, ..SimulatorOptions::default() })
             .trace(&plan)
             .unwrap();
         prop_assert_eq!(fast, all);
+    }
+
+    #[test]
+    fn the_heap_queue_gives_the_scanned_queues_results(seed in any::<u64>()) {
+        // The scanned queue with every pair checked is the simulator as it was
+        // before the heap and the grid broad phase.
+        let layout = random_layout(seed, true);
+        let plan = random_plan(&layout, seed);
+        let mut sim = Simulator::new(&layout, DEFAULT_LAMBDA);
+        let reference = SimulatorOptions { all_pairs: true, queue: QueueKind::Scan };
+        let mut old = Simulator::with_options(&layout, DEFAULT_LAMBDA, reference);
+        prop_assert_eq!(sim.trace(&plan).unwrap(), old.trace(&plan).unwrap());
+        prop_assert_eq!(sim.last_events(), old.last_events());
+        let other = random_plan(&layout, seed ^ 0x5555);
+        prop_assert_eq!(sim.evaluate(&other).unwrap(), old.evaluate(&other).unwrap());
     }
 }
 

@@ -13,5 +13,6 @@ pub mod optimizer;
 pub mod plan;
 pub mod robust;
 pub mod simulator;
+pub mod start_queue;
 pub mod trace;
 pub mod validation;

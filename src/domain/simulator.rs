@@ -15,6 +15,7 @@ use super::geometry::{Aabb, INTERFERENCE_EPSILON, Region, Vec2, regions_interfer
 use super::layout::{Layout, RobotIndex};
 use super::motion::{Motion, build_motions};
 use super::plan::Plan;
+use super::start_queue::{QueueKind, StartQueue};
 use super::trace::{DeadlockEvent, MotionRecord, RobotSummary, Summary, Trace};
 
 /// The default deadlock penalty λ, s.
@@ -66,11 +67,14 @@ pub struct RobotOutcome {
     pub welds: usize,
 }
 
-/// Options that change how the simulator checks pairs, for testing.
+/// Options that change how the simulator finds its work, for testing: none
+/// of them changes a result.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct SimulatorOptions {
     /// Check every pair of robots instead of the precomputed neighbour lists.
     pub all_pairs: bool,
+    /// The start queue's layout: the heap, or the scanned array as a reference.
+    pub queue: QueueKind,
 }
 
 /// Per-robot state of the event loop.
@@ -270,10 +274,8 @@ pub struct Simulator<'l> {
     last_events: u64,
     states: Vec<RobotState>,
     outcomes: Vec<RobotOutcome>,
-    /// The start queue: each robot's pending start as (time, insertion
-    /// number); time is +∞ when the robot has none. A robot has at most one
-    /// pending start, so a compact array scanned for its minimum beats a heap.
-    queue: Vec<(f64, u64)>,
+    /// The start queue: each robot's pending start, by (time, insertion number).
+    queue: StartQueue,
     blockers: Vec<RobotIndex>,
     chain: Vec<RobotIndex>,
 }
@@ -317,7 +319,7 @@ impl<'l> Simulator<'l> {
             last_events: 0,
             states: vec![RobotState::parked_at_home(Vec2::UNIT_X); n],
             outcomes: vec![RobotOutcome::default(); n],
-            queue: vec![(f64::INFINITY, 0); n],
+            queue: StartQueue::new(n, options.queue),
             blockers: Vec::with_capacity(n),
             chain: Vec::with_capacity(n + 1),
         }
@@ -495,13 +497,13 @@ impl Simulator<'_> {
     /// Runs the event loop on the loaded motions.
     fn run<R: Recorder>(&mut self, rec: &mut R) -> Result<Outcome, SimulationError> {
         let mut order: u64 = 0;
+        self.queue.clear();
         for (r, robot) in self.layout.robots.iter().enumerate() {
             let mut s = RobotState::parked_at_home(robot.home);
             s.envelope = Region::stationary(robot.home, Vec2::UNIT_X, self.delta_along, self.delta_across).aabb();
-            self.queue[r] = (f64::INFINITY, 0);
             if !self.motions[r].is_empty() {
                 s.finished = false;
-                self.queue[r] = (0.0, order);
+                self.queue.push(r, 0.0, order);
                 order += 1;
             }
             self.states[r] = s;
@@ -509,7 +511,9 @@ impl Simulator<'_> {
         let mut deadlocks: u32 = 0;
         let limit = self.event_limit();
         let mut events: u64 = 0;
-        while let Some((k, t)) = self.pop() {
+        // The first robot stays queued while it is handled; every branch below
+        // re-queues or drops it.
+        while let Some((k, t)) = self.queue.first() {
             events += 1;
             if events > limit {
                 return Err(SimulationError::NoProgress(events));
@@ -535,7 +539,7 @@ impl Simulator<'_> {
             let s = &mut self.states[k];
             s.waiting_for = self.blockers[0];
             s.wait += resume - t;
-            self.queue[k] = (resume, order);
+            self.queue.requeue_first(resume, order);
             order += 1;
         }
         for (o, s) in self.outcomes.iter_mut().zip(&self.states) {
@@ -545,29 +549,6 @@ impl Simulator<'_> {
         self.last_deadlocks = deadlocks;
         self.last_events = events;
         Ok(self.last_outcome())
-    }
-
-    /// Removes and returns the robot with the smallest (time, insertion
-    /// number), with that time.
-    #[inline]
-    fn pop(&mut self) -> Option<(RobotIndex, f64)> {
-        // Times are never negative, so their IEEE bits order like the values
-        // and (time, insertion) packs into one integer key: a branch-free minimum.
-        let mut best = 0;
-        let mut key = u128::MAX;
-        for (r, &(t, o)) in self.queue.iter().enumerate() {
-            let k = (u128::from(t.to_bits()) << 64) | u128::from(o);
-            if k < key {
-                best = r;
-                key = k;
-            }
-        }
-        let t = self.queue.get(best)?.0;
-        if t == f64::INFINITY {
-            return None;
-        }
-        self.queue[best].0 = f64::INFINITY;
-        Some((best, t))
     }
 
     /// The region robot `m` occupies at time `t`.
@@ -628,7 +609,7 @@ impl Simulator<'_> {
         let s = &self.states[m];
         if !s.in_motion(t) {
             // Waiting or between motions: its own pending start comes first.
-            let pending = self.queue[m].0;
+            let pending = self.queue.pending(m);
             return if pending.is_finite() { pending } else { t };
         }
         if !s.cur_moving {
@@ -679,7 +660,7 @@ impl Simulator<'_> {
         best
     }
 
-    /// Starts robot `k`'s next motion at `t`.
+    /// Starts robot `k`'s next motion at `t`; `k` is the queue's first.
     fn start<R: Recorder>(
         &mut self,
         k: RobotIndex,
@@ -704,11 +685,12 @@ impl Simulator<'_> {
         s.waiting_for = NOBODY;
         s.next += 1;
         if s.next < self.motions[k].len() {
-            self.queue[k] = (end, *order);
+            self.queue.requeue_first(end, *order);
             *order += 1;
         } else {
             s.finished = true;
             s.completion = end;
+            self.queue.drop_first();
         }
         rec.started(k, &m, t, end, deadlock);
     }

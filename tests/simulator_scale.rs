@@ -1,0 +1,53 @@
+//! The simulator on the scaled trans-panel cells (10 to 60 robots): the heap
+//! start queue and the grid broad phase give exactly the figures of the
+//! simulator before them, pinned here, and exactly the traces of the
+//! scanned-queue, all-pairs reference.
+
+use weldpath::domain::layout::Layout;
+use weldpath::domain::plan::Plan;
+use weldpath::domain::simulator::{DEFAULT_LAMBDA, Simulator, SimulatorOptions};
+use weldpath::domain::start_queue::QueueKind;
+
+/// Cell, makespan, deadlocks, total wait and queue events of the naive plan,
+/// printed by the simulator before the heap queue (commit 9c3ac83,
+/// `examples/scaling simulate` and `weldpath simulate`).
+const PINNED: [(&str, f64, u32, f64, u64); 5] = [
+    ("trans-panel", 3865.5495823421797, 3, 2885.7720944933944, 1379),
+    ("trans-panel-C10R2", 4089.8106399933404, 1, 5584.825112501499, 2746),
+    ("trans-panel-C10R4", 4567.449541379693, 5, 6044.447849127577, 5328),
+    ("trans-panel-C15R4", 4872.400525058859, 8, 10037.050729855871, 8041),
+    ("trans-panel-C15R4-dense", 8155.551013156907, 28, 21959.74777031713, 16336),
+];
+
+fn load(name: &str) -> (Layout, Plan) {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/examples");
+    let layout = Layout::from_json_str(&std::fs::read_to_string(format!("{dir}/{name}.json")).unwrap()).unwrap();
+    let plan =
+        Plan::from_json_str(&layout, &std::fs::read_to_string(format!("{dir}/{name}.plan.json")).unwrap()).unwrap();
+    (layout, plan)
+}
+
+#[test]
+fn naive_plans_on_the_scaled_cells_keep_their_figures_bit_for_bit() {
+    for (name, makespan, deadlocks, wait, events) in PINNED {
+        let (layout, plan) = load(name);
+        let mut sim = Simulator::new(&layout, DEFAULT_LAMBDA);
+        let out = sim.evaluate(&plan).unwrap();
+        assert_eq!(out.makespan.to_bits(), makespan.to_bits(), "{name}: makespan {}", out.makespan);
+        assert_eq!(out.total_wait.to_bits(), wait.to_bits(), "{name}: total wait {}", out.total_wait);
+        assert_eq!(out.deadlocks, deadlocks, "{name}");
+        assert_eq!(sim.last_events(), events, "{name}");
+    }
+}
+
+#[test]
+fn the_heap_queue_traces_equal_the_scanned_reference_on_the_scaled_cells() {
+    let reference = SimulatorOptions { all_pairs: true, queue: QueueKind::Scan };
+    for (name, ..) in PINNED {
+        let (layout, plan) = load(name);
+        let heap = Simulator::new(&layout, DEFAULT_LAMBDA).trace(&plan).unwrap();
+        let scan = Simulator::with_options(&layout, DEFAULT_LAMBDA, reference).trace(&plan).unwrap();
+        assert!(heap.motions.iter().any(|m| m.wait_before > 0.0), "{name}: no waits to compare");
+        assert_eq!(heap, scan, "{name}");
+    }
+}
