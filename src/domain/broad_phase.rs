@@ -7,21 +7,114 @@
 //! cells the boxes cover plus the pairs that share a cell; with boxes of
 //! similar size, most pairs that share a cell do touch, so the cost is close
 //! to O(n log n + k) for n boxes and k touching pairs.
+//!
+//! Every step has a budget linear in n. Where the boxes are so crowded that
+//! listing who touches whom would exceed it (thousands of robots whose reaches
+//! all overlap), [`Neighbours`] says "everyone" instead of storing lists, so
+//! memory stays linear in n whatever the layout.
 
 use super::geometry::Aabb;
 
+/// At most this many touching pairs per box (plus [`BUDGET_BASE`]) are listed.
+pub const PAIRS_PER_BOX: usize = 32;
+
+/// Added to every budget, so that small sets of boxes are always listed: 64
+/// boxes that all touch make 2 016 pairs.
+pub const BUDGET_BASE: usize = 4096;
+
+/// The budget of a step for `n` boxes and `per_box` units per box.
+fn budget(n: usize, per_box: usize) -> usize {
+    n.saturating_mul(per_box).saturating_add(BUDGET_BASE)
+}
+
+/// For each of a set of boxes, the others it touches.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Neighbours {
+    /// Box `k` touches `members[offsets[k]..offsets[k + 1]]`, ascending.
+    Lists {
+        /// Where each box's list starts in `members`, and its end.
+        offsets: Vec<usize>,
+        /// Every list, one after another.
+        members: Vec<usize>,
+    },
+    /// Too many pairs touch to list them: treat every box as touching every
+    /// other of these many.
+    Everyone(usize),
+}
+
+impl Neighbours {
+    /// The neighbours of `boxes`: lists within the budget of
+    /// [`PAIRS_PER_BOX`] pairs per box, else [`Neighbours::Everyone`].
+    pub fn of_boxes(boxes: &[Aabb]) -> Neighbours {
+        let Some(pairs) = touching_pairs(boxes, budget(boxes.len(), PAIRS_PER_BOX)) else {
+            return Neighbours::Everyone(boxes.len());
+        };
+        let mut offsets = vec![0usize; boxes.len() + 1];
+        for &(a, b) in &pairs {
+            offsets[a + 1] += 1;
+            offsets[b + 1] += 1;
+        }
+        for k in 1..offsets.len() {
+            offsets[k] += offsets[k - 1];
+        }
+        let mut fill = offsets.clone();
+        let mut members = vec![0usize; 2 * pairs.len()];
+        // The pairs are sorted by (a, b): each box first receives its smaller
+        // neighbours in ascending order (as the b of a pair), then its larger.
+        for &(a, b) in &pairs {
+            members[fill[b]] = a;
+            fill[b] += 1;
+        }
+        for &(a, b) in &pairs {
+            members[fill[a]] = b;
+            fill[a] += 1;
+        }
+        Neighbours::Lists { offsets, members }
+    }
+
+    /// No box has a neighbour.
+    pub fn none(n: usize) -> Neighbours {
+        Neighbours::Lists { offsets: vec![0; n + 1], members: Vec::new() }
+    }
+
+    /// The neighbours of box `k`, ascending.
+    pub fn of(&self, k: usize) -> impl Iterator<Item = usize> + '_ {
+        let (listed, everyone) = match self {
+            Neighbours::Lists { offsets, members } => (&members[offsets[k]..offsets[k + 1]], 0..0),
+            Neighbours::Everyone(n) => (&[][..], 0..*n),
+        };
+        listed.iter().copied().chain(everyone.filter(move |&j| j != k))
+    }
+
+    /// The number of (box, neighbour) entries stored: what the lists cost.
+    pub fn stored_entries(&self) -> usize {
+        match self {
+            Neighbours::Lists { members, .. } => members.len(),
+            Neighbours::Everyone(_) => 0,
+        }
+    }
+}
+
 /// Every pair `(a, b)`, `a < b`, of boxes that share at least one point
-/// ([`Aabb::touches`]), sorted.
-pub fn touching_pairs(boxes: &[Aabb]) -> Vec<(usize, usize)> {
+/// ([`Aabb::touches`]), sorted; `None` when there are more than `max_pairs`,
+/// or when finding them would take more than a budget linear in the boxes.
+pub fn touching_pairs(boxes: &[Aabb], max_pairs: usize) -> Option<Vec<(usize, usize)>> {
     let mut pairs = Vec::new();
     if boxes.len() < 2 {
-        return pairs;
+        return Some(pairs);
     }
     let grid = Grid::new(boxes);
     // Compressed rows: cell c holds members[start[c]..start[c + 1]].
     let mut start = vec![0usize; grid.cells() + 1];
+    let mut entries = 0usize;
+    let max_entries = budget(boxes.len(), 64);
     for b in boxes {
         let (x0, x1, y0, y1) = grid.span(b);
+        entries = entries.saturating_add((x1 - x0 + 1).saturating_mul(y1 - y0 + 1));
+        if entries > max_entries {
+            // A few boxes far larger than most: the grid would not pay.
+            return None;
+        }
         for y in y0..=y1 {
             for x in x0..=x1 {
                 start[grid.cell(x, y) + 1] += 1;
@@ -43,6 +136,10 @@ pub fn touching_pairs(boxes: &[Aabb]) -> Vec<(usize, usize)> {
             }
         }
     }
+    // Comparisons of boxes that share a cell but do not touch are the only
+    // work not paid for by a pair; they get a budget of their own.
+    let mut misses = 0usize;
+    let max_misses = budget(boxes.len(), 8 * PAIRS_PER_BOX);
     for y in 0..grid.ny {
         for x in 0..grid.nx {
             let c = grid.cell(x, y);
@@ -51,11 +148,18 @@ pub fn touching_pairs(boxes: &[Aabb]) -> Vec<(usize, usize)> {
                 for &b in &cell[i + 1..] {
                     let (p, q) = (&boxes[a], &boxes[b]);
                     if !p.touches(q) {
+                        misses += 1;
+                        if misses > max_misses {
+                            return None;
+                        }
                         continue;
                     }
                     // The intersection's lower-left corner lies in both boxes,
                     // hence in exactly one cell that both cover.
                     if grid.column(p.min.x.max(q.min.x)) == x && grid.row(p.min.y.max(q.min.y)) == y {
+                        if pairs.len() == max_pairs {
+                            return None;
+                        }
                         pairs.push((a.min(b), a.max(b)));
                     }
                 }
@@ -63,29 +167,7 @@ pub fn touching_pairs(boxes: &[Aabb]) -> Vec<(usize, usize)> {
         }
     }
     pairs.sort_unstable();
-    pairs
-}
-
-/// For each of `boxes`, the indices of the other boxes it touches, ascending.
-pub fn touching_lists(boxes: &[Aabb]) -> Vec<Vec<usize>> {
-    let mut lists = vec![Vec::new(); boxes.len()];
-    // The pairs come sorted by (a, b): every list fills in ascending order.
-    let pairs = touching_pairs(boxes);
-    let mut degree = vec![0usize; boxes.len()];
-    for &(a, b) in &pairs {
-        degree[a] += 1;
-        degree[b] += 1;
-    }
-    for (list, &d) in lists.iter_mut().zip(&degree) {
-        list.reserve_exact(d);
-    }
-    for &(a, b) in &pairs {
-        lists[b].push(a);
-    }
-    for &(a, b) in &pairs {
-        lists[a].push(b);
-    }
-    lists
+    Some(pairs)
 }
 
 /// A uniform grid over the boxes' extent.
@@ -198,7 +280,7 @@ mod tests {
                     boxed(x, y, x + w, y + h)
                 })
                 .collect();
-            assert_eq!(touching_pairs(&boxes), brute_force(&boxes), "round {round}");
+            assert_eq!(touching_pairs(&boxes, usize::MAX), Some(brute_force(&boxes)), "round {round}");
         }
     }
 
@@ -208,7 +290,7 @@ mod tests {
         let boxes: Vec<Aabb> = (0..9)
             .map(|i| boxed(f64::from(i % 3), f64::from(i / 3), f64::from(i % 3 + 1), f64::from(i / 3 + 1)))
             .collect();
-        let pairs = touching_pairs(&boxes);
+        let pairs = touching_pairs(&boxes, usize::MAX).unwrap();
         assert_eq!(pairs, brute_force(&boxes));
         assert_eq!(pairs.len(), 20);
     }
@@ -216,23 +298,63 @@ mod tests {
     #[test]
     fn identical_boxes_all_touch() {
         let boxes = vec![boxed(0.0, 0.0, 1.0, 1.0); 30];
-        assert_eq!(touching_pairs(&boxes).len(), 30 * 29 / 2);
+        assert_eq!(touching_pairs(&boxes, usize::MAX).unwrap().len(), 30 * 29 / 2);
+        assert_eq!(touching_pairs(&boxes, 30 * 29 / 2 - 1), None);
     }
 
     #[test]
     fn far_apart_coordinates_fall_back_to_one_cell() {
         let boxes = vec![boxed(-1e308, 0.0, -1e308, 0.0), boxed(1e308, 0.0, 1e308, 1.0), boxed(1e308, 1.0, 1e308, 2.0)];
-        assert_eq!(touching_pairs(&boxes), vec![(1, 2)]);
+        assert_eq!(touching_pairs(&boxes, usize::MAX), Some(vec![(1, 2)]));
     }
 
     #[test]
     fn lists_are_symmetric_and_ascending() {
         let boxes: Vec<Aabb> = (0..50).map(|i| boxed(f64::from(i), 0.0, f64::from(i) + 2.5, 1.0)).collect();
-        let lists = touching_lists(&boxes);
-        for (a, list) in lists.iter().enumerate() {
-            assert!(list.windows(2).all(|w| w[0] < w[1]), "{a}: {list:?}");
+        let neighbours = Neighbours::of_boxes(&boxes);
+        assert!(matches!(neighbours, Neighbours::Lists { .. }));
+        for a in 0..50 {
+            let list: Vec<usize> = neighbours.of(a).collect();
             let expected: Vec<usize> = (0..50).filter(|&b| b != a && (b as f64 - a as f64).abs() <= 2.5).collect();
-            assert_eq!(list, &expected);
+            assert_eq!(list, expected);
         }
+        assert_eq!(neighbours.stored_entries(), 2 * (49 + 48));
+    }
+
+    #[test]
+    fn crowds_beyond_the_budget_are_everyone_and_store_nothing() {
+        // 20 000 boxes that all touch: 2·10⁸ pairs, far beyond 32 per box.
+        let n = 20_000;
+        let boxes: Vec<Aabb> =
+            (0..n).map(|i| boxed(f64::from(i) * 0.01, 0.0, 1000.0 + f64::from(i) * 0.01, 1000.0)).collect();
+        let neighbours = Neighbours::of_boxes(&boxes);
+        assert_eq!(neighbours, Neighbours::Everyone(n as usize));
+        assert_eq!(neighbours.stored_entries(), 0);
+        assert_eq!(neighbours.of(3).count(), n as usize - 1);
+        assert!(neighbours.of(3).all(|j| j != 3));
+        // Up to 64 boxes are always listed, even when all touch.
+        let small = Neighbours::of_boxes(&boxes[..64]);
+        assert_eq!(small.stored_entries(), 64 * 63);
+    }
+
+    #[test]
+    fn a_few_huge_boxes_among_many_small_ones_give_up_the_grid() {
+        // Half the boxes span everything, half are points in a 1000 × 1000 grid.
+        let n = 40_000;
+        let boxes: Vec<Aabb> = (0..n)
+            .map(|i| {
+                if i % 2 == 0 {
+                    boxed(0.0, 0.0, 1e6, 1e6)
+                } else {
+                    boxed(
+                        f64::from(i % 1000) * 1000.0,
+                        f64::from(i / 1000) * 1000.0,
+                        f64::from(i % 1000) * 1000.0,
+                        f64::from(i / 1000) * 1000.0,
+                    )
+                }
+            })
+            .collect();
+        assert_eq!(touching_pairs(&boxes, budget(boxes.len(), PAIRS_PER_BOX)), None);
     }
 }

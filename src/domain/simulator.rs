@@ -10,7 +10,7 @@
 //! nothing once its buffers have grown; [`Simulator::trace`] runs the very same
 //! event loop with a recorder attached.
 
-use super::broad_phase::touching_lists;
+use super::broad_phase::Neighbours;
 use super::geometry::{Aabb, INTERFERENCE_EPSILON, Region, Vec2, regions_interfere};
 use super::layout::{Layout, RobotIndex};
 use super::motion::{Motion, build_motions};
@@ -263,7 +263,7 @@ pub struct Simulator<'l> {
     enabled: bool,
     delta_along: f64,
     delta_across: f64,
-    neighbours: Vec<Vec<RobotIndex>>,
+    neighbours: Neighbours,
     motions: Vec<Vec<Motion>>,
     /// D_k of every motion and its bounding box. A move's region at its start
     /// spans its whole segment; a static motion's uses the heading of the last
@@ -282,11 +282,12 @@ pub struct Simulator<'l> {
 
 /// For each robot, the robots whose reach rectangles, each grown by the
 /// largest distance a region extends from its robot's segment, overlap its
-/// own, in layout order. Found by a grid, not by comparing every pair.
-pub fn neighbour_lists(layout: &Layout) -> Vec<Vec<RobotIndex>> {
+/// own, in layout order. Found by a grid, not by comparing every pair; a
+/// crowd too large to list is "everyone" (see [`Neighbours`]).
+pub fn neighbour_lists(layout: &Layout) -> Neighbours {
     let margin = layout.interference.reach_margin();
     let grown: Vec<_> = layout.robots.iter().map(|r| r.reach.grown(margin)).collect();
-    touching_lists(&grown)
+    Neighbours::of_boxes(&grown)
 }
 
 impl<'l> Simulator<'l> {
@@ -300,9 +301,9 @@ impl<'l> Simulator<'l> {
         let n = layout.robots.len();
         let enabled = layout.interference.enabled;
         let neighbours = if !enabled {
-            vec![Vec::new(); n]
+            Neighbours::none(n)
         } else if options.all_pairs {
-            (0..n).map(|k| (0..n).filter(|&j| j != k).collect()).collect()
+            Neighbours::Everyone(n)
         } else {
             neighbour_lists(layout)
         };
@@ -335,8 +336,8 @@ impl<'l> Simulator<'l> {
         self.lambda
     }
 
-    /// The precomputed neighbour lists of the broad phase.
-    pub fn neighbours(&self) -> &[Vec<RobotIndex>] {
+    /// The robots the broad phase compares with each robot.
+    pub fn neighbours(&self) -> &Neighbours {
         &self.neighbours
     }
 
@@ -565,14 +566,18 @@ impl Simulator<'_> {
             return;
         }
         let (d1, d2) = (self.delta_along, self.delta_across);
-        for &m in &self.neighbours[k] {
-            let s = &self.states[m];
-            if bounds.disjoint(&s.envelope) {
-                continue;
+        let (states, blockers) = (&self.states, &mut self.blockers);
+        let mut check = |m: RobotIndex| {
+            let s = &states[m];
+            if !bounds.disjoint(&s.envelope) && regions_interfere(dk, &region_of(s, t, d1, d2)) {
+                blockers.push(m);
             }
-            if regions_interfere(dk, &region_of(s, t, d1, d2)) {
-                self.blockers.push(m);
+        };
+        match &self.neighbours {
+            Neighbours::Lists { offsets, members } => {
+                members[offsets[k]..offsets[k + 1]].iter().for_each(|&m| check(m))
             }
+            Neighbours::Everyone(n) => (0..*n).filter(|&m| m != k).for_each(check),
         }
     }
 
@@ -740,10 +745,11 @@ mod scale {
     #[test]
     fn neighbour_lists_equal_the_all_pairs_definition() {
         let layout = row_of_robots(300, json!([{"id": "W1", "start": [100, 500], "end": [300, 500]}]));
-        let lists = neighbour_lists(&layout);
+        let neighbours = neighbour_lists(&layout);
+        let lists: Vec<Vec<RobotIndex>> = (0..300).map(|k| neighbours.of(k).collect()).collect();
         assert_eq!(lists, all_pairs_lists(&layout));
         // Two on either side, fewer at the ends: 2·((n − 1) + (n − 2)) entries.
-        assert_eq!(lists.iter().map(Vec::len).sum::<usize>(), 2 * (299 + 298));
+        assert_eq!(neighbours.stored_entries(), 2 * (299 + 298));
     }
 
     #[test]
@@ -755,10 +761,9 @@ mod scale {
                            {"id": "W2", "start": [8350, 400], "end": [8350, 600], "robot": "R20"}]);
         let layout = row_of_robots(n, welds);
         let mut sim = Simulator::new(&layout, DEFAULT_LAMBDA);
-        let entries: usize = sim.neighbours().iter().map(Vec::len).sum();
-        assert_eq!(entries, 2 * ((n - 1) + (n - 2)));
-        assert!(sim.neighbours().iter().all(|l| l.len() <= 4));
-        assert_eq!(sim.neighbours()[20], vec![18, 19, 21, 22]);
+        assert_eq!(sim.neighbours().stored_entries(), 2 * ((n - 1) + (n - 2)));
+        assert!((0..n).all(|k| sim.neighbours().of(k).count() <= 4));
+        assert_eq!(sim.neighbours().of(20).collect::<Vec<_>>(), vec![18, 19, 21, 22]);
         // R20 and R21 weld 100 mm apart at the same time: one waits for the other.
         let plan = Plan::from_value(&layout, &json!({"sequences": {"R20": ["W2"], "R21": ["W1"]}})).unwrap();
         let trace = sim.trace(&plan).unwrap();
@@ -767,5 +772,35 @@ mod scale {
         let waited: Vec<&MotionRecord> = trace.motions.iter().filter(|m| m.wait_before > 0.0).collect();
         assert!(!waited.is_empty());
         assert!(waited.iter().all(|m| m.waited_for.len() == 1));
+    }
+
+    #[test]
+    fn forty_thousand_robots_that_all_overlap_store_no_neighbour_lists() {
+        // The denial of service of issue 9: every reach covers the whole
+        // table. All pairs would be 1.6·10⁹ list entries (12.8 GB).
+        let n = 40_000;
+        let robots: Vec<Value> = (0..n)
+            .map(|i| {
+                json!({"id": format!("R{i}"), "home": [(i % 200) * 10, (i / 200) * 10],
+                            "reach": {"min": [0, 0], "max": [2000, 2000]}})
+            })
+            .collect();
+        let layout = Layout::from_value(&json!({
+            "table": {"width": 2000, "height": 2000},
+            "defaults": {"travel_speed": 100, "weld_speed": 10, "descend_time": 1, "sense_time": 1,
+                         "ascend_time": 1, "service_time": 0},
+            "interference": {"delta_along": 100, "delta_across": 100},
+            "robots": robots,
+            "workpieces": [{"id": "P", "origin": [0, 0], "welds": [{"id": "W1", "start": [1000, 1000], "end": [1200, 1000], "robot": "R0"}]}]
+        }))
+        .unwrap();
+        let mut sim = Simulator::new(&layout, DEFAULT_LAMBDA);
+        assert_eq!(sim.neighbours(), &Neighbours::Everyone(n));
+        assert_eq!(sim.neighbours().stored_entries(), 0);
+        // R0 travels among the parked robots: every start is a deadlock with a parked robot.
+        let plan = Plan::from_value(&layout, &json!({"sequences": {"R0": ["W1"]}})).unwrap();
+        let out = sim.evaluate(&plan).unwrap();
+        assert!(out.deadlocks > 0);
+        assert_eq!(sim.robot_outcomes().len(), n);
     }
 }
