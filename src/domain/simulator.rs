@@ -486,6 +486,13 @@ fn region_of(s: &RobotState, t: f64, delta_along: f64, delta_across: f64) -> Reg
     }
 }
 
+/// Whether the region of a robot in state `s` at `t` interferes with `dk`,
+/// whose bounding box is `bounds`: the envelope test first, as it is cheap.
+#[inline(always)]
+fn blocks(s: &RobotState, dk: &Region, bounds: &Aabb, t: f64, delta_along: f64, delta_across: f64) -> bool {
+    !bounds.disjoint(&s.envelope) && regions_interfere(dk, &region_of(s, t, delta_along, delta_across))
+}
+
 impl Simulator<'_> {
     /// Upper bound on events before the loop gives up: far above anything a
     /// terminating run needs, so it only guards against a defect.
@@ -566,18 +573,21 @@ impl Simulator<'_> {
             return;
         }
         let (d1, d2) = (self.delta_along, self.delta_across);
-        let (states, blockers) = (&self.states, &mut self.blockers);
-        let mut check = |m: RobotIndex| {
-            let s = &states[m];
-            if !bounds.disjoint(&s.envelope) && regions_interfere(dk, &region_of(s, t, d1, d2)) {
-                blockers.push(m);
+        let listed = match &self.neighbours {
+            Neighbours::Lists { offsets, members } => &members[offsets[k]..offsets[k + 1]],
+            Neighbours::Everyone(n) => {
+                for m in (0..*n).filter(|&m| m != k) {
+                    if blocks(&self.states[m], dk, bounds, t, d1, d2) {
+                        self.blockers.push(m);
+                    }
+                }
+                return;
             }
         };
-        match &self.neighbours {
-            Neighbours::Lists { offsets, members } => {
-                members[offsets[k]..offsets[k + 1]].iter().for_each(|&m| check(m))
+        for &m in listed {
+            if blocks(&self.states[m], dk, bounds, t, d1, d2) {
+                self.blockers.push(m);
             }
-            Neighbours::Everyone(n) => (0..*n).filter(|&m| m != k).for_each(check),
         }
     }
 
