@@ -3,11 +3,11 @@
 mod support;
 
 use proptest::prelude::*;
-use support::{random_layout, random_plan};
+use support::{mutated_plan, random_layout, random_plan};
 use weldpath::domain::geometry::{Region, Vec2, regions_interfere};
 use weldpath::domain::layout::Layout;
 use weldpath::domain::motion::build_motions;
-use weldpath::domain::simulator::{DEFAULT_LAMBDA, Simulator, SimulatorOptions};
+use weldpath::domain::simulator::{DEFAULT_LAMBDA, Simulator, SimulatorOptions, Snapshots};
 use weldpath::domain::start_queue::QueueKind;
 use weldpath::domain::trace::{MotionRecord, Trace};
 
@@ -134,6 +134,47 @@ proptest! {
         let other = random_plan(&layout, seed ^ 0x5555);
         prop_assert_eq!(sim.evaluate(&other).unwrap(), old.evaluate(&other).unwrap());
     }
+
+    #[test]
+    fn resuming_a_parents_run_equals_a_full_run(seed in any::<u64>(), interval in 1u64..4) {
+        // Snapshots before nearly every event, so that resumption is tried at
+        // every kind of point, then a chain of children each from the last.
+        let layout = random_layout(seed, true);
+        let mut parent = random_plan(&layout, seed);
+        let mut sim = Simulator::new(&layout, DEFAULT_LAMBDA);
+        let mut full = Simulator::new(&layout, DEFAULT_LAMBDA);
+        let mut snapshots = Snapshots::with_interval(interval);
+        for step in 0..6u64 {
+            let recorded = sim.evaluate_recording(&parent, &mut snapshots).unwrap();
+            prop_assert_eq!(recorded, full.evaluate(&parent).unwrap());
+            let child = mutated_plan(&layout, &parent, seed.wrapping_add(step));
+            prop_assert!(child.validate(&layout).is_ok());
+            let resumed = sim.evaluate_from(&child, &snapshots).unwrap();
+            prop_assert_eq!(resumed, full.evaluate(&child).unwrap(), "step {}", step);
+            prop_assert_eq!(sim.robot_outcomes(), full.robot_outcomes());
+            prop_assert_eq!(sim.last_events(), full.last_events());
+            prop_assert!(sim.last_resumed_at() <= sim.last_events());
+            parent = child;
+        }
+    }
+}
+
+#[test]
+fn resumption_really_skips_events_on_random_cells() {
+    // Guards the property above: it is only meaningful if children resume
+    // from a later point than the start.
+    let (mut skipped, mut events) = (0, 0);
+    for seed in 0..200 {
+        let layout = random_layout(seed, true);
+        let parent = random_plan(&layout, seed);
+        let mut sim = Simulator::new(&layout, DEFAULT_LAMBDA);
+        let mut snapshots = Snapshots::with_interval(1);
+        sim.evaluate_recording(&parent, &mut snapshots).unwrap();
+        sim.evaluate_from(&mutated_plan(&layout, &parent, seed), &snapshots).unwrap();
+        skipped += sim.last_resumed_at();
+        events += sim.last_events();
+    }
+    assert!(skipped * 5 > events, "only {skipped} of {events} events skipped");
 }
 
 #[test]

@@ -5,7 +5,9 @@
 
 use weldpath::domain::layout::Layout;
 use weldpath::domain::plan::Plan;
-use weldpath::domain::simulator::{DEFAULT_LAMBDA, Simulator, SimulatorOptions};
+mod support;
+
+use weldpath::domain::simulator::{DEFAULT_LAMBDA, Simulator, SimulatorOptions, Snapshots};
 use weldpath::domain::start_queue::QueueKind;
 
 /// Cell, makespan, deadlocks, total wait and queue events of the naive plan,
@@ -49,5 +51,29 @@ fn the_heap_queue_traces_equal_the_scanned_reference_on_the_scaled_cells() {
         let scan = Simulator::with_options(&layout, DEFAULT_LAMBDA, reference).trace(&plan).unwrap();
         assert!(heap.motions.iter().any(|m| m.wait_before > 0.0), "{name}: no waits to compare");
         assert_eq!(heap, scan, "{name}");
+    }
+}
+
+#[test]
+fn children_of_the_naive_plans_resume_bit_for_bit_and_skip_events() {
+    for name in ["trans-panel", "trans-panel-C10R4"] {
+        let (layout, naive) = load(name);
+        let mut sim = Simulator::new(&layout, DEFAULT_LAMBDA);
+        let mut full = Simulator::new(&layout, DEFAULT_LAMBDA);
+        let mut snapshots = Snapshots::new();
+        sim.evaluate_recording(&naive, &mut snapshots).unwrap();
+        assert!(snapshots.len() > 10, "{name}: {} snapshots", snapshots.len());
+        let (mut skipped, mut events) = (0, 0);
+        for seed in 0..40 {
+            let child = support::mutated_plan(&layout, &naive, seed);
+            let resumed = sim.evaluate_from(&child, &snapshots).unwrap();
+            assert_eq!(resumed, full.evaluate(&child).unwrap(), "{name}, child {seed}");
+            assert_eq!(sim.robot_outcomes(), full.robot_outcomes(), "{name}, child {seed}");
+            assert_eq!(sim.last_events(), full.last_events());
+            skipped += sim.last_resumed_at();
+            events += sim.last_events();
+        }
+        // A change to one robot's sequence leaves the run's start alone.
+        assert!(skipped * 4 > events, "{name}: only {skipped} of {events} events skipped");
     }
 }

@@ -143,6 +143,21 @@ trait Recorder {
     fn started(&mut self, k: RobotIndex, motion: &Motion, start: f64, end: f64, deadlock: bool);
     /// A deadlock at `t` blocked robot `k`; `involved` lists the chain or the parked robot.
     fn deadlock(&mut self, t: f64, k: RobotIndex, involved: &[RobotIndex]);
+    /// Robot `k` is about to attempt its next motion; `cursor` counts the
+    /// events before this one. Only the snapshot recorder looks.
+    #[inline(always)]
+    fn attempt(&mut self, _k: RobotIndex, _cursor: Cursor, _states: &[RobotState], _queue: &StartQueue) {}
+}
+
+/// Where an event loop stands, apart from the robots' states and the queue.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+struct Cursor {
+    /// The next insertion number.
+    order: u64,
+    /// Deadlocks so far.
+    deadlocks: u32,
+    /// Events handled so far.
+    events: u64,
 }
 
 /// The recorder of the evaluation mode.
@@ -272,6 +287,8 @@ pub struct Simulator<'l> {
     last_deadlocks: u32,
     /// Queue events (starts and blocked attempts) of the last simulation.
     last_events: u64,
+    /// Events the last incremental evaluation took from a snapshot.
+    last_resumed_at: u64,
     states: Vec<RobotState>,
     outcomes: Vec<RobotOutcome>,
     /// The start queue: each robot's pending start, by (time, insertion number).
@@ -318,6 +335,7 @@ impl<'l> Simulator<'l> {
             regions: vec![Vec::new(); n],
             last_deadlocks: 0,
             last_events: 0,
+            last_resumed_at: 0,
             states: vec![RobotState::parked_at_home(Vec2::UNIT_X); n],
             outcomes: vec![RobotOutcome::default(); n],
             queue: StartQueue::new(n, options.queue),
@@ -504,6 +522,12 @@ impl Simulator<'_> {
 
     /// Runs the event loop on the loaded motions.
     fn run<R: Recorder>(&mut self, rec: &mut R) -> Result<Outcome, SimulationError> {
+        let cursor = self.begin();
+        self.resume(cursor, rec)
+    }
+
+    /// Puts every robot at home and queues those with motions.
+    fn begin(&mut self) -> Cursor {
         let mut order: u64 = 0;
         self.queue.clear();
         for (r, robot) in self.layout.robots.iter().enumerate() {
@@ -516,12 +540,17 @@ impl Simulator<'_> {
             }
             self.states[r] = s;
         }
-        let mut deadlocks: u32 = 0;
+        Cursor { order, deadlocks: 0, events: 0 }
+    }
+
+    /// Runs the event loop from `cursor` and the current states and queue.
+    fn resume<R: Recorder>(&mut self, cursor: Cursor, rec: &mut R) -> Result<Outcome, SimulationError> {
+        let Cursor { mut order, mut deadlocks, mut events } = cursor;
         let limit = self.event_limit();
-        let mut events: u64 = 0;
         // The first robot stays queued while it is handled; every branch below
         // re-queues or drops it.
         while let Some((k, t)) = self.queue.first() {
+            rec.attempt(k, Cursor { order, deadlocks, events }, &self.states, &self.queue);
             events += 1;
             if events > limit {
                 return Err(SimulationError::NoProgress(events));
@@ -714,6 +743,10 @@ impl Simulator<'_> {
 #[cfg(test)]
 #[path = "simulator_scenarios.rs"]
 mod scenarios;
+
+#[path = "simulator_snapshot.rs"]
+mod snapshot;
+pub use snapshot::Snapshots;
 
 #[cfg(test)]
 mod scale {

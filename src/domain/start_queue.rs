@@ -32,7 +32,7 @@ fn key(t: f64, order: u64) -> u128 {
 }
 
 /// The pending starts of every robot.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct StartQueue {
     kind: QueueKind,
     /// Each robot's pending start time, +∞ when it has none.
@@ -43,6 +43,27 @@ pub struct StartQueue {
     heap: Vec<(u128, RobotIndex)>,
     /// The robot handed out by the last [`StartQueue::first`] (scan only).
     first: RobotIndex,
+}
+
+impl Clone for StartQueue {
+    fn clone(&self) -> StartQueue {
+        StartQueue {
+            kind: self.kind,
+            pending: self.pending.clone(),
+            keys: self.keys.clone(),
+            heap: self.heap.clone(),
+            first: self.first,
+        }
+    }
+
+    /// Copies `source` into the buffers already allocated.
+    fn clone_from(&mut self, source: &StartQueue) {
+        self.kind = source.kind;
+        self.pending.clone_from(&source.pending);
+        self.keys.clone_from(&source.keys);
+        self.heap.clone_from(&source.heap);
+        self.first = source.first;
+    }
 }
 
 impl StartQueue {

@@ -78,3 +78,37 @@ pub fn random_plan(layout: &Layout, seed: u64) -> Plan {
     }
     plan
 }
+
+/// `plan` changed a little, as a search would: a swap, a move or a reversal
+/// within one robot's sequence, or one weld handed to another robot that may
+/// do it, at a random position.
+pub fn mutated_plan(layout: &Layout, plan: &Plan, seed: u64) -> Plan {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed ^ 0x2545_f491_4f6c_dd1d);
+    let mut child = plan.clone();
+    let busy: Vec<usize> = (0..child.sequences.len()).filter(|&r| !child.sequences[r].is_empty()).collect();
+    if busy.is_empty() {
+        return child;
+    }
+    let r = busy[rng.random_range(0..busy.len())];
+    let n = child.sequences[r].len();
+    let (i, j) = (rng.random_range(0..n), rng.random_range(0..n));
+    match rng.random_range(0..4u8) {
+        0 => child.sequences[r].swap(i, j),
+        1 => {
+            let w = child.sequences[r].remove(i);
+            child.sequences[r].insert(j, w);
+        }
+        2 => child.sequences[r][i.min(j)..=i.max(j)].reverse(),
+        _ => {
+            let w = child.sequences[r][i];
+            let others: Vec<usize> = layout.welds[w].candidates().iter().copied().filter(|&o| o != r).collect();
+            if !others.is_empty() {
+                child.sequences[r].remove(i);
+                let o = others[rng.random_range(0..others.len())];
+                let at = rng.random_range(0..=child.sequences[o].len());
+                child.sequences[o].insert(at, w);
+            }
+        }
+    }
+    child
+}

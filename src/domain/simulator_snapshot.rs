@@ -1,0 +1,174 @@
+//! Incremental evaluation: a parent plan's run kept as snapshots, and a
+//! child plan simulated from the latest snapshot before its run can first
+//! differ from the parent's.
+//!
+//! A run first diverges at the first *attempt* (not start) of a changed
+//! motion, and a robot whose sequence got longer or shorter already differs
+//! when it starts its last unchanged motion (its queue entry or its finish
+//! depends on what follows). So for every changed robot k, with s_k its first
+//! differing motion, the child's run equals the parent's up to the first
+//! attempt of motion s_k − 1: every event before it handles unchanged motions
+//! on unchanged states. The child resumes from the latest snapshot taken no
+//! later than the earliest of those attempts; a robot whose first motion
+//! changed (or who gains or loses all its welds) means a full run.
+//!
+//! A snapshot holds the queue, the insertion counter, every robot's state
+//! (its waits included) and the counts; one is taken every max(n, 16) events,
+//! so a recording costs O(events) memory and copying stays O(1) per event.
+
+use super::{
+    Cursor, Motion, NoRecord, Outcome, Plan, Recorder, RobotIndex, RobotState, SimulationError, Simulator, StartQueue,
+};
+
+/// One moment of a run: everything the event loop needs to go on from there.
+#[derive(Debug, Clone)]
+struct Snapshot {
+    cursor: Cursor,
+    states: Vec<RobotState>,
+    queue: StartQueue,
+}
+
+/// A parent plan's run, recorded by [`Simulator::evaluate_recording`] for
+/// [`Simulator::evaluate_from`]. Reusing one keeps its allocations.
+#[derive(Debug, Clone, Default)]
+pub struct Snapshots {
+    /// The parent's motions, to find where a child first differs.
+    motions: Vec<Vec<Motion>>,
+    /// For every robot and motion, the events handled before its first attempt.
+    first_attempt: Vec<Vec<u64>>,
+    /// Snapshots in event order; only the first `used` are of this run.
+    taken: Vec<Snapshot>,
+    used: usize,
+    /// Events between snapshots, and when the next is due.
+    every: u64,
+    next_at: u64,
+    /// The motion each robot attempted last, to recognise a first attempt.
+    attempted: Vec<usize>,
+    /// The recorded run finished.
+    complete: bool,
+    /// A fixed `every`, else max(n, 16).
+    interval: Option<u64>,
+}
+
+impl Snapshots {
+    /// An empty recording that snapshots every max(n, 16) events for n robots.
+    pub fn new() -> Snapshots {
+        Snapshots::default()
+    }
+
+    /// An empty recording that snapshots every `events` events (at least 1):
+    /// more snapshots cost memory and copying, and skip more events.
+    pub fn with_interval(events: u64) -> Snapshots {
+        Snapshots { interval: Some(events.max(1)), ..Snapshots::default() }
+    }
+
+    /// How many snapshots the last recording took.
+    pub fn len(&self) -> usize {
+        self.used
+    }
+
+    /// Whether the last recording took none (or there was none).
+    pub fn is_empty(&self) -> bool {
+        self.used == 0
+    }
+
+    fn begin(&mut self, motions: &[Vec<Motion>]) {
+        let n = motions.len();
+        self.motions.resize_with(n, Vec::new);
+        for (mine, theirs) in self.motions.iter_mut().zip(motions) {
+            mine.clone_from(theirs);
+        }
+        self.first_attempt.resize_with(n, Vec::new);
+        self.first_attempt.iter_mut().for_each(Vec::clear);
+        self.attempted.clear();
+        self.attempted.resize(n, usize::MAX);
+        self.used = 0;
+        self.every = self.interval.unwrap_or(n.max(16) as u64);
+        self.next_at = 0;
+        self.complete = false;
+    }
+
+    /// The snapshot a child with these motions can resume from, if any.
+    fn resume_point(&self, motions: &[Vec<Motion>]) -> Option<&Snapshot> {
+        if !self.complete || motions.len() != self.motions.len() {
+            return None;
+        }
+        let mut diverge = u64::MAX;
+        for (k, (child, parent)) in motions.iter().zip(&self.motions).enumerate() {
+            let same = child.iter().zip(parent).take_while(|(a, b)| a == b).count();
+            if same == child.len() && same == parent.len() {
+                continue;
+            }
+            if same == 0 {
+                return None;
+            }
+            diverge = diverge.min(self.first_attempt[k][same - 1]);
+        }
+        let i = self.taken[..self.used].partition_point(|s| s.cursor.events <= diverge);
+        i.checked_sub(1).map(|i| &self.taken[i])
+    }
+}
+
+impl Recorder for Snapshots {
+    #[inline(always)]
+    fn blocked(&mut self, _: RobotIndex, _: f64, _: &[RobotIndex]) {}
+    #[inline(always)]
+    fn started(&mut self, _: RobotIndex, _: &Motion, _: f64, _: f64, _: bool) {}
+    #[inline(always)]
+    fn deadlock(&mut self, _: f64, _: RobotIndex, _: &[RobotIndex]) {}
+
+    fn attempt(&mut self, k: RobotIndex, cursor: Cursor, states: &[RobotState], queue: &StartQueue) {
+        if cursor.events >= self.next_at {
+            if let Some(s) = self.taken.get_mut(self.used) {
+                s.cursor = cursor;
+                s.states.clone_from_slice(states);
+                s.queue.clone_from(queue);
+            } else {
+                self.taken.push(Snapshot { cursor, states: states.to_vec(), queue: queue.clone() });
+            }
+            self.used += 1;
+            self.next_at = cursor.events + self.every;
+        }
+        let next = states[k].next;
+        if self.attempted[k] != next {
+            self.attempted[k] = next;
+            self.first_attempt[k].push(cursor.events);
+        }
+    }
+}
+
+impl Simulator<'_> {
+    /// Simulates `plan` like [`Simulator::evaluate`] and records its run into
+    /// `snapshots`, so that plans that differ from it a little can be
+    /// simulated from where they first differ.
+    pub fn evaluate_recording(&mut self, plan: &Plan, snapshots: &mut Snapshots) -> Result<Outcome, SimulationError> {
+        self.load(plan)?;
+        snapshots.begin(&self.motions);
+        let out = self.run(snapshots)?;
+        snapshots.complete = true;
+        Ok(out)
+    }
+
+    /// Simulates `plan`, resuming the run recorded in `parent` (of another
+    /// plan on the same layout) from the latest snapshot before the two runs
+    /// can differ. The outcome, per-robot figures and event count are
+    /// bit-identical to [`Simulator::evaluate`]'s; [`Simulator::last_resumed_at`]
+    /// tells how many events were skipped.
+    pub fn evaluate_from(&mut self, plan: &Plan, parent: &Snapshots) -> Result<Outcome, SimulationError> {
+        self.load(plan)?;
+        let Some(snapshot) = parent.resume_point(&self.motions) else {
+            self.last_resumed_at = 0;
+            return self.run(&mut NoRecord);
+        };
+        self.states.copy_from_slice(&snapshot.states);
+        self.queue.clone_from(&snapshot.queue);
+        self.last_resumed_at = snapshot.cursor.events;
+        self.resume(snapshot.cursor, &mut NoRecord)
+    }
+
+    /// The events the last [`Simulator::evaluate_from`] took from its
+    /// snapshot instead of simulating them (0 for a full run).
+    pub fn last_resumed_at(&self) -> u64 {
+        self.last_resumed_at
+    }
+}
