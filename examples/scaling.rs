@@ -22,18 +22,23 @@ mod hill_climber;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
+use rand::{RngExt, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
 use serde_json::Value;
 use weldpath::domain::layout::Layout;
 use weldpath::domain::plan::Plan;
-use weldpath::domain::simulator::{DEFAULT_LAMBDA, Simulator, SimulatorOptions};
+use weldpath::domain::simulator::{DEFAULT_LAMBDA, Simulator, SimulatorOptions, Snapshots};
 use weldpath::domain::start_queue::QueueKind;
 
 const USAGE: &str = "\
-usage: scaling simulate CELL [--repeat N] [--queue scan|heap]
+usage: scaling simulate CELL [--repeat N] [--queue scan|heap] [--children full|incremental]
        scaling solve [--cells A,B,…] [--at 30,60,120] [--seed N] [--threads T] [--peer]
 
 CELL is a name under examples/ without .json (trans-panel-C10R4); its naive
-plan is CELL.plan.json. The default cells are C10R2, C10R4 and C15R4.";
+plan is CELL.plan.json. The default cells are C10R2, C10R4 and C15R4.
+--children simulates N children of the naive plan (a swap, move or reversal
+in one random robot's sequence each) instead of the naive plan N times:
+each in full, or resumed from the naive plan's recorded run.";
 
 const DEFAULT_CELLS: [&str; 3] = ["trans-panel-C10R2", "trans-panel-C10R4", "trans-panel-C15R4"];
 
@@ -70,18 +75,22 @@ fn load(cell: &str) -> Result<(Layout, Plan), String> {
 /// Simulates one cell's naive plan `--repeat` times and prints its figures.
 fn simulate(args: &[String]) -> Result<(), String> {
     let cell = args.first().ok_or(USAGE)?;
-    let (mut repeat, mut options) = (1u64, SimulatorOptions::default());
+    let (mut repeat, mut options, mut children) = (1u64, SimulatorOptions::default(), None);
     let mut it = args[1..].iter();
     while let Some(a) = it.next() {
         match (a.as_str(), it.next().map(String::as_str)) {
             ("--repeat", Some(n)) => repeat = n.parse().map_err(|_| USAGE.to_string())?,
             ("--queue", Some("scan")) => options.queue = QueueKind::Scan,
             ("--queue", Some("heap")) => options.queue = QueueKind::Heap,
+            ("--children", Some(mode @ ("full" | "incremental"))) => children = Some(mode == "incremental"),
             _ => return Err(USAGE.to_string()),
         }
     }
     let (layout, plan) = load(cell)?;
     let mut sim = Simulator::with_options(&layout, DEFAULT_LAMBDA, options);
+    if let Some(incremental) = children {
+        return simulate_children(cell, &mut sim, &plan, repeat, incremental);
+    }
     let mut out = None;
     for _ in 0..repeat {
         out = Some(sim.evaluate(&plan).map_err(|e| e.to_string())?);
@@ -97,6 +106,51 @@ fn simulate(args: &[String]) -> Result<(), String> {
             repeat
         );
     }
+    Ok(())
+}
+
+/// Simulates `repeat` children of `plan`, each from `plan`'s recorded run or in full.
+fn simulate_children(
+    cell: &str,
+    sim: &mut Simulator,
+    plan: &Plan,
+    repeat: u64,
+    incremental: bool,
+) -> Result<(), String> {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
+    let mut snapshots = Snapshots::new();
+    sim.evaluate_recording(plan, &mut snapshots).map_err(|e| e.to_string())?;
+    let movable: Vec<usize> = (0..plan.sequences.len()).filter(|&r| plan.sequences[r].len() >= 2).collect();
+    if movable.is_empty() {
+        return Err(format!("{cell}: no robot has two welds"));
+    }
+    let (mut events, mut skipped, mut objective) = (0u64, 0u64, 0.0);
+    let mut child = plan.clone();
+    for _ in 0..repeat {
+        let r = movable[rng.random_range(0..movable.len())];
+        let n = plan.sequences[r].len();
+        let (i, j) = (rng.random_range(0..n), rng.random_range(0..n));
+        child.sequences[r].clone_from(&plan.sequences[r]);
+        match rng.random_range(0..3u8) {
+            0 => child.sequences[r].swap(i, j),
+            1 => {
+                let w = child.sequences[r].remove(i);
+                child.sequences[r].insert(j, w);
+            }
+            _ => child.sequences[r][i.min(j)..=i.max(j)].reverse(),
+        }
+        let out = if incremental { sim.evaluate_from(&child, &snapshots) } else { sim.evaluate(&child) };
+        objective += out.map_err(|e| e.to_string())?.objective;
+        events += sim.last_events();
+        skipped += if incremental { sim.last_resumed_at() } else { 0 };
+        child.sequences[r].clone_from(&plan.sequences[r]);
+    }
+    println!(
+        "{cell}: {repeat} children ({}), {events} events, {skipped} taken from snapshots ({:.1} %), mean J {:.3}",
+        if incremental { "incremental" } else { "full" },
+        100.0 * skipped as f64 / events.max(1) as f64,
+        objective / repeat.max(1) as f64
+    );
     Ok(())
 }
 
