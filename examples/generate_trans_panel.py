@@ -46,7 +46,7 @@ of 2. The three panels are repeated in every 5 x 2 block. Robots of the first
 and last rows keep their service station on the table edge; robots of the
 interior rows have no table edge, so their station is inside their own area,
 1000 mm from its centre towards the nearer table edge (half-way between the
-centre and the boundary band). `--seed S` moves every stiffener and web frame
+centre and the area's edge). `--seed S` moves every stiffener and web frame
 of every block by a multiple of 10 mm up to +-150 mm, drawn from Python's
 `random.Random(S)`, so that the blocks differ; `--frames-per-bay N` adds N - 1
 evenly spaced web frames between neighbouring frames (denser panels, more
