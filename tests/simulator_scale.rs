@@ -77,3 +77,20 @@ fn children_of_the_naive_plans_resume_bit_for_bit_and_skip_events() {
         assert!(skipped * 4 > events, "{name}: only {skipped} of {events} events skipped");
     }
 }
+
+#[test]
+fn a_recording_of_another_layout_gives_a_full_run() {
+    let (layout, naive) = load("trans-panel");
+    let copy = layout.clone();
+    let mut snapshots = Snapshots::new();
+    Simulator::new(&layout, DEFAULT_LAMBDA).evaluate_recording(&naive, &mut snapshots).unwrap();
+    let child = support::mutated_plan(&layout, &naive, 3);
+    let mut sim = Simulator::new(&copy, DEFAULT_LAMBDA);
+    let resumed = sim.evaluate_from(&child, &snapshots).unwrap();
+    assert_eq!(sim.last_resumed_at(), 0);
+    assert_eq!(resumed, Simulator::new(&layout, DEFAULT_LAMBDA).evaluate(&child).unwrap());
+    // On the recorded layout itself the same child does resume.
+    let mut same = Simulator::new(&layout, DEFAULT_LAMBDA);
+    assert_eq!(same.evaluate_from(&child, &snapshots).unwrap(), resumed);
+    assert!(same.last_resumed_at() > 0);
+}

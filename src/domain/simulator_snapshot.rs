@@ -17,7 +17,8 @@
 //! so a recording costs O(events) memory and copying stays O(1) per event.
 
 use super::{
-    Cursor, Motion, NoRecord, Outcome, Plan, Recorder, RobotIndex, RobotState, SimulationError, Simulator, StartQueue,
+    Cursor, Layout, Motion, NoRecord, Outcome, Plan, Recorder, RobotIndex, RobotState, SimulationError, Simulator,
+    StartQueue,
 };
 
 /// One moment of a run: everything the event loop needs to go on from there.
@@ -46,6 +47,9 @@ pub struct Snapshots {
     attempted: Vec<usize>,
     /// The recorded run finished.
     complete: bool,
+    /// The address of the layout it ran on: a recording is only valid for
+    /// simulators of that very layout.
+    layout: usize,
     /// A fixed `every`, else max(n, 16).
     interval: Option<u64>,
 }
@@ -72,7 +76,8 @@ impl Snapshots {
         self.used == 0
     }
 
-    fn begin(&mut self, motions: &[Vec<Motion>]) {
+    fn begin(&mut self, layout: &Layout, motions: &[Vec<Motion>]) {
+        self.layout = std::ptr::from_ref(layout) as usize;
         let n = motions.len();
         self.motions.resize_with(n, Vec::new);
         for (mine, theirs) in self.motions.iter_mut().zip(motions) {
@@ -89,8 +94,8 @@ impl Snapshots {
     }
 
     /// The snapshot a child with these motions can resume from, if any.
-    fn resume_point(&self, motions: &[Vec<Motion>]) -> Option<&Snapshot> {
-        if !self.complete || motions.len() != self.motions.len() {
+    fn resume_point(&self, layout: &Layout, motions: &[Vec<Motion>]) -> Option<&Snapshot> {
+        if !self.complete || self.layout != std::ptr::from_ref(layout) as usize || motions.len() != self.motions.len() {
             return None;
         }
         let mut diverge = u64::MAX;
@@ -143,7 +148,7 @@ impl Simulator<'_> {
     /// simulated from where they first differ.
     pub fn evaluate_recording(&mut self, plan: &Plan, snapshots: &mut Snapshots) -> Result<Outcome, SimulationError> {
         self.load(plan)?;
-        snapshots.begin(&self.motions);
+        snapshots.begin(self.layout, &self.motions);
         let out = self.run(snapshots)?;
         snapshots.complete = true;
         Ok(out)
@@ -151,12 +156,12 @@ impl Simulator<'_> {
 
     /// Simulates `plan`, resuming the run recorded in `parent` (of another
     /// plan on the same layout) from the latest snapshot before the two runs
-    /// can differ. The outcome, per-robot figures and event count are
+    /// can differ; a recording made on another layout gives a full run. The outcome, per-robot figures and event count are
     /// bit-identical to [`Simulator::evaluate`]'s; [`Simulator::last_resumed_at`]
     /// tells how many events were skipped.
     pub fn evaluate_from(&mut self, plan: &Plan, parent: &Snapshots) -> Result<Outcome, SimulationError> {
         self.load(plan)?;
-        let Some(snapshot) = parent.resume_point(&self.motions) else {
+        let Some(snapshot) = parent.resume_point(self.layout, &self.motions) else {
             self.last_resumed_at = 0;
             return self.run(&mut NoRecord);
         };
