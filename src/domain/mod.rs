@@ -3,6 +3,7 @@
 //! randomness is always passed in as a seeded generator.
 
 pub mod boundary;
+pub mod broad_phase;
 pub mod checkpoint;
 pub mod export;
 pub mod finite;
@@ -14,5 +15,6 @@ pub mod optimizer;
 pub mod plan;
 pub mod robust;
 pub mod simulator;
+pub mod start_queue;
 pub mod trace;
 pub mod validation;

@@ -10,10 +10,12 @@
 //! nothing once its buffers have grown; [`Simulator::trace`] runs the very same
 //! event loop with a recorder attached.
 
+use super::broad_phase::Neighbours;
 use super::geometry::{Aabb, INTERFERENCE_EPSILON, Region, Vec2, regions_interfere};
 use super::layout::{Layout, RobotIndex};
 use super::motion::{Motion, build_motions};
 use super::plan::Plan;
+use super::start_queue::{QueueKind, StartQueue};
 use super::trace::{DeadlockEvent, MotionRecord, RobotSummary, Summary, Trace};
 
 /// The default deadlock penalty λ, s.
@@ -65,11 +67,14 @@ pub struct RobotOutcome {
     pub welds: usize,
 }
 
-/// Options that change how the simulator checks pairs, for testing.
+/// Options that change how the simulator finds its work, for testing: none
+/// of them changes a result.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct SimulatorOptions {
     /// Check every pair of robots instead of the precomputed neighbour lists.
     pub all_pairs: bool,
+    /// The start queue's layout: the heap, or the scanned array as a reference.
+    pub queue: QueueKind,
 }
 
 /// Per-robot state of the event loop.
@@ -138,6 +143,21 @@ trait Recorder {
     fn started(&mut self, k: RobotIndex, motion: &Motion, start: f64, end: f64, deadlock: bool);
     /// A deadlock at `t` blocked robot `k`; `involved` lists the chain or the parked robot.
     fn deadlock(&mut self, t: f64, k: RobotIndex, involved: &[RobotIndex]);
+    /// Robot `k` is about to attempt its next motion; `cursor` counts the
+    /// events before this one. Only the snapshot recorder looks.
+    #[inline(always)]
+    fn attempt(&mut self, _k: RobotIndex, _cursor: Cursor, _states: &[RobotState], _queue: &StartQueue) {}
+}
+
+/// Where an event loop stands, apart from the robots' states and the queue.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+struct Cursor {
+    /// The next insertion number.
+    order: u64,
+    /// Deadlocks so far.
+    deadlocks: u32,
+    /// Events handled so far.
+    events: u64,
 }
 
 /// The recorder of the evaluation mode.
@@ -187,7 +207,9 @@ impl Recorder for SpanRecorder {
 struct TraceRecorder<'l> {
     layout: &'l Layout,
     first_fail: Vec<Option<f64>>,
-    waited_for: Vec<Vec<bool>>,
+    /// The robots each robot has been blocked by since its last start: a few
+    /// of its neighbours, never a row of all robots.
+    waited_for: Vec<Vec<RobotIndex>>,
     motions: Vec<MotionRecord>,
     deadlocks: Vec<DeadlockEvent>,
 }
@@ -198,7 +220,7 @@ impl<'l> TraceRecorder<'l> {
         TraceRecorder {
             layout,
             first_fail: vec![None; n],
-            waited_for: vec![vec![false; n]; n],
+            waited_for: vec![Vec::new(); n],
             motions: Vec::new(),
             deadlocks: Vec::new(),
         }
@@ -212,15 +234,18 @@ impl<'l> TraceRecorder<'l> {
 impl Recorder for TraceRecorder<'_> {
     fn blocked(&mut self, k: RobotIndex, t: f64, blockers: &[RobotIndex]) {
         self.first_fail[k].get_or_insert(t);
+        let waited = &mut self.waited_for[k];
         for &b in blockers {
-            self.waited_for[k][b] = true;
+            if !waited.contains(&b) {
+                waited.push(b);
+            }
         }
     }
 
     fn started(&mut self, k: RobotIndex, motion: &Motion, start: f64, end: f64, deadlock: bool) {
         let wait_before = self.first_fail[k].take().map_or(0.0, |t0| start - t0);
-        let waited: Vec<RobotIndex> = (0..self.waited_for[k].len()).filter(|&j| self.waited_for[k][j]).collect();
-        self.waited_for[k].iter_mut().for_each(|b| *b = false);
+        let mut waited = std::mem::take(&mut self.waited_for[k]);
+        waited.sort_unstable();
         self.motions.push(MotionRecord {
             robot: self.layout.robots[k].id.clone(),
             weld: motion.weld_index().map(|w| self.layout.welds[w].id.clone()),
@@ -253,29 +278,33 @@ pub struct Simulator<'l> {
     enabled: bool,
     delta_along: f64,
     delta_across: f64,
-    neighbours: Vec<Vec<RobotIndex>>,
+    neighbours: Neighbours,
     motions: Vec<Vec<Motion>>,
     /// D_k of every motion and its bounding box. A move's region at its start
     /// spans its whole segment; a static motion's uses the heading of the last
     /// move before it. Both are known once the plan is loaded.
     regions: Vec<Vec<(Region, Aabb)>>,
     last_deadlocks: u32,
+    /// Queue events (starts and blocked attempts) of the last simulation.
+    last_events: u64,
+    /// Events the last incremental evaluation took from a snapshot.
+    last_resumed_at: u64,
     states: Vec<RobotState>,
     outcomes: Vec<RobotOutcome>,
-    /// The start queue: each robot's pending start as (time, insertion
-    /// number); time is +∞ when the robot has none. A robot has at most one
-    /// pending start, so a compact array scanned for its minimum beats a heap.
-    queue: Vec<(f64, u64)>,
+    /// The start queue: each robot's pending start, by (time, insertion number).
+    queue: StartQueue,
     blockers: Vec<RobotIndex>,
     chain: Vec<RobotIndex>,
 }
 
 /// For each robot, the robots whose reach rectangles, each grown by the
-/// largest distance a region extends from its robot's segment, overlap its own.
-pub fn neighbour_lists(layout: &Layout) -> Vec<Vec<RobotIndex>> {
+/// largest distance a region extends from its robot's segment, overlap its
+/// own, in layout order. Found by a grid, not by comparing every pair; a
+/// crowd too large to list is "everyone" (see [`Neighbours`]).
+pub fn neighbour_lists(layout: &Layout) -> Neighbours {
     let margin = layout.interference.reach_margin();
     let grown: Vec<_> = layout.robots.iter().map(|r| r.reach.grown(margin)).collect();
-    (0..grown.len()).map(|k| (0..grown.len()).filter(|&j| j != k && grown[k].touches(&grown[j])).collect()).collect()
+    Neighbours::of_boxes(&grown)
 }
 
 impl<'l> Simulator<'l> {
@@ -289,9 +318,9 @@ impl<'l> Simulator<'l> {
         let n = layout.robots.len();
         let enabled = layout.interference.enabled;
         let neighbours = if !enabled {
-            vec![Vec::new(); n]
+            Neighbours::none(n)
         } else if options.all_pairs {
-            (0..n).map(|k| (0..n).filter(|&j| j != k).collect()).collect()
+            Neighbours::Everyone(n)
         } else {
             neighbour_lists(layout)
         };
@@ -305,9 +334,11 @@ impl<'l> Simulator<'l> {
             motions: vec![Vec::new(); n],
             regions: vec![Vec::new(); n],
             last_deadlocks: 0,
+            last_events: 0,
+            last_resumed_at: 0,
             states: vec![RobotState::parked_at_home(Vec2::UNIT_X); n],
             outcomes: vec![RobotOutcome::default(); n],
-            queue: vec![(f64::INFINITY, 0); n],
+            queue: StartQueue::new(n, options.queue),
             blockers: Vec::with_capacity(n),
             chain: Vec::with_capacity(n + 1),
         }
@@ -323,8 +354,8 @@ impl<'l> Simulator<'l> {
         self.lambda
     }
 
-    /// The precomputed neighbour lists of the broad phase.
-    pub fn neighbours(&self) -> &[Vec<RobotIndex>] {
+    /// The robots the broad phase compares with each robot.
+    pub fn neighbours(&self) -> &Neighbours {
         &self.neighbours
     }
 
@@ -384,6 +415,12 @@ impl<'l> Simulator<'l> {
     pub fn summarize(&mut self, plan: &Plan) -> Result<Summary, SimulationError> {
         self.evaluate(plan)?;
         Ok(self.summary())
+    }
+
+    /// How many events the start queue handed out in the last simulation:
+    /// every start and every blocked attempt. The unit of "cost per event".
+    pub fn last_events(&self) -> u64 {
+        self.last_events
     }
 
     /// Per-robot figures of the last simulation, in layout order.
@@ -467,6 +504,13 @@ fn region_of(s: &RobotState, t: f64, delta_along: f64, delta_across: f64) -> Reg
     }
 }
 
+/// Whether the region of a robot in state `s` at `t` interferes with `dk`,
+/// whose bounding box is `bounds`: the envelope test first, as it is cheap.
+#[inline(always)]
+fn blocks(s: &RobotState, dk: &Region, bounds: &Aabb, t: f64, delta_along: f64, delta_across: f64) -> bool {
+    !bounds.disjoint(&s.envelope) && regions_interfere(dk, &region_of(s, t, delta_along, delta_across))
+}
+
 impl Simulator<'_> {
     /// Upper bound on events before the loop gives up: far above anything a
     /// terminating run needs, so it only guards against a defect.
@@ -478,22 +522,35 @@ impl Simulator<'_> {
 
     /// Runs the event loop on the loaded motions.
     fn run<R: Recorder>(&mut self, rec: &mut R) -> Result<Outcome, SimulationError> {
+        let cursor = self.begin();
+        self.resume(cursor, rec)
+    }
+
+    /// Puts every robot at home and queues those with motions.
+    fn begin(&mut self) -> Cursor {
         let mut order: u64 = 0;
+        self.queue.clear();
         for (r, robot) in self.layout.robots.iter().enumerate() {
             let mut s = RobotState::parked_at_home(robot.home);
             s.envelope = Region::stationary(robot.home, Vec2::UNIT_X, self.delta_along, self.delta_across).aabb();
-            self.queue[r] = (f64::INFINITY, 0);
             if !self.motions[r].is_empty() {
                 s.finished = false;
-                self.queue[r] = (0.0, order);
+                self.queue.push(r, 0.0, order);
                 order += 1;
             }
             self.states[r] = s;
         }
-        let mut deadlocks: u32 = 0;
+        Cursor { order, deadlocks: 0, events: 0 }
+    }
+
+    /// Runs the event loop from `cursor` and the current states and queue.
+    fn resume<R: Recorder>(&mut self, cursor: Cursor, rec: &mut R) -> Result<Outcome, SimulationError> {
+        let Cursor { mut order, mut deadlocks, mut events } = cursor;
         let limit = self.event_limit();
-        let mut events: u64 = 0;
-        while let Some((k, t)) = self.pop() {
+        // The first robot stays queued while it is handled; every branch below
+        // re-queues or drops it.
+        while let Some((k, t)) = self.queue.first() {
+            rec.attempt(k, Cursor { order, deadlocks, events }, &self.states, &self.queue);
             events += 1;
             if events > limit {
                 return Err(SimulationError::NoProgress(events));
@@ -519,7 +576,7 @@ impl Simulator<'_> {
             let s = &mut self.states[k];
             s.waiting_for = self.blockers[0];
             s.wait += resume - t;
-            self.queue[k] = (resume, order);
+            self.queue.requeue_first(resume, order);
             order += 1;
         }
         for (o, s) in self.outcomes.iter_mut().zip(&self.states) {
@@ -527,30 +584,8 @@ impl Simulator<'_> {
             o.wait = s.wait;
         }
         self.last_deadlocks = deadlocks;
+        self.last_events = events;
         Ok(self.last_outcome())
-    }
-
-    /// Removes and returns the robot with the smallest (time, insertion
-    /// number), with that time.
-    #[inline]
-    fn pop(&mut self) -> Option<(RobotIndex, f64)> {
-        // Times are never negative, so their IEEE bits order like the values
-        // and (time, insertion) packs into one integer key: a branch-free minimum.
-        let mut best = 0;
-        let mut key = u128::MAX;
-        for (r, &(t, o)) in self.queue.iter().enumerate() {
-            let k = (u128::from(t.to_bits()) << 64) | u128::from(o);
-            if k < key {
-                best = r;
-                key = k;
-            }
-        }
-        let t = self.queue.get(best)?.0;
-        if t == f64::INFINITY {
-            return None;
-        }
-        self.queue[best].0 = f64::INFINITY;
-        Some((best, t))
     }
 
     /// The region robot `m` occupies at time `t`.
@@ -567,12 +602,19 @@ impl Simulator<'_> {
             return;
         }
         let (d1, d2) = (self.delta_along, self.delta_across);
-        for &m in &self.neighbours[k] {
-            let s = &self.states[m];
-            if bounds.disjoint(&s.envelope) {
-                continue;
+        let listed = match &self.neighbours {
+            Neighbours::Lists { offsets, members } => &members[offsets[k]..offsets[k + 1]],
+            Neighbours::Everyone(n) => {
+                for m in (0..*n).filter(|&m| m != k) {
+                    if blocks(&self.states[m], dk, bounds, t, d1, d2) {
+                        self.blockers.push(m);
+                    }
+                }
+                return;
             }
-            if regions_interfere(dk, &region_of(s, t, d1, d2)) {
+        };
+        for &m in listed {
+            if blocks(&self.states[m], dk, bounds, t, d1, d2) {
                 self.blockers.push(m);
             }
         }
@@ -611,7 +653,7 @@ impl Simulator<'_> {
         let s = &self.states[m];
         if !s.in_motion(t) {
             // Waiting or between motions: its own pending start comes first.
-            let pending = self.queue[m].0;
+            let pending = self.queue.pending(m);
             return if pending.is_finite() { pending } else { t };
         }
         if !s.cur_moving {
@@ -662,7 +704,7 @@ impl Simulator<'_> {
         best
     }
 
-    /// Starts robot `k`'s next motion at `t`.
+    /// Starts robot `k`'s next motion at `t`; `k` is the queue's first.
     fn start<R: Recorder>(
         &mut self,
         k: RobotIndex,
@@ -687,11 +729,12 @@ impl Simulator<'_> {
         s.waiting_for = NOBODY;
         s.next += 1;
         if s.next < self.motions[k].len() {
-            self.queue[k] = (end, *order);
+            self.queue.requeue_first(end, *order);
             *order += 1;
         } else {
             s.finished = true;
             s.completion = end;
+            self.queue.drop_first();
         }
         rec.started(k, &m, t, end, deadlock);
     }
@@ -700,3 +743,107 @@ impl Simulator<'_> {
 #[cfg(test)]
 #[path = "simulator_scenarios.rs"]
 mod scenarios;
+
+#[path = "simulator_snapshot.rs"]
+mod snapshot;
+pub use snapshot::Snapshots;
+
+#[cfg(test)]
+mod scale {
+    use serde_json::{Value, json};
+
+    use super::*;
+
+    /// `n` robots in a row of 400 mm areas, each reaching 100 mm into its
+    /// neighbours' areas, δ1 = δ2 = 100 mm: grown by √2·100 mm, each reach
+    /// meets those of the two robots on either side and no others.
+    fn row_of_robots(n: usize, welds: Value) -> Layout {
+        let robots: Vec<Value> = (0..n)
+            .map(|i| {
+                let x0 = 400.0 * i as f64;
+                json!({"id": format!("R{i}"), "home": [x0 + 200.0, 500],
+                       "reach": {"min": [(x0 - 100.0).max(0.0), 0], "max": [x0 + 500.0, 1000]}})
+            })
+            .collect();
+        Layout::from_value(&json!({
+            "table": {"width": 400.0 * n as f64 + 100.0, "height": 1000},
+            "defaults": {"travel_speed": 100, "weld_speed": 10, "descend_time": 1, "sense_time": 1,
+                         "ascend_time": 1, "service_time": 0},
+            "interference": {"delta_along": 100, "delta_across": 100},
+            "robots": robots,
+            "workpieces": [{"id": "P", "origin": [0, 0], "welds": welds}]
+        }))
+        .unwrap()
+    }
+
+    /// The neighbour lists by definition, comparing every pair.
+    fn all_pairs_lists(layout: &Layout) -> Vec<Vec<RobotIndex>> {
+        let margin = layout.interference.reach_margin();
+        let grown: Vec<_> = layout.robots.iter().map(|r| r.reach.grown(margin)).collect();
+        (0..grown.len())
+            .map(|k| (0..grown.len()).filter(|&j| j != k && grown[k].touches(&grown[j])).collect())
+            .collect()
+    }
+
+    #[test]
+    fn neighbour_lists_equal_the_all_pairs_definition() {
+        let layout = row_of_robots(300, json!([{"id": "W1", "start": [100, 500], "end": [300, 500]}]));
+        let neighbours = neighbour_lists(&layout);
+        let lists: Vec<Vec<RobotIndex>> = (0..300).map(|k| neighbours.of(k).collect()).collect();
+        assert_eq!(lists, all_pairs_lists(&layout));
+        // Two on either side, fewer at the ends: 2·((n − 1) + (n − 2)) entries.
+        assert_eq!(neighbours.stored_entries(), 2 * (299 + 298));
+    }
+
+    #[test]
+    fn a_long_row_of_robots_costs_memory_linear_in_robots() {
+        // 40 000 robots: all pairs would be 1.6·10⁹ comparisons and a
+        // 40 000 × 40 000 table in the trace; the lists hold 4 per robot.
+        let n = 40_000;
+        let welds = json!([{"id": "W1", "start": [8450, 400], "end": [8450, 600]},
+                           {"id": "W2", "start": [8350, 400], "end": [8350, 600], "robot": "R20"}]);
+        let layout = row_of_robots(n, welds);
+        let mut sim = Simulator::new(&layout, DEFAULT_LAMBDA);
+        assert_eq!(sim.neighbours().stored_entries(), 2 * ((n - 1) + (n - 2)));
+        assert!((0..n).all(|k| sim.neighbours().of(k).count() <= 4));
+        assert_eq!(sim.neighbours().of(20).collect::<Vec<_>>(), vec![18, 19, 21, 22]);
+        // R20 and R21 weld 100 mm apart at the same time: one waits for the other.
+        let plan = Plan::from_value(&layout, &json!({"sequences": {"R20": ["W2"], "R21": ["W1"]}})).unwrap();
+        let trace = sim.trace(&plan).unwrap();
+        assert_eq!(trace.summary.robots.len(), n);
+        assert!(trace.summary.total_wait > 0.0);
+        let waited: Vec<&MotionRecord> = trace.motions.iter().filter(|m| m.wait_before > 0.0).collect();
+        assert!(!waited.is_empty());
+        assert!(waited.iter().all(|m| m.waited_for.len() == 1));
+    }
+
+    #[test]
+    fn forty_thousand_robots_that_all_overlap_store_no_neighbour_lists() {
+        // The denial of service of issue 9: every reach covers the whole
+        // table. All pairs would be 1.6·10⁹ list entries (12.8 GB).
+        let n = 40_000;
+        let robots: Vec<Value> = (0..n)
+            .map(|i| {
+                json!({"id": format!("R{i}"), "home": [(i % 200) * 10, (i / 200) * 10],
+                            "reach": {"min": [0, 0], "max": [2000, 2000]}})
+            })
+            .collect();
+        let layout = Layout::from_value(&json!({
+            "table": {"width": 2000, "height": 2000},
+            "defaults": {"travel_speed": 100, "weld_speed": 10, "descend_time": 1, "sense_time": 1,
+                         "ascend_time": 1, "service_time": 0},
+            "interference": {"delta_along": 100, "delta_across": 100},
+            "robots": robots,
+            "workpieces": [{"id": "P", "origin": [0, 0], "welds": [{"id": "W1", "start": [1000, 1000], "end": [1200, 1000], "robot": "R0"}]}]
+        }))
+        .unwrap();
+        let mut sim = Simulator::new(&layout, DEFAULT_LAMBDA);
+        assert_eq!(sim.neighbours(), &Neighbours::Everyone(n));
+        assert_eq!(sim.neighbours().stored_entries(), 0);
+        // R0 travels among the parked robots: every start is a deadlock with a parked robot.
+        let plan = Plan::from_value(&layout, &json!({"sequences": {"R0": ["W1"]}})).unwrap();
+        let out = sim.evaluate(&plan).unwrap();
+        assert!(out.deadlocks > 0);
+        assert_eq!(sim.robot_outcomes().len(), n);
+    }
+}
