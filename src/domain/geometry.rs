@@ -263,6 +263,52 @@ pub fn regions_interfere(a: &Region, b: &Region) -> bool {
     penetration_depth(a, b) > INTERFERENCE_EPSILON
 }
 
+/// The earliest fraction of a move from `from` to `to` (unit direction
+/// `axis`, margins `delta_along` and `delta_across`) at which the robot's
+/// shrinking region stops interfering with `other`, in closed form: per
+/// separating axis, the rear edge's projection moves linearly, and the axis
+/// separates once the penetration on it falls to [`INTERFERENCE_EPSILON`].
+///
+/// The result is at least 0 and may exceed 1 (or be +∞) when the region
+/// never clears during the move. It is an estimate to the last few ulps:
+/// callers that need the test itself to agree verify it with
+/// [`regions_interfere`].
+pub fn sweep_clear_fraction(
+    from: Vec2,
+    to: Vec2,
+    axis: Vec2,
+    delta_along: f64,
+    delta_across: f64,
+    other: &Region,
+) -> f64 {
+    let u = axis;
+    let v = u.perp();
+    let ku = other.axis;
+    let kv = ku.perp();
+    let length = to.minus(from).length();
+    let rear0 = from.minus(u.scale(delta_along));
+    let mut best = f64::INFINITY;
+    for n in [u, v, ku, kv] {
+        let nu = n.dot(u);
+        if nu.abs() < 1e-12 || length == 0.0 {
+            continue;
+        }
+        let centre = n.dot(other.center);
+        let radius = other.half_along * n.dot(ku).abs() + other.half_across * n.dot(kv).abs();
+        let half_width = delta_across * n.dot(v).abs();
+        let p0 = n.dot(rear0);
+        let fraction = if nu > 0.0 {
+            (centre + radius - INTERFERENCE_EPSILON + half_width - p0) / (nu * length)
+        } else {
+            (centre - radius + INTERFERENCE_EPSILON - half_width - p0) / (nu * length)
+        };
+        if fraction.is_finite() {
+            best = best.min(fraction.max(0.0));
+        }
+    }
+    best
+}
+
 /// The parameter interval `[t0, t1]` ⊂ `[0, 1]` during which the segment
 /// `a + t·(b − a)` lies inside the closed box, if it meets it at all.
 pub fn clip_segment_to_aabb(a: Vec2, b: Vec2, aabb: &Aabb) -> Option<(f64, f64)> {

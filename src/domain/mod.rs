@@ -5,6 +5,7 @@
 pub mod boundary;
 pub mod export;
 pub mod geometry;
+pub mod interlock;
 pub mod layout;
 pub mod motion;
 pub mod naive;

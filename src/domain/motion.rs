@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::geometry::{Vec2, distance};
+use super::geometry::{Region, Vec2, distance};
 use super::layout::{Layout, RobotIndex, WeldIndex};
 
 /// The kind of a basic motion.
@@ -125,6 +125,22 @@ pub fn build_motions(layout: &Layout, r: RobotIndex, sequence: &[WeldIndex], out
     if robot.return_home {
         push_move(out, MotionKind::Return, NO_WELD, pos, robot.home, p.travel_speed);
     }
+}
+
+/// Each motion's region at its start, in order: a move's spans its whole
+/// segment; a static motion's stands along the heading of the last move
+/// before it (+x before any move). Every later region of the motion, and the
+/// robot's standing region after it, lies inside.
+pub fn start_regions(motions: &[Motion], delta_along: f64, delta_across: f64) -> impl Iterator<Item = Region> + '_ {
+    let mut heading = Vec2::UNIT_X;
+    motions.iter().map(move |m| {
+        if m.is_move() {
+            heading = m.axis;
+            Region::sweep(m.from, m.to, m.axis, delta_along, delta_across)
+        } else {
+            Region::stationary(m.from, heading, delta_along, delta_across)
+        }
+    })
 }
 
 #[cfg(test)]

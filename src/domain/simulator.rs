@@ -10,9 +10,9 @@
 //! nothing once its buffers have grown; [`Simulator::trace`] runs the very same
 //! event loop with a recorder attached.
 
-use super::geometry::{Aabb, INTERFERENCE_EPSILON, Region, Vec2, regions_interfere};
+use super::geometry::{Aabb, Region, Vec2, regions_interfere, sweep_clear_fraction};
 use super::layout::{Layout, RobotIndex};
-use super::motion::{Motion, build_motions};
+use super::motion::{Motion, build_motions, start_regions};
 use super::plan::Plan;
 use super::trace::{DeadlockEvent, MotionRecord, RobotSummary, Summary, Trace};
 
@@ -433,16 +433,7 @@ impl<'l> Simulator<'l> {
             build_motions(self.layout, r, seq, &mut self.motions[r]);
             let regions = &mut self.regions[r];
             regions.clear();
-            let mut heading = Vec2::UNIT_X;
-            for m in &self.motions[r] {
-                let region = if m.is_move() {
-                    heading = m.axis;
-                    Region::sweep(m.from, m.to, m.axis, d1, d2)
-                } else {
-                    Region::stationary(m.from, heading, d1, d2)
-                };
-                regions.push((region, region.aabb()));
-            }
+            regions.extend(start_regions(&self.motions[r], d1, d2).map(|region| (region, region.aabb())));
             self.outcomes[r] = RobotOutcome { completion: 0.0, wait: 0.0, welds: seq.len() };
         }
         Ok(())
@@ -633,33 +624,8 @@ impl Simulator<'_> {
     /// edge's projection moves linearly, and the axis separates once the
     /// penetration on it falls to the threshold.
     fn release_estimate(&self, s: &RobotState, dk: &Region) -> f64 {
-        let u = s.heading;
-        let v = u.perp();
-        let ku = dk.axis;
-        let kv = ku.perp();
-        let length = s.pos.minus(s.cur_from).length();
-        let duration = s.cur_end - s.cur_start;
-        let rear0 = s.cur_from.minus(u.scale(self.delta_along));
-        let mut best = s.cur_end;
-        for n in [u, v, ku, kv] {
-            let nu = n.dot(u);
-            if nu.abs() < 1e-12 || length == 0.0 {
-                continue;
-            }
-            let centre = n.dot(dk.center);
-            let radius = dk.half_along * n.dot(ku).abs() + dk.half_across * n.dot(kv).abs();
-            let half_width = self.delta_across * n.dot(v).abs();
-            let p0 = n.dot(rear0);
-            let fraction = if nu > 0.0 {
-                (centre + radius - INTERFERENCE_EPSILON + half_width - p0) / (nu * length)
-            } else {
-                (centre - radius + INTERFERENCE_EPSILON - half_width - p0) / (nu * length)
-            };
-            if fraction.is_finite() {
-                best = best.min(s.cur_start + fraction.max(0.0) * duration);
-            }
-        }
-        best
+        let fraction = sweep_clear_fraction(s.cur_from, s.pos, s.heading, self.delta_along, self.delta_across, dk);
+        s.cur_end.min(s.cur_start + fraction * (s.cur_end - s.cur_start))
     }
 
     /// Starts robot `k`'s next motion at `t`.

@@ -6,7 +6,7 @@ use crate::domain::trace::MotionRecord;
 pub const HEADER: &str = "robot,weld,kind,start,end,from_x,from_y,to_x,to_y,wait_before,waited_for,deadlock";
 
 /// Quotes a field when it holds a comma, a quote or a line break (RFC 4180).
-fn field(s: &str) -> String {
+pub fn field(s: &str) -> String {
     if s.contains([',', '"', '\n', '\r']) { format!("\"{}\"", s.replace('"', "\"\"")) } else { s.to_string() }
 }
 

@@ -104,18 +104,37 @@ pub fn monte_carlo(
         wait += out.total_wait;
         deadlocked += usize::from(out.deadlocks > 0);
     }
+    let figures = summarize(nominal.makespan, nominal.total_wait, &mut makespans, wait, deadlocked);
+    Ok((nominal, figures))
+}
+
+/// The figures of a set of scenarios: their `makespans` (sorted in place),
+/// the sum of their total waits and how many deadlocked, against the
+/// nominal makespan and total wait.
+pub fn summarize(
+    nominal_makespan: f64,
+    nominal_wait: f64,
+    makespans: &mut [f64],
+    wait: f64,
+    deadlocked: usize,
+) -> MonteCarloFigures {
+    let samples = makespans.len();
     let n = samples.max(1) as f64;
     makespans.sort_by(f64::total_cmp);
-    let rank = ((0.95 * samples as f64).ceil() as usize).clamp(1, samples.max(1));
-    let figures = MonteCarloFigures {
+    MonteCarloFigures {
         samples,
-        nominal_makespan: nominal.makespan,
+        nominal_makespan,
         mean_makespan: makespans.iter().sum::<f64>() / n,
-        p95_makespan: makespans.get(rank - 1).copied().unwrap_or(nominal.makespan),
-        mean_added_wait: wait / n - nominal.total_wait,
+        p95_makespan: nearest_rank(makespans, 0.95).unwrap_or(nominal_makespan),
+        mean_added_wait: wait / n - nominal_wait,
         deadlock_probability: deadlocked as f64 / n,
-    };
-    Ok((nominal, figures))
+    }
+}
+
+/// The `q`-quantile of sorted values by nearest rank, if there are any.
+pub fn nearest_rank(sorted: &[f64], q: f64) -> Option<f64> {
+    let rank = ((q * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len().max(1));
+    sorted.get(rank - 1).copied()
 }
 
 /// Monte Carlo figures of `plan` on `layout`, with a fresh simulator.
