@@ -3,6 +3,7 @@
 //! reports bad input as `PATH: message` lines with exit code 2.
 
 pub mod input;
+pub mod interlocks;
 pub mod naive;
 pub mod robustness;
 pub mod serve;
@@ -42,6 +43,8 @@ pub enum Command {
     Solve(solve::SolveArgs),
     /// Monte Carlo robustness and slack of a plan, as JSON.
     Robustness(robustness::RobustnessArgs),
+    /// The controller program of a plan: every step and the interlocks it waits for.
+    Interlocks(interlocks::InterlocksArgs),
     /// Print the naive baseline plan of a layout as JSON.
     Naive(naive::NaiveArgs),
     /// Run the HTTP service: layouts, optimization jobs, simulation.
@@ -99,6 +102,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Simulate(args) => simulate::run(args),
         Command::Solve(args) => solve::run(args),
         Command::Robustness(args) => robustness::run(args),
+        Command::Interlocks(args) => interlocks::run(args),
         Command::Naive(args) => naive::run(args),
         Command::Serve(args) => serve::run(args),
         Command::Openapi => {
