@@ -9,12 +9,26 @@
 //! When another robot starts a step at the very same instant, and that
 //! start is not a prerequisite of this one (reached through latches on
 //! starts at that instant), its region just before the instant counts too.
+//!
+//! Regions interfere when their penetration depth exceeds the simulator's
+//! 1e-6 mm threshold by more than [`ROUNDING_TOLERANCE`]: a latch's progress
+//! read back from drifted times differs from the program's by a few ulps,
+//! which near the threshold moves the depth by about 1e-13 mm.
 
-use crate::domain::geometry::{Region, Vec2, regions_interfere};
+use crate::domain::geometry::{INTERFERENCE_EPSILON, Region, Vec2, penetration_depth};
 use crate::domain::layout::Layout;
 
 use super::executor::StepRun;
 use super::program::{Interlock, ProgramStep};
+
+/// How far beyond the interference threshold a depth may be before the
+/// checker reports it, mm: far above floating-point rounding at table
+/// scale, far below any physical overlap.
+pub const ROUNDING_TOLERANCE: f64 = 1e-9;
+
+fn regions_interfere(a: &Region, b: &Region) -> bool {
+    penetration_depth(a, b) > INTERFERENCE_EPSILON + ROUNDING_TOLERANCE
+}
 
 /// Something an executed run did wrong.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -89,7 +103,7 @@ impl Track<'_> {
         self.runs.partition_point(|r| r.start <= t)
     }
 
-    /// The region at `t` when its steps up to `last` (exclusive bound `count`) have started.
+    /// The robot's region at `t` when exactly its first `count` steps have started.
     fn region(&self, count: usize, t: f64, d1: f64, d2: f64) -> Region {
         let Some(c) = count.checked_sub(1) else {
             return Region::stationary(self.home, Vec2::UNIT_X, d1, d2);
