@@ -8,7 +8,9 @@
 use serde::Serialize;
 
 use crate::domain::plan::Plan;
-use crate::domain::robust::monte_carlo::{MonteCarloFigures, Perturbation, factor, nearest_rank, summarize};
+use crate::domain::robust::monte_carlo::{
+    MonteCarloFigures, Perturbation, factor, monte_carlo_makespans, nearest_rank, summarize,
+};
 use crate::domain::simulator::{SimulationError, Simulator};
 
 use super::executor::{Executor, StepRun};
@@ -41,17 +43,8 @@ pub fn free_figures(
     first_scenario: u64,
     samples: usize,
 ) -> Result<ExecutionFigures, SimulationError> {
-    let nominal = sim.evaluate(plan)?;
-    let mut makespans = Vec::with_capacity(samples);
-    let (mut wait, mut deadlocked) = (0.0, 0usize);
-    for scenario in first_scenario..first_scenario + samples as u64 {
-        let out = sim.evaluate_perturbed(plan, &mut |r, m| factor(p, seed, scenario, r, m))?;
-        makespans.push(out.makespan);
-        wait += out.total_wait;
-        deadlocked += usize::from(out.deadlocks > 0);
-    }
-    let figures = summarize(nominal.makespan, nominal.total_wait, &mut makespans, wait, deadlocked);
-    Ok(with_median(figures, &makespans))
+    let (_, figures, sorted) = monte_carlo_makespans(sim, plan, p, seed, first_scenario, samples)?;
+    Ok(with_median(figures, &sorted))
 }
 
 /// The interlocked execution's figures over the same scenarios.
@@ -77,4 +70,53 @@ pub fn interlocked_figures(
     }
     let figures = summarize(nominal.makespan, nominal.total_wait, &mut makespans, wait, stuck);
     Ok(with_median(figures, &makespans))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::domain::layout::Layout;
+    use crate::domain::optimizer::params::Distribution;
+    use crate::domain::simulator::DEFAULT_LAMBDA;
+
+    fn best() -> (Layout, Plan) {
+        let dir = env!("CARGO_MANIFEST_DIR");
+        let read = |n: &str| std::fs::read_to_string(format!("{dir}/examples/{n}")).unwrap();
+        let layout = Layout::from_json_str(&read("trans-panel.json")).unwrap();
+        let plan = Plan::from_json_str(&layout, &read("trans-panel.best.plan.json")).unwrap();
+        (layout, plan)
+    }
+
+    #[test]
+    fn without_drift_both_executions_give_the_nominal_makespan() {
+        let (layout, plan) = best();
+        let mut sim = Simulator::new(&layout, DEFAULT_LAMBDA);
+        let graph = DependencyGraph::build(&mut sim, &plan).unwrap();
+        let p = Perturbation { distribution: Distribution::Uniform, amount: 0.0 };
+        let free = free_figures(&mut sim, &plan, p, 1, 0, 5).unwrap();
+        let mut seen = Vec::new();
+        let locked = interlocked_figures(&mut Executor::new(), &graph, p, 1, 0, 5, &mut |s, _| seen.push(s)).unwrap();
+        assert_eq!(seen, [0, 1, 2, 3, 4]);
+        for f in [&free, &locked] {
+            assert!((f.figures.nominal_makespan - graph.nominal_makespan).abs() < 1e-9);
+            assert_eq!(f.p50_makespan, f.figures.nominal_makespan);
+            assert_eq!(f.figures.p95_makespan, f.figures.nominal_makespan);
+            assert_eq!(f.figures.deadlock_probability, 0.0);
+            assert!(f.figures.mean_added_wait.abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn under_drift_only_the_free_running_cell_deadlocks() {
+        let (layout, plan) = best();
+        let mut sim = Simulator::new(&layout, DEFAULT_LAMBDA);
+        let graph = DependencyGraph::build(&mut sim, &plan).unwrap();
+        let p = Perturbation { distribution: Distribution::Uniform, amount: 0.1 };
+        let free = free_figures(&mut sim, &plan, p, 1, 0, 40).unwrap();
+        let locked = interlocked_figures(&mut Executor::new(), &graph, p, 1, 0, 40, &mut |_, _| {}).unwrap();
+        assert!(free.figures.deadlock_probability > 0.2, "{free:?}");
+        assert_eq!(locked.figures.deadlock_probability, 0.0);
+        assert!(locked.p50_makespan <= locked.figures.p95_makespan);
+        assert!(locked.figures.p95_makespan < free.figures.p95_makespan);
+    }
 }

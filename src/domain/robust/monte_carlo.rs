@@ -94,6 +94,18 @@ pub fn monte_carlo(
     first_scenario: u64,
     samples: usize,
 ) -> Result<(Outcome, MonteCarloFigures), SimulationError> {
+    monte_carlo_makespans(sim, plan, p, seed, first_scenario, samples).map(|(nominal, figures, _)| (nominal, figures))
+}
+
+/// [`monte_carlo`], also returning every scenario's makespan, sorted.
+pub fn monte_carlo_makespans(
+    sim: &mut Simulator<'_>,
+    plan: &Plan,
+    p: Perturbation,
+    seed: u64,
+    first_scenario: u64,
+    samples: usize,
+) -> Result<(Outcome, MonteCarloFigures, Vec<f64>), SimulationError> {
     let nominal = sim.evaluate(plan)?;
     let mut makespans = Vec::with_capacity(samples);
     let (mut wait, mut deadlocked) = (0.0, 0usize);
@@ -105,7 +117,7 @@ pub fn monte_carlo(
         deadlocked += usize::from(out.deadlocks > 0);
     }
     let figures = summarize(nominal.makespan, nominal.total_wait, &mut makespans, wait, deadlocked);
-    Ok((nominal, figures))
+    Ok((nominal, figures, makespans))
 }
 
 /// The figures of a set of scenarios: their `makespans` (sorted in place),
