@@ -108,6 +108,7 @@ fn a_plan_that_deadlocks_exits_2_naming_the_first_deadlock() {
     ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("deadlocks in its nominal simulation"));
+    assert!(stderr(&o).contains("--execution free"));
     let o = weldpath(&["interlocks", &example("tiny-wait.json"), &example("tiny-wait.plan.json"), "--format", "xml"]);
     assert_eq!(o.status.code(), Some(2));
 }

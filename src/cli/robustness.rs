@@ -75,7 +75,12 @@ pub fn run(args: RobustnessArgs) -> Result<(), CliError> {
     let mut sim = Simulator::new(&layout, args.lambda);
     let graph = match args.execution {
         Execution::Free => None,
-        Execution::Interlocked | Execution::Both => Some(build_graph(&layout, &plan)?),
+        Execution::Interlocked | Execution::Both => Some(build_graph(&layout, &plan).map_err(|e| match e {
+            CliError::Invalid(lines) => CliError::Invalid(
+                lines.into_iter().map(|l| l + "; --execution free measures it without interlocks").collect(),
+            ),
+            other => other,
+        })?),
     };
     let nominal = sim.evaluate(&plan).map_err(internal)?;
     let (_, slack) = SlackMeter::new(&layout).measure(&mut sim, &plan).map_err(internal)?;

@@ -106,6 +106,18 @@ mod tests {
     }
 
     #[test]
+    fn a_robot_without_welds_has_no_steps_and_nobody_waits_for_it_to_leave_a_clear_home() {
+        let (layout, _) = example("tiny-wait.json", "tiny-wait.plan.json");
+        let plan = Plan::from_json_str(&layout, r#"{"sequences": {"R1": ["W1", "W2"]}}"#).unwrap();
+        let graph = DependencyGraph::for_plan(&layout, &plan).unwrap();
+        let program = Interlock::new(&layout, &graph);
+        assert_eq!(program.robots[1].id, "R2");
+        assert!(program.robots[1].steps.is_empty());
+        assert_eq!(program.dependencies, 0);
+        assert_nominal_replay(&layout, &plan, 1e-9);
+    }
+
+    #[test]
     fn a_plan_with_a_deadlock_gets_an_error_naming_the_first_one() {
         let (layout, plan) = example("tiny-deadlock.json", "tiny-deadlock.plan.json");
         let first = Simulator::new(&layout, DEFAULT_LAMBDA).trace(&plan).unwrap().deadlocks[0].clone();
