@@ -8,6 +8,7 @@ pub mod checkpoint;
 pub mod export;
 pub mod finite;
 pub mod geometry;
+pub mod interlock;
 pub mod layout;
 pub mod motion;
 pub mod naive;

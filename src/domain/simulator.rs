@@ -11,9 +11,9 @@
 //! event loop with a recorder attached.
 
 use super::broad_phase::Neighbours;
-use super::geometry::{Aabb, INTERFERENCE_EPSILON, Region, Vec2, regions_interfere};
+use super::geometry::{Aabb, Region, Vec2, regions_interfere, sweep_clear_fraction};
 use super::layout::{Layout, RobotIndex};
-use super::motion::{Motion, build_motions};
+use super::motion::{Motion, build_motions, start_regions};
 use super::plan::Plan;
 use super::start_queue::{QueueKind, StartQueue};
 use super::trace::{DeadlockEvent, MotionRecord, RobotSummary, Summary, Trace};
@@ -470,16 +470,7 @@ impl<'l> Simulator<'l> {
             build_motions(self.layout, r, seq, &mut self.motions[r]);
             let regions = &mut self.regions[r];
             regions.clear();
-            let mut heading = Vec2::UNIT_X;
-            for m in &self.motions[r] {
-                let region = if m.is_move() {
-                    heading = m.axis;
-                    Region::sweep(m.from, m.to, m.axis, d1, d2)
-                } else {
-                    Region::stationary(m.from, heading, d1, d2)
-                };
-                regions.push((region, region.aabb()));
-            }
+            regions.extend(start_regions(&self.motions[r], d1, d2).map(|region| (region, region.aabb())));
             self.outcomes[r] = RobotOutcome { completion: 0.0, wait: 0.0, welds: seq.len() };
         }
         Ok(())
@@ -675,33 +666,8 @@ impl Simulator<'_> {
     /// edge's projection moves linearly, and the axis separates once the
     /// penetration on it falls to the threshold.
     fn release_estimate(&self, s: &RobotState, dk: &Region) -> f64 {
-        let u = s.heading;
-        let v = u.perp();
-        let ku = dk.axis;
-        let kv = ku.perp();
-        let length = s.pos.minus(s.cur_from).length();
-        let duration = s.cur_end - s.cur_start;
-        let rear0 = s.cur_from.minus(u.scale(self.delta_along));
-        let mut best = s.cur_end;
-        for n in [u, v, ku, kv] {
-            let nu = n.dot(u);
-            if nu.abs() < 1e-12 || length == 0.0 {
-                continue;
-            }
-            let centre = n.dot(dk.center);
-            let radius = dk.half_along * n.dot(ku).abs() + dk.half_across * n.dot(kv).abs();
-            let half_width = self.delta_across * n.dot(v).abs();
-            let p0 = n.dot(rear0);
-            let fraction = if nu > 0.0 {
-                (centre + radius - INTERFERENCE_EPSILON + half_width - p0) / (nu * length)
-            } else {
-                (centre - radius + INTERFERENCE_EPSILON - half_width - p0) / (nu * length)
-            };
-            if fraction.is_finite() {
-                best = best.min(s.cur_start + fraction.max(0.0) * duration);
-            }
-        }
-        best
+        let fraction = sweep_clear_fraction(s.cur_from, s.pos, s.heading, self.delta_along, self.delta_across, dk);
+        s.cur_end.min(s.cur_start + fraction * (s.cur_end - s.cur_start))
     }
 
     /// Starts robot `k`'s next motion at `t`; `k` is the queue's first.
@@ -760,19 +726,22 @@ mod scale {
     fn row_of_robots(n: usize, welds: Value) -> Layout {
         let robots: Vec<Value> = (0..n)
             .map(|i| {
-                let x0 = 400.0 * i as f64;
-                json!({"id": format!("R{i}"), "home": [x0 + 200.0, 500],
-                       "reach": {"min": [(x0 - 100.0).max(0.0), 0], "max": [x0 + 500.0, 1000]}})
+                let x0 = 200.0 * i as f64;
+                json!({"id": format!("R{i}"), "home": [x0 + 100.0, 250],
+                       "reach": {"min": [(x0 - 50.0).max(0.0), 0], "max": [x0 + 250.0, 500]}})
             })
             .collect();
-        Layout::from_value(&json!({
-            "table": {"width": 400.0 * n as f64 + 100.0, "height": 1000},
-            "defaults": {"travel_speed": 100, "weld_speed": 10, "descend_time": 1, "sense_time": 1,
-                         "ascend_time": 1, "service_time": 0},
-            "interference": {"delta_along": 100, "delta_across": 100},
-            "robots": robots,
-            "workpieces": [{"id": "P", "origin": [0, 0], "welds": welds}]
-        }))
+        Layout::from_value_within(
+            &json!({
+                "table": {"width": 200.0 * n as f64 + 50.0, "height": 500},
+                "defaults": {"travel_speed": 100, "weld_speed": 10, "descend_time": 1, "sense_time": 1,
+                             "ascend_time": 1, "service_time": 0},
+                "interference": {"delta_along": 50, "delta_across": 50},
+                "robots": robots,
+                "workpieces": [{"id": "P", "origin": [0, 0], "welds": welds}]
+            }),
+            &crate::domain::layout::LayoutLimits { max_robots: 100_000, ..Default::default() },
+        )
         .unwrap()
     }
 
@@ -787,7 +756,7 @@ mod scale {
 
     #[test]
     fn neighbour_lists_equal_the_all_pairs_definition() {
-        let layout = row_of_robots(300, json!([{"id": "W1", "start": [100, 500], "end": [300, 500]}]));
+        let layout = row_of_robots(300, json!([{"id": "W1", "start": [50, 250], "end": [150, 250]}]));
         let neighbours = neighbour_lists(&layout);
         let lists: Vec<Vec<RobotIndex>> = (0..300).map(|k| neighbours.of(k).collect()).collect();
         assert_eq!(lists, all_pairs_lists(&layout));
@@ -800,14 +769,14 @@ mod scale {
         // 40 000 robots: all pairs would be 1.6·10⁹ comparisons and a
         // 40 000 × 40 000 table in the trace; the lists hold 4 per robot.
         let n = 40_000;
-        let welds = json!([{"id": "W1", "start": [8450, 400], "end": [8450, 600]},
-                           {"id": "W2", "start": [8350, 400], "end": [8350, 600], "robot": "R20"}]);
+        let welds = json!([{"id": "W1", "start": [4225, 200], "end": [4225, 300]},
+                           {"id": "W2", "start": [4175, 200], "end": [4175, 300], "robot": "R20"}]);
         let layout = row_of_robots(n, welds);
         let mut sim = Simulator::new(&layout, DEFAULT_LAMBDA);
         assert_eq!(sim.neighbours().stored_entries(), 2 * ((n - 1) + (n - 2)));
         assert!((0..n).all(|k| sim.neighbours().of(k).count() <= 4));
         assert_eq!(sim.neighbours().of(20).collect::<Vec<_>>(), vec![18, 19, 21, 22]);
-        // R20 and R21 weld 100 mm apart at the same time: one waits for the other.
+        // R20 and R21 weld 50 mm apart at the same time: one waits for the other.
         let plan = Plan::from_value(&layout, &json!({"sequences": {"R20": ["W2"], "R21": ["W1"]}})).unwrap();
         let trace = sim.trace(&plan).unwrap();
         assert_eq!(trace.summary.robots.len(), n);
@@ -828,14 +797,14 @@ mod scale {
                             "reach": {"min": [0, 0], "max": [2000, 2000]}})
             })
             .collect();
-        let layout = Layout::from_value(&json!({
+        let layout = Layout::from_value_within(&json!({
             "table": {"width": 2000, "height": 2000},
             "defaults": {"travel_speed": 100, "weld_speed": 10, "descend_time": 1, "sense_time": 1,
                          "ascend_time": 1, "service_time": 0},
             "interference": {"delta_along": 100, "delta_across": 100},
             "robots": robots,
             "workpieces": [{"id": "P", "origin": [0, 0], "welds": [{"id": "W1", "start": [1000, 1000], "end": [1200, 1000], "robot": "R0"}]}]
-        }))
+        }), &crate::domain::layout::LayoutLimits { max_robots: 100_000, ..Default::default() })
         .unwrap();
         let mut sim = Simulator::new(&layout, DEFAULT_LAMBDA);
         assert_eq!(sim.neighbours(), &Neighbours::Everyone(n));
