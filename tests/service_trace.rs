@@ -75,15 +75,40 @@ async fn trace_errors_are_problem_json() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn the_viewer_is_served_without_a_token_and_the_api_still_needs_one() {
     let app = spawn_app_with(Options { token: Some("s3cret".into()), ..Options::default() }).await;
-    for (path, kind) in
-        [("/viewer", "text/html"), ("/viewer/viewer.js", "text/javascript"), ("/viewer/viewer.css", "text/css")]
-    {
+    for (path, kind) in [
+        ("/viewer", "text/html"),
+        ("/viewer/main.js", "text/javascript"),
+        ("/viewer/views/player.js", "text/javascript"),
+        ("/viewer/viewer.css", "text/css"),
+    ] {
         let r = app.get(path).await;
         assert_eq!(r.status(), StatusCode::OK, "{path}");
         assert!(r.headers()["content-type"].to_str().unwrap().starts_with(kind), "{path}");
+        assert_eq!(r.headers()["cache-control"], "no-cache", "{path}");
         assert!(!r.text().await.unwrap().is_empty());
     }
-    assert!(app.get("/viewer").await.text().await.unwrap().contains("/viewer/viewer.js"));
+    assert!(app.get("/viewer").await.text().await.unwrap().contains(r#"type="module" src="/viewer/main.js""#));
     assert_eq!(app.get("/v1/jobs").await.status(), StatusCode::UNAUTHORIZED);
+    // Not in the table: not open, so the token is asked for before anything is said about it.
+    assert_eq!(app.get("/viewer/secret.js").await.status(), StatusCode::UNAUTHORIZED);
+    app.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn viewer_assets_revalidate_by_content_hash() {
+    let app = spawn_app().await;
+    let r = app.get("/viewer/model/trace-model.js").await;
+    let etag = r.headers()["etag"].to_str().unwrap().to_string();
+    assert!(etag.starts_with('"') && etag.len() == 34, "{etag}");
+    let again =
+        app.client.get(app.url("/viewer/model/trace-model.js")).header("if-none-match", &etag).send().await.unwrap();
+    assert_eq!(again.status(), StatusCode::NOT_MODIFIED);
+    assert_eq!(again.headers()["etag"].to_str().unwrap(), etag);
+    assert!(again.text().await.unwrap().is_empty());
+    let other = app.client.get(app.url("/viewer/main.js")).header("if-none-match", &etag).send().await.unwrap();
+    assert_eq!(other.status(), StatusCode::OK, "another asset has another tag");
+    let missing = app.get("/viewer/nope.js").await;
+    assert_eq!(missing.status(), StatusCode::NOT_FOUND);
+    assert_eq!(missing.headers()["content-type"], "application/problem+json");
     app.stop().await;
 }

@@ -19,6 +19,15 @@ const TYPES = {
   '.svg': 'image/svg+xml',
 };
 
+/**
+ * The policy the real service sends on /viewer (the lead's security
+ * middleware): the mock sends exactly this, so any inline script, inline style
+ * attribute or foreign load in the viewer is a console error that fails the test.
+ */
+export const VIEWER_CSP =
+  "default-src 'self'; script-src 'self'; style-src 'self'; img-src 'self' data: blob:; connect-src 'self'; " +
+  "object-src 'none'; base-uri 'none'; form-action 'self'; frame-ancestors 'none'";
+
 /** A small deterministic PRNG (mulberry32). */
 function rng(seed) {
   let a = seed >>> 0;
@@ -286,15 +295,18 @@ export async function startStaticServer({
 
   /** Serves one static file of the viewer directory. */
   const serveFile = async (res, name) => {
-    const file = path.join(dir, path.basename(name));
+    // Module paths may have folders (views/player.js); nothing may leave the directory.
+    const rel = path.posix.normalize(name);
+    if (rel.startsWith('..') || path.isAbsolute(rel)) return send(res, 404, problem(404, 'Not Found', `no asset ${name}`));
+    const file = path.join(dir, rel);
     try {
       const data = await readFile(file);
       // A strict CSP, so that any inline script/style or foreign load in the
       // viewer shows up as a console error and fails the test.
       res.writeHead(200, {
         'Content-Type': TYPES[path.extname(file)] || 'application/octet-stream',
-        'Cache-Control': 'no-store',
-        'Content-Security-Policy': "default-src 'self'; img-src 'self' data: blob:; object-src 'none'; base-uri 'none'",
+        'Cache-Control': 'no-cache',
+        'Content-Security-Policy': VIEWER_CSP,
         'X-Content-Type-Options': 'nosniff',
       });
       res.end(data);

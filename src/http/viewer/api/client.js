@@ -1,0 +1,83 @@
+// @ts-check
+import { askToken } from './auth.js';
+import { appState } from '../app-state.js';
+import { el, fill } from '../util/dom.js';
+import { obj } from '../util/num.js';
+import { errorBox } from '../views/widgets.js';
+
+/** An HTTP error carrying the RFC 9457 problem details. */
+export class ApiError extends Error {
+  /** Builds the error from a status and a (possibly partial) problem object. */
+  constructor(status, problem = {}) {
+    super(problem.detail || problem.title || `HTTP ${status}`);
+    this.status = status;
+    this.title = problem.title || `HTTP ${status}`;
+    this.detail = problem.detail || '';
+    this.type = problem.type || '';
+    this.errors = Array.isArray(problem.errors) ? problem.errors : [];
+  }
+}
+
+/** Reads the problem body of a failed response (JSON or text). */
+export async function problemOf(res) {
+  let body = {};
+  try {
+    const text = await res.text();
+    try {
+      body = JSON.parse(text);
+    } catch {
+      body = { title: `${res.status} ${res.statusText}`.trim(), detail: text.slice(0, 300) };
+    }
+  } catch {
+    /* empty body */
+  }
+  return new ApiError(res.status, obj(body));
+}
+
+/**
+ * Calls the API on this origin with the bearer token. On 401 it asks for the
+ * token (one dialog shared by all callers) and retries. `raw` returns the
+ * Response itself (for streams); otherwise the parsed JSON body.
+ */
+export async function api(path, { method = 'GET', body, headers = {}, raw = false, signal } = {}) {
+  for (let attempt = 0; attempt < 4; attempt++) {
+    const h = new Headers(headers);
+    if (appState.token) h.set('Authorization', `Bearer ${appState.token}`);
+    let payload = body;
+    if (body != null && typeof body !== 'string') payload = JSON.stringify(body);
+    if (payload != null && !h.has('Content-Type')) h.set('Content-Type', 'application/json');
+    if (!h.has('Accept')) h.set('Accept', 'application/json, application/problem+json');
+    const res = await fetch(path, { method, headers: h, body: payload, signal });
+    if (res.status === 401) {
+      await askToken(appState.token ? 'The server rejected the token. Enter it again.' : null);
+      continue;
+    }
+    if (raw) return res;
+    if (!res.ok) throw await problemOf(res);
+    if (res.status === 204) return null;
+    const text = await res.text();
+    if (!text) return null;
+    try {
+      return JSON.parse(text);
+    } catch {
+      throw new ApiError(res.status, { title: 'Bad response', detail: 'The server sent something that is not JSON.' });
+    }
+  }
+  throw new ApiError(401, { title: 'Unauthorized', detail: 'The API token was not accepted.' });
+}
+
+/** Downloads a trace through fetch (so the bearer token is sent) and saves it as a file. */
+export async function downloadTrace(path, name, msg) {
+  try {
+    const res = await api(path, { raw: true, headers: { Accept: '*/*' } });
+    if (!res.ok) throw await problemOf(res);
+    const url = URL.createObjectURL(await res.blob());
+    const a = el('a', { href: url, download: name });
+    document.body.append(a);
+    a.click();
+    a.remove();
+    setTimeout(() => URL.revokeObjectURL(url), 10_000);
+  } catch (err) {
+    fill(msg, errorBox(err, 'Download failed'));
+  }
+}

@@ -1,0 +1,35 @@
+// @ts-check
+// The viewer's one piece of shared mutable state, in place of module globals:
+// the API token and its prompt, the page and player on screen, the job page's
+// chart state for the hooks, and the frame-time ring buffer.
+import { TOKEN_KEY } from './constants.js';
+
+/**
+ * @typedef {object} Page
+ * @property {() => void} dispose stops the page's timers, streams and listeners
+ * @property {import('./views/player.js').Player} [player] the page's player, if it has one
+ * @property {(text: string) => void} [setName] shows the loaded trace's name
+ * @property {() => number} [rows] job rows listed
+ */
+
+/**
+ * @typedef {object} AppState
+ * @property {string | null} token the bearer token, kept in sessionStorage
+ * @property {Promise<string> | null} tokenPrompt the open token dialog, shared by all callers
+ * @property {boolean} authDeclined the user declined to give a token
+ * @property {import('./views/player.js').Player | null} player the player on screen
+ * @property {Page | null} page the page on screen
+ * @property {any} jobView the job page's chart state, for the hooks
+ * @property {number[]} frameTimes draw times of the last animation frames, ms
+ */
+
+/** @type {AppState} */
+export const appState = {
+  token: sessionStorage.getItem(TOKEN_KEY) || null,
+  tokenPrompt: null,
+  authDeclined: false,
+  player: null,
+  page: null,
+  jobView: null,
+  frameTimes: [],
+};

@@ -1,0 +1,40 @@
+// @ts-check
+/** Frame colour of a robot per basic motion kind (the legend uses these). */
+export const KIND_COLORS = {
+  approach: '#42a5f5',
+  descend: '#ab47bc',
+  sense: '#26c6da',
+  weld: '#ffee58',
+  ascend: '#7e57c2',
+  retreat: '#a1887f',
+  service: '#e0e0e0',
+  return: '#66bb6a',
+};
+
+export const WAIT_COLOR = '#ff9800';
+
+export const DEADLOCK_COLOR = '#ff1744';
+
+export const IDLE_COLOR = '#607d8b';
+
+export const WELD_TODO_COLOR = '#7d8fa3';
+
+export const WELD_DONE_COLOR = '#00e676';
+
+export const WELD_ACTIVE_COLOR = '#b9f6ca';
+
+/** Motion kinds during which the torch is down at the weld. */
+export const TORCH_KINDS = new Set(['descend', 'sense', 'weld', 'ascend']);
+
+export const SPEEDS = [1, 10, 50, 200, 1000];
+
+export const DEFAULT_SPEED = 50;
+
+/** How many frame times the ring buffer keeps. */
+export const FRAME_SAMPLES = 300;
+
+export const POLL_MS = 2000;
+
+export const TERMINAL = new Set(['succeeded', 'failed', 'cancelled']);
+
+export const TOKEN_KEY = 'weldpath.apiToken';

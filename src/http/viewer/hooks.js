@@ -1,0 +1,95 @@
+// @ts-check
+import { appState } from './app-state.js';
+import { applyDeadlocks, newState, robotStateAt } from './model/robot-state.js';
+import { route } from './router.js';
+import { upperBound } from './util/num.js';
+
+/** Loads a trace into file mode (switching to #/file first when needed). */
+function hookLoadTrace(trace) {
+  if (!appState.page?.player || location.hash !== '#/file') {
+    history.pushState(null, '', '#/file');
+    route();
+  }
+  const s = appState.page.player.load(trace);
+  appState.page.setName?.(`loaded by script · ${s.robots} robots · ${s.welds} welds · ${s.motions} motions`);
+  return s;
+}
+
+window.weldpathViewer = {
+  /** The playback time, s. */
+  currentTime: () => (appState.player ? appState.player.time : 0),
+  /** The run's duration (makespan), s. */
+  duration: () => (appState.player?.model ? appState.player.model.duration : 0),
+  /** Robot positions at the current time, {id: [x, y]} in mm. */
+  robotPositions: () => (appState.player ? appState.player.positions() : {}),
+  /** Bars drawn in the Gantt's bar layer. */
+  ganttBarCount: () => (appState.player?.model ? appState.player.gantt.barCount : 0),
+  /** Draw time (ms) of the last ~300 animation frames. */
+  frameTimes: () => appState.frameTimes.slice(),
+  /** True once the table with its trace has been drawn. */
+  tableDrawn: () => Boolean(appState.player?.model && appState.player.table.drawn && appState.player.tableCanvas.width > 50),
+  /** Sets the playback time, s. */
+  setTime: (t) => appState.player?.setTime(t),
+  /** Loads a trace object (or JSON text) in file mode; returns its summary. */
+  loadTrace: hookLoadTrace,
+  /** Starts playback. */
+  play: () => appState.player?.play(),
+  /** Pauses playback. */
+  pause: () => appState.player?.pause(),
+  /** True while playing. */
+  isPlaying: () => Boolean(appState.player?.playing),
+  /** Sets the speed factor. */
+  setSpeed: (x) => appState.player?.setSpeed(x),
+  /** Jumps to the next wait; returns its start or null. */
+  nextWait: () => appState.player?.nextWait() ?? null,
+  /** Jumps to the next deadlock; returns its time or null. */
+  nextDeadlock: () => appState.player?.nextDeadlock() ?? null,
+  /** Summary of the loaded trace, or null. */
+  traceSummary: () => appState.player?.summary() ?? null,
+  /** Finished weld segments at the current time. */
+  weldsDone: () => (appState.player?.model ? upperBound(appState.player.model.weldSegEnds, appState.player.time) : 0),
+  /** Robot states at the current time: {id: {phase, kind, waitingFor, deadlock}}. */
+  robotStates: () => {
+    const out = {};
+    const p = appState.player;
+    if (!p?.model) return out;
+    const states = p.model.robots.map((r) => robotStateAt(r, p.time, newState()));
+    applyDeadlocks(p.model, p.time, states);
+    p.model.robots.forEach((r, i) => {
+      const s = states[i];
+      out[r.id] = {
+        phase: s.phase,
+        kind: s.kind,
+        waitingFor: s.wait ? s.wait.partners : [],
+        deadlock: Boolean(s.deadlock),
+      };
+    });
+    return out;
+  },
+  /** Gantt: number of gap connectors and the slack. */
+  ganttGaps: () =>
+    appState.player?.model
+      ? { shown: appState.player.showGaps, gaps: appState.player.model.gaps.length, slack: appState.player.model.slack }
+      : null,
+  /** Job rows shown on the jobs page. */
+  jobsListed: () => (appState.page?.rows ? appState.page.rows() : 0),
+  /** The job page's chart state. */
+  jobChart: () =>
+    appState.jobView
+      ? {
+          status: appState.jobView.job?.status ?? null,
+          generations: appState.jobView.records.length,
+          lastGeneration: appState.jobView.records.length ? appState.jobView.records[appState.jobView.records.length - 1].generation : null,
+          ranked: appState.jobView.records.filter((r) => Array.isArray(r.ranked)).length,
+          heatmapColumns: appState.jobView.heat?.columns ?? 0,
+          result: Boolean(appState.jobView.result),
+          robust: appState.jobView.robust,
+          fronts: appState.jobView.records.filter((r) => Array.isArray(r.front)).length,
+          paretoPoints: appState.jobView.finalPoints.length,
+        }
+      : null,
+  /** Screen positions (CSS px in the canvas) of the final Pareto points. */
+  paretoScreenPoints: () => (appState.jobView ? appState.jobView.finalPoints.map((p) => ({ x: p.x, y: p.y, index: p.point.index })) : []),
+  /** The current route (hash). */
+  route: () => location.hash,
+};

@@ -1,0 +1,320 @@
+// @ts-check
+import { DEADLOCK_COLOR } from '../constants.js';
+import { fitCanvas } from '../util/dom.js';
+import { clamp, fmt, niceTicks, tickLabel } from '../util/num.js';
+
+/**
+ * The boundary-region Gantt (paper Fig. 7): one row per robot, bars
+ * coloured by region, overlaps of different robots on one region hatched
+ * red, optional gap connectors, and a moving current-time line. The bars are
+ * drawn once per zoom/pan into an offscreen layer; a frame only blits it
+ * and draws the line.
+ */
+export class GanttView {
+  /** Binds the view to its canvas, the tooltip element and the seek callback. */
+  constructor(canvas, tip, onSeek) {
+    this.canvas = canvas;
+    this.ctx = canvas.getContext('2d');
+    this.tip = tip;
+    this.onSeek = onSeek;
+    this.layer = document.createElement('canvas');
+    this.model = null;
+    this.t0 = 0;
+    this.t1 = 1;
+    this.w = 0;
+    this.h = 0;
+    this.barCount = 0;
+    this.showGaps = false;
+    this.L = 44;
+    this.R = 10;
+    this.top = 20;
+    this.rowH = 17;
+    this.drag = null;
+    canvas.addEventListener('wheel', (e) => this.onWheel(e), { passive: false });
+    canvas.addEventListener('pointerdown', (e) => this.onDown(e));
+    canvas.addEventListener('pointermove', (e) => this.onMove(e));
+    canvas.addEventListener('pointerup', (e) => this.onUp(e));
+    canvas.addEventListener('pointerleave', () => {
+      this.tip.hidden = true;
+    });
+  }
+
+  /** Sets the trace and fits the whole run. */
+  setModel(model, showGaps) {
+    this.model = model;
+    this.showGaps = showGaps;
+    this.t0 = 0;
+    this.t1 = model.duration;
+    this.rebuild();
+  }
+
+  /** The chart height in CSS pixels for the current model. */
+  height() {
+    const n = this.model ? this.model.robots.length : 1;
+    this.rowH = n > 16 ? 12 : 17;
+    return this.top + n * this.rowH + 6;
+  }
+
+  /** Resizes to the given width (height follows the robot count). */
+  resize(w) {
+    w = Math.max(100, Math.floor(w));
+    const h = this.height();
+    if (w === this.w && h === this.h) return;
+    this.w = w;
+    this.h = h;
+    this.rebuild();
+  }
+
+  /** Screen x of time t. */
+  X(t) {
+    return this.L + ((t - this.t0) / (this.t1 - this.t0)) * (this.w - this.L - this.R);
+  }
+
+  /** Time at screen x. */
+  T(x) {
+    return this.t0 + ((x - this.L) / (this.w - this.L - this.R)) * (this.t1 - this.t0);
+  }
+
+  /** Sets the visible window [t0, t1] (clamped) and redraws the bars. */
+  setWindow(t0, t1) {
+    const d = this.model.duration;
+    const span = clamp(t1 - t0, Math.max(d / 2000, 0.5), d * 1.02);
+    t0 = clamp(t0, -d * 0.01, d * 1.01 - span);
+    this.t0 = t0;
+    this.t1 = t0 + span;
+    this.rebuild();
+  }
+
+  /** Whole run in view. */
+  fit() {
+    if (this.model) this.setWindow(0, this.model.duration);
+  }
+
+  /** Zooms by factor f around time `at` (default: the window centre). */
+  zoom(f, at) {
+    if (!this.model) return;
+    const c = at ?? (this.t0 + this.t1) / 2;
+    this.setWindow(c - (c - this.t0) * f, c + (this.t1 - c) * f);
+  }
+
+  /** Renders the bars, overlap marks, gaps, axis and labels into the layer. */
+  rebuild() {
+    const m = this.model;
+    if (!m || !this.w) return;
+    const dpr = window.devicePixelRatio || 1;
+    fitCanvas(this.canvas, this.w, this.h);
+    this.layer.width = this.canvas.width;
+    this.layer.height = this.canvas.height;
+    const c = this.layer.getContext('2d');
+    c.setTransform(dpr, 0, 0, dpr, 0, 0);
+    const hatch = c.createPattern(hatchTile(), 'repeat');
+    const { L, R, top, rowH, w, h } = this;
+    c.fillStyle = '#141a21';
+    c.fillRect(0, 0, w, h);
+    // Rows.
+    c.font = '10px system-ui, sans-serif';
+    c.textBaseline = 'middle';
+    m.robots.forEach((r, i) => {
+      const y = top + i * rowH;
+      c.fillStyle = i % 2 ? '#19212a' : '#1d2630';
+      c.fillRect(L, y, w - L - R, rowH);
+      c.fillStyle = '#b0bec5';
+      c.textAlign = 'right';
+      c.fillText(r.id, L - 6, y + rowH / 2);
+    });
+    // Time axis.
+    const ticks = niceTicks(this.t0, this.t1, Math.max(2, (w - L - R) / 80));
+    c.textAlign = 'center';
+    c.textBaseline = 'top';
+    c.strokeStyle = 'rgba(255,255,255,0.07)';
+    c.lineWidth = 1;
+    for (const v of ticks) {
+      const x = Math.round(this.X(v)) + 0.5;
+      if (x < L || x > w - R) continue;
+      c.beginPath();
+      c.moveTo(x, top - 3);
+      c.lineTo(x, h - 4);
+      c.stroke();
+      c.fillStyle = '#7f8c99';
+      c.fillText(`${tickLabel(v, ticks)} s`, x, 3);
+    }
+    // Makespan marker.
+    const xm = this.X(m.makespan);
+    if (xm >= L && xm <= w - R) {
+      c.strokeStyle = 'rgba(255,255,255,0.35)';
+      c.setLineDash([2, 3]);
+      c.beginPath();
+      c.moveTo(xm + 0.5, top);
+      c.lineTo(xm + 0.5, h - 4);
+      c.stroke();
+      c.setLineDash([]);
+    }
+    c.save();
+    c.beginPath();
+    c.rect(L, top, w - L - R, h - top);
+    c.clip();
+    // Bars.
+    let count = 0;
+    const bh = rowH - 5;
+    for (const o of m.occupancy) {
+      if (o.end < this.t0 || o.start > this.t1) continue;
+      const x0 = this.X(o.start);
+      const x1 = Math.max(x0 + 1.5, this.X(o.end));
+      const y = top + o.robot * rowH + 2.5;
+      c.fillStyle = m.regions[o.region].color;
+      c.fillRect(x0, y, x1 - x0, bh);
+      if (o.overlap) {
+        c.fillStyle = hatch;
+        for (const [s, e] of o.overlapSegs) {
+          const a = this.X(s);
+          c.fillRect(a, y, Math.max(1.5, this.X(e) - a), bh);
+        }
+        c.strokeStyle = DEADLOCK_COLOR;
+        c.lineWidth = 1.5;
+        c.strokeRect(x0 - 0.5, y - 0.5, x1 - x0 + 1, bh + 1);
+      }
+      count++;
+    }
+    // Gaps between consecutive intervals of different robots on a region.
+    if (this.showGaps) {
+      // A thin connector from the end of the earlier bar to the start of the
+      // later one, labelled with the gap in s where there is room. Overlaps
+      // (negative gaps) are already hatched, so only the minimum gets a label.
+      c.font = '9px system-ui, sans-serif';
+      c.textAlign = 'center';
+      c.textBaseline = 'middle';
+      const placed = [];
+      const sorted = [...m.gaps].sort((p, q) => (p === m.minGap ? -1 : q === m.minGap ? 1 : p.gap - q.gap));
+      for (const g of sorted) {
+        if (g.b.start < this.t0 || g.a.end > this.t1) continue;
+        const isMin = g === m.minGap;
+        if (g.gap < 0 && !isMin) continue;
+        const xa = this.X(g.a.end);
+        const xb = this.X(g.b.start);
+        const ya = top + g.a.robot * rowH + rowH / 2;
+        const yb = top + g.b.robot * rowH + rowH / 2;
+        c.strokeStyle = isMin ? '#ffffff' : m.regions[g.region].color;
+        c.globalAlpha = isMin ? 1 : 0.55;
+        c.lineWidth = isMin ? 1.8 : 1;
+        c.beginPath();
+        c.moveTo(xa, ya);
+        c.lineTo(xb, yb);
+        c.stroke();
+        const text = `${isMin ? 'min ' : ''}${g.gap.toFixed(0)} s`;
+        const tw = c.measureText(text).width + 4;
+        const lx = (xa + xb) / 2;
+        const ly = (ya + yb) / 2;
+        const box = [lx - tw / 2, ly - 6, lx + tw / 2, ly + 6];
+        const free = !placed.some((p) => box[0] < p[2] && p[0] < box[2] && box[1] < p[3] && p[1] < box[3]);
+        if ((Math.abs(xb - xa) > tw || isMin) && free) {
+          placed.push(box);
+          c.globalAlpha = 1;
+          c.fillStyle = 'rgba(20,26,33,0.85)';
+          c.fillRect(box[0], box[1], tw, 12);
+          c.fillStyle = isMin ? '#ffffff' : m.regions[g.region].color;
+          c.fillText(text, lx, ly + 0.5);
+        }
+        c.globalAlpha = 1;
+      }
+    }
+    c.restore();
+    this.barCount = count;
+  }
+
+  /** Blits the bars and draws the current-time line; keeps the line in view when following. */
+  draw(t, follow) {
+    if (!this.model || !this.w) return;
+    if (follow && (t < this.t0 || t > this.t1)) {
+      const span = this.t1 - this.t0;
+      this.setWindow(t - span * 0.1, t + span * 0.9);
+    }
+    const c = this.ctx;
+    c.setTransform(1, 0, 0, 1, 0, 0);
+    c.drawImage(this.layer, 0, 0);
+    const dpr = window.devicePixelRatio || 1;
+    c.setTransform(dpr, 0, 0, dpr, 0, 0);
+    const x = Math.round(this.X(t)) + 0.5;
+    if (x >= this.L - 1 && x <= this.w - this.R + 1) {
+      c.strokeStyle = '#ffffff';
+      c.lineWidth = 1.5;
+      c.beginPath();
+      c.moveTo(x, this.top - 4);
+      c.lineTo(x, this.h - 2);
+      c.stroke();
+      c.fillStyle = '#ffffff';
+      c.beginPath();
+      c.moveTo(x - 4, this.top - 8);
+      c.lineTo(x + 4, this.top - 8);
+      c.lineTo(x, this.top - 3);
+      c.fill();
+    }
+  }
+
+  /** Wheel: zoom around the cursor; shift+wheel: pan. */
+  onWheel(e) {
+    if (!this.model) return;
+    e.preventDefault();
+    const span = this.t1 - this.t0;
+    if (e.shiftKey) this.setWindow(this.t0 + (e.deltaY / 500) * span, this.t1 + (e.deltaY / 500) * span);
+    else this.zoom(Math.exp(e.deltaY * 0.0015), this.T(e.offsetX));
+    this.onChange?.();
+  }
+
+  /** Starts a drag (pan) or a click (seek). */
+  onDown(e) {
+    this.drag = { x: e.offsetX, t0: this.t0, t1: this.t1, moved: false };
+    this.canvas.setPointerCapture?.(e.pointerId);
+  }
+
+  /** Pans while dragging; otherwise shows the bar under the cursor. */
+  onMove(e) {
+    if (!this.model) return;
+    if (this.drag) {
+      const dx = e.offsetX - this.drag.x;
+      if (Math.abs(dx) > 3) this.drag.moved = true;
+      if (this.drag.moved) {
+        const dt = (dx / (this.w - this.L - this.R)) * (this.drag.t1 - this.drag.t0);
+        this.setWindow(this.drag.t0 - dt, this.drag.t1 - dt);
+        this.onChange?.();
+      }
+      return;
+    }
+    const row = Math.floor((e.offsetY - this.top) / this.rowH);
+    const list = this.model.occByRobot[row];
+    const t = this.T(e.offsetX);
+    const tol = (2 / (this.w - this.L - this.R)) * (this.t1 - this.t0);
+    const o = list?.find((b) => b.start - tol <= t && t <= b.end + tol);
+    if (!o) {
+      this.tip.hidden = true;
+      return;
+    }
+    const reg = this.model.regions[o.region];
+    this.tip.textContent = `${this.model.robots[o.robot].id} in ${reg.id}${reg.robots.length ? ` (${reg.robots.join('–')})` : ''}: ${fmt(o.start)}–${fmt(o.end)} s (${fmt(o.end - o.start)} s)${o.overlap ? ' · overlaps another robot' : ''}`;
+    this.tip.hidden = false;
+    this.tip.style.left = `${Math.min(e.offsetX + 12, this.w - 260)}px`;
+    this.tip.style.top = `${e.offsetY + 14}px`;
+  }
+
+  /** Ends a drag; a click without movement seeks to that time. */
+  onUp(e) {
+    const d = this.drag;
+    this.drag = null;
+    if (d && !d.moved && e.offsetX >= this.L) this.onSeek(this.T(e.offsetX));
+  }
+}
+
+/** The tile of the red diagonal hatch that marks overlapping bars. */
+function hatchTile() {
+  const p = document.createElement('canvas');
+  p.width = p.height = 6;
+  const c = p.getContext('2d');
+  c.fillStyle = 'rgba(255,23,68,0.35)';
+  c.fillRect(0, 0, 6, 6);
+  c.strokeStyle = '#ff1744';
+  c.lineWidth = 1.5;
+  c.beginPath();
+  c.moveTo(0, 6);
+  c.lineTo(6, 0);
+  c.stroke();
+  return p;
+}

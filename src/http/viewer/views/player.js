@@ -1,0 +1,505 @@
+// @ts-check
+import { appState } from '../app-state.js';
+import { DEADLOCK_COLOR, DEFAULT_SPEED, FRAME_SAMPLES, IDLE_COLOR, KIND_COLORS, SPEEDS, WAIT_COLOR, WELD_DONE_COLOR, WELD_TODO_COLOR } from '../constants.js';
+import { applyDeadlocks, frameColor, newState, robotStateAt, stateText } from '../model/robot-state.js';
+import { buildModel } from '../model/trace-model.js';
+import { el, fill } from '../util/dom.js';
+import { clamp, fmt, isNum, lowerBound, upperBound } from '../util/num.js';
+import { GanttView } from './gantt.js';
+import { TableView } from './table.js';
+
+/** Records the duration of one animation frame's drawing (ring buffer). */
+function recordFrame(ms) {
+  appState.frameTimes.push(ms);
+  if (appState.frameTimes.length > FRAME_SAMPLES) appState.frameTimes.shift();
+}
+
+/**
+ * Playback of one trace (paper Fig. 6) with its boundary-region Gantt
+ * (Fig. 7): controls, table canvas, side panel with robot states and
+ * legend, and the Gantt below. One requestAnimationFrame loop while playing;
+ * a single frame on demand when paused.
+ */
+export class Player {
+  /** Builds the player's DOM inside host. */
+  constructor(host, { showGaps = false } = {}) {
+    this.model = null;
+    this.time = 0;
+    this.playing = false;
+    this.speed = DEFAULT_SPEED;
+    this.raf = 0;
+    this.lastNow = 0;
+    this.follow = true;
+    this.showGaps = showGaps;
+    this.states = [];
+    this.rowCache = [];
+    this.lastTimeText = '';
+    this.buildDom(host);
+    this.table = new TableView(this.tableCanvas);
+    this.gantt = new GanttView(this.ganttCanvas, this.ganttTip, (t) => this.setTime(t));
+    this.gantt.onChange = () => this.requestDraw();
+    this.tick = this.tick.bind(this);
+    this.resizeObserver = new ResizeObserver(() => this.layout());
+    this.resizeObserver.observe(this.tableWrap);
+    this.resizeObserver.observe(this.ganttWrap);
+    this.onKey = (e) => this.key(e);
+    window.addEventListener('keydown', this.onKey);
+    appState.player = this;
+  }
+
+  /** Creates the controls, canvases, side panel and Gantt section. */
+  buildDom(host) {
+    this.slider = el('input', {
+      id: 'time-slider',
+      type: 'range',
+      min: 0,
+      max: 1,
+      step: 'any',
+      value: 0,
+      'aria-label': 'time',
+      disabled: true,
+    });
+    this.slider.addEventListener('input', () => this.setTime(parseFloat(this.slider.value)));
+    this.playBtn = el(
+      'button',
+      {
+        id: 'play',
+        class: 'primary',
+        title: 'Play / pause (space)',
+        onclick: () => (this.playing ? this.pause() : this.play()),
+        disabled: true,
+      },
+      '▶ Play',
+    );
+    const speedSel = el(
+      'select',
+      { id: 'speed', title: 'playback speed', onchange: (e) => this.setSpeed(Number(e.target.value)) },
+      SPEEDS.map((s) => el('option', { value: s, selected: s === DEFAULT_SPEED }, `${s}×`)),
+    );
+    this.speedSel = speedSel;
+    this.timeText = el('span', { id: 'time-display', class: 'time-display' }, 't = 0.0 s');
+    /** A control button. */
+    const btn = (id, text, title, fn) => el('button', { id, title, onclick: fn }, text);
+    this.controls = el(
+      'div',
+      { class: 'pl-controls' },
+      btn('restart', '◀◀', 'Back to t = 0', () => this.setTime(0)),
+      this.playBtn,
+      speedSel,
+      this.slider,
+      this.timeText,
+      btn('prev-event', '◀ event', 'Previous wait or deadlock', () => this.prevEvent()),
+      btn('next-wait', 'Next wait ▶', 'Jump to the next wait', () => this.nextWait()),
+      btn('next-deadlock', 'Next deadlock ▶', 'Jump to the next deadlock', () => this.nextDeadlock()),
+    );
+
+    this.tableCanvas = el('canvas', { id: 'table-canvas', 'aria-label': 'welding table' });
+    this.tableWrap = el('div', { class: 'pl-table' }, this.tableCanvas);
+    this.info = el('div', { class: 'pl-info' });
+    this.statusBody = el('tbody');
+    /** A checkbox that toggles one layer of the table drawing. */
+    const layerBox = (key, label) =>
+      el(
+        'label',
+        null,
+        el('input', {
+          type: 'checkbox',
+          checked: true,
+          onchange: (e) => {
+            this.table.layers[key] = e.target.checked;
+            this.table.rebuild();
+            this.requestDraw();
+          },
+        }),
+        ` ${label}`,
+      );
+    const legend = el(
+      'div',
+      { class: 'legend' },
+      Object.entries(KIND_COLORS).map(([k, c]) =>
+        el('span', { class: 'chip' }, el('i', { style: { borderColor: c } }), k),
+      ),
+      el('span', { class: 'chip' }, el('i', { style: { borderColor: WAIT_COLOR } }), 'wait'),
+      el('span', { class: 'chip' }, el('i', { style: { borderColor: DEADLOCK_COLOR } }), 'deadlock'),
+      el('span', { class: 'chip' }, el('i', { style: { borderColor: IDLE_COLOR } }), 'idle / parked'),
+      el('span', { class: 'chip' }, el('b', { style: { background: WELD_TODO_COLOR } }), 'weld to do'),
+      el('span', { class: 'chip' }, el('b', { style: { background: WELD_DONE_COLOR } }), 'welded'),
+    );
+    this.side = el(
+      'aside',
+      { class: 'pl-side' },
+      this.info,
+      el(
+        'table',
+        { class: 'robot-states' },
+        el('thead', null, el('tr', null, el('th', null, 'robot'), el('th', null, 'state'), el('th', null, 'weld'))),
+        this.statusBody,
+      ),
+      el('h4', null, 'Frame colour = motion'),
+      legend,
+      el(
+        'div',
+        { class: 'layers' },
+        layerBox('reach', 'reach'),
+        layerBox('regions', 'regions'),
+        layerBox('labels', 'labels'),
+      ),
+    );
+    this.side.title = 'Space: play/pause · ←/→: step · Gantt: click to seek, wheel to zoom, shift+wheel or drag to pan';
+
+    this.ganttCanvas = el('canvas', { id: 'gantt-canvas', 'aria-label': 'boundary-region Gantt chart' });
+    this.ganttTip = el('div', { class: 'tooltip', hidden: true });
+    this.ganttWrap = el('div', { class: 'gantt-wrap' }, this.ganttCanvas, this.ganttTip);
+    this.regionLegend = el('div', { class: 'legend regions' });
+    this.slackText = el('span', { class: 'slack' });
+    this.gapsBox = el('input', {
+      type: 'checkbox',
+      id: 'show-gaps',
+      checked: this.showGaps,
+      onchange: (e) => this.setShowGaps(e.target.checked),
+    });
+    const ganttHead = el(
+      'div',
+      { class: 'gantt-head' },
+      el('strong', null, 'Boundary regions'),
+      this.slackText,
+      el(
+        'label',
+        { title: 'gap between consecutive intervals of different robots on a region, s' },
+        this.gapsBox,
+        ' gaps',
+      ),
+      el(
+        'label',
+        null,
+        el('input', {
+          type: 'checkbox',
+          checked: true,
+          onchange: (e) => {
+            this.follow = e.target.checked;
+          },
+        }),
+        ' follow',
+      ),
+      el(
+        'button',
+        {
+          title: 'zoom in',
+          onclick: () => {
+            this.gantt.zoom(0.5, this.time);
+            this.requestDraw();
+          },
+        },
+        '+',
+      ),
+      el(
+        'button',
+        {
+          title: 'zoom out',
+          onclick: () => {
+            this.gantt.zoom(2, this.time);
+            this.requestDraw();
+          },
+        },
+        '−',
+      ),
+      el(
+        'button',
+        {
+          title: 'whole run',
+          onclick: () => {
+            this.gantt.fit();
+            this.requestDraw();
+          },
+        },
+        'fit',
+      ),
+      this.regionLegend,
+    );
+    this.placeholder = el('div', { class: 'pl-empty' }, 'No trace loaded.');
+    this.root = el(
+      'div',
+      { class: 'player' },
+      this.controls,
+      el('div', { class: 'pl-main' }, this.tableWrap, this.side),
+      el('section', { class: 'pl-gantt' }, ganttHead, this.ganttWrap),
+      this.placeholder,
+    );
+    host.append(this.root);
+  }
+
+  /** Loads a trace (object or JSON text); returns a short summary of it. */
+  load(trace) {
+    const model = buildModel(trace);
+    this.pause();
+    this.model = model;
+    this.states = model.robots.map(() => newState());
+    this.slider.max = String(model.duration);
+    this.slider.disabled = false;
+    this.playBtn.disabled = false;
+    this.root.classList.add('loaded');
+    this.table.setModel(model);
+    this.gantt.setModel(model, this.showGaps);
+    this.buildSide();
+    this.time = 0;
+    this.layout();
+    this.requestDraw();
+    return this.summary();
+  }
+
+  /** A short summary of the loaded trace (used by hooks and loadTrace). */
+  summary() {
+    const m = this.model;
+    if (!m) return null;
+    return {
+      name: m.name,
+      robots: m.robots.length,
+      welds: m.welds.length,
+      motions: m.robots.reduce((n, r) => n + r.n, 0),
+      occupancy: m.occupancy.length,
+      regions: m.regions.length,
+      waits: m.waits.length,
+      deadlocks: m.deadlocks.length,
+      makespan: m.makespan,
+      duration: m.duration,
+    };
+  }
+
+  /** Fills the info block, the robot state rows and the region legend. */
+  buildSide() {
+    const m = this.model;
+    const s = m.summary;
+    this.weldsDoneText = el('span', null, '0');
+    fill(
+      this.info,
+      el('h3', { title: m.name }, m.name),
+      el(
+        'div',
+        { class: 'kv' },
+        el('span', null, 'makespan'),
+        el('b', null, `${fmt(m.makespan)} s`),
+        el('span', null, 'deadlocks'),
+        el('b', null, String(isNum(s.deadlocks) ? s.deadlocks : m.deadlocks.length)),
+        el('span', null, 'objective J'),
+        el('b', null, fmt(s.objective)),
+        el('span', null, 'total wait'),
+        el('b', null, `${fmt(s.total_wait)} s`),
+        el('span', null, 'robots · welds'),
+        el('b', null, `${m.robots.length} · `, this.weldsDoneText, ` / ${m.welds.length} welded`),
+      ),
+    );
+    const rows = [];
+    this.rowCache = m.robots.map((r) => {
+      const chip = el('i', { class: 'dot' });
+      const state = el('td');
+      const weld = el('td');
+      rows.push(el('tr', null, el('td', null, chip, r.id), state, weld));
+      return { chip, state, weld, key: '' };
+    });
+    fill(this.statusBody, rows);
+    fill(
+      this.regionLegend,
+      ...m.regions.map((b) =>
+        el(
+          'span',
+          { class: 'chip', title: b.robots.length ? `${b.id}: ${b.robots.join(' – ')}` : b.id },
+          el('b', { style: { background: b.color } }),
+          b.id,
+        ),
+      ),
+    );
+    this.slackText.textContent =
+      m.slack == null
+        ? 'no region shared in use'
+        : `slack (min gap) ${fmt(m.slack)} s · ${m.occupancy.length} intervals`;
+  }
+
+  /** Toggles the gap connectors on the Gantt. */
+  setShowGaps(on) {
+    this.showGaps = on;
+    this.gapsBox.checked = on;
+    this.gantt.showGaps = on;
+    this.gantt.rebuild();
+    this.requestDraw();
+  }
+
+  /** Re-measures the containers and resizes the canvases. */
+  layout() {
+    if (!this.model) return;
+    const tw = this.tableWrap.clientWidth;
+    const th = this.tableWrap.clientHeight;
+    if (tw > 0 && th > 0) this.table.resize(tw, th);
+    const gw = this.ganttWrap.clientWidth;
+    if (gw > 0) this.gantt.resize(gw);
+    this.requestDraw();
+  }
+
+  /** Sets the playback time (clamped to the run) and redraws. */
+  setTime(t) {
+    if (!this.model || !isNum(+t)) return;
+    this.time = clamp(+t, 0, this.model.duration);
+    this.requestDraw();
+  }
+
+  /** Starts playback (from 0 when at the end). */
+  play() {
+    if (!this.model) return;
+    if (this.time >= this.model.duration) this.time = 0;
+    this.playing = true;
+    this.lastNow = performance.now();
+    this.playBtn.textContent = '❚❚ Pause';
+    this.requestDraw();
+  }
+
+  /** Stops playback. */
+  pause() {
+    this.playing = false;
+    this.playBtn.textContent = '▶ Play';
+  }
+
+  /** Sets the speed factor (simulated seconds per real second). */
+  setSpeed(x) {
+    if (isNum(x) && x > 0) {
+      this.speed = x;
+      if (![...this.speedSel.options].some((o) => Number(o.value) === x))
+        this.speedSel.append(el('option', { value: x }, `${x}×`));
+      this.speedSel.value = String(x);
+    }
+  }
+
+  /**
+   * Jumps just past the start of the next event (sorted start times) whose
+   * jump target lies after the current time, so an event starting right now
+   * (e.g. at t = 0) is not skipped, and pressing again moves on.
+   */
+  jumpTo(starts, eps) {
+    const t = this.time;
+    for (let i = lowerBound(starts, t - 0.01); i < starts.length; i++) {
+      const target = starts[i] + eps(i);
+      if (target > t + 1e-9) {
+        this.setTime(target);
+        return starts[i];
+      }
+    }
+    return null;
+  }
+
+  /** Jumps to the next wait; returns its start time, or null. */
+  nextWait() {
+    const m = this.model;
+    return m ? this.jumpTo(m.waitStarts, (i) => Math.min(1e-3, (m.waits[i].end - m.waits[i].start) / 2)) : null;
+  }
+
+  /** Jumps to the next deadlock; returns its time, or null. */
+  nextDeadlock() {
+    const m = this.model;
+    return m ? this.jumpTo(m.deadlockTimes, () => 1e-3) : null;
+  }
+
+  /** Jumps back to the previous wait or deadlock. */
+  prevEvent() {
+    const m = this.model;
+    if (!m) return;
+    const t = this.time - 0.01;
+    const wi = lowerBound(m.waitStarts, t) - 1;
+    const di = lowerBound(m.deadlockTimes, t) - 1;
+    const best = Math.max(wi >= 0 ? m.waits[wi].start : -1, di >= 0 ? m.deadlocks[di].time : -1);
+    this.setTime(best >= 0 ? best + 1e-3 : 0);
+  }
+
+  /** Keyboard: space toggles play, arrows step by 0.5 % of the run. */
+  key(e) {
+    if (!this.model || e.target.closest?.('input:not([type=range]), select, textarea, dialog')) return;
+    if (e.key === ' ') {
+      e.preventDefault();
+      if (this.playing) this.pause();
+      else this.play();
+    } else if (e.key === 'ArrowRight' || e.key === 'ArrowLeft') {
+      if (e.target === this.slider) return;
+      e.preventDefault();
+      this.setTime(this.time + (e.key === 'ArrowRight' ? 1 : -1) * this.model.duration * 0.005);
+    }
+  }
+
+  /** Schedules one animation frame (no-op when one is pending). */
+  requestDraw() {
+    if (!this.raf && !this.disposed) this.raf = requestAnimationFrame(this.tick);
+  }
+
+  /** One animation frame: advance time when playing, draw, record the frame time. */
+  tick(now) {
+    this.raf = 0;
+    if (this.disposed || !this.model) return;
+    const t0 = performance.now();
+    if (this.playing) {
+      const dt = Math.min(0.25, Math.max(0, (now - this.lastNow) / 1000));
+      this.lastNow = now;
+      this.time += dt * this.speed;
+      if (this.time >= this.model.duration) {
+        this.time = this.model.duration;
+        this.pause();
+      }
+    }
+    this.draw();
+    recordFrame(performance.now() - t0);
+    if (this.playing) this.requestDraw();
+  }
+
+  /** Computes the robot states at the current time and draws table, Gantt and panel. */
+  draw() {
+    const m = this.model;
+    const t = this.time;
+    for (let i = 0; i < m.robots.length; i++) robotStateAt(m.robots[i], t, this.states[i]);
+    applyDeadlocks(m, t, this.states);
+    this.table.draw(t, this.states);
+    this.gantt.draw(t, this.follow);
+    this.updateDom(t);
+  }
+
+  /** Updates slider, time text and the robot state rows (only what changed). */
+  updateDom(t) {
+    if (Math.abs(parseFloat(this.slider.value) - t) > 1e-9) this.slider.value = String(t);
+    const text = `t = ${t.toFixed(1)} s / ${this.model.duration.toFixed(1)} s`;
+    if (text !== this.lastTimeText) {
+      this.timeText.textContent = text;
+      this.lastTimeText = text;
+      this.weldsDoneText.textContent = String(upperBound(this.model.weldSegEnds, t));
+    }
+    for (let i = 0; i < this.states.length; i++) {
+      const s = this.states[i];
+      const r = this.model.robots[i];
+      const weld = s.motion >= 0 && r.motions[s.motion].weld != null ? String(r.motions[s.motion].weld) : '';
+      const st = stateText(s);
+      const key = `${st}|${weld}`;
+      const row = this.rowCache[i];
+      if (row.key === key) continue;
+      row.key = key;
+      row.chip.style.borderColor = frameColor(s);
+      row.state.textContent = st;
+      row.state.className = s.deadlock ? 'st-deadlock' : s.phase === 'wait' ? 'st-wait' : '';
+      row.weld.textContent = weld;
+    }
+  }
+
+  /** The robot positions at the current time, {id: [x, y]}. */
+  positions() {
+    const out = {};
+    if (!this.model) return out;
+    const s = newState();
+    for (const r of this.model.robots) {
+      robotStateAt(r, this.time, s);
+      out[r.id] = [s.x, s.y];
+    }
+    return out;
+  }
+
+  /** Stops the loop and detaches listeners. */
+  dispose() {
+    this.disposed = true;
+    this.pause();
+    if (this.raf) cancelAnimationFrame(this.raf);
+    this.resizeObserver.disconnect();
+    window.removeEventListener('keydown', this.onKey);
+    if (appState.player === this) appState.player = null;
+  }
+}

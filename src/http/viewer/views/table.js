@@ -1,0 +1,413 @@
+// @ts-check
+import { DEADLOCK_COLOR, WAIT_COLOR, WELD_ACTIVE_COLOR, WELD_DONE_COLOR, WELD_TODO_COLOR } from '../constants.js';
+import { frameColor } from '../model/robot-state.js';
+import { fitCanvas } from '../util/dom.js';
+import { clamp, fmt, int, niceTicks, pt, tickLabel, upperBound } from '../util/num.js';
+
+/**
+ * Draws the table to scale: a static layer (table, reach, regions,
+ * workpieces, welds to do) rendered once per size, a "done" layer (static +
+ * finished welds) rebuilt only when the number of finished welds changes,
+ * and per frame the active regions, welds in progress, robots and labels.
+ */
+export class TableView {
+  /** Binds the view to its visible canvas. */
+  constructor(canvas) {
+    this.canvas = canvas;
+    this.ctx = canvas.getContext('2d');
+    this.staticLayer = document.createElement('canvas');
+    this.doneLayer = document.createElement('canvas');
+    this.doneCount = -1;
+    this.drawn = false;
+    this.model = null;
+    this.layers = { reach: true, regions: true, labels: true };
+    this.w = 0;
+    this.h = 0;
+  }
+
+  /** Sets the trace to draw; the layers are rebuilt on the next resize/draw. */
+  setModel(model) {
+    this.model = model;
+    this.regionCounts = new Int32Array(model.regions.length);
+    this.drawn = false;
+    this.rebuild();
+  }
+
+  /** Resizes to w×h CSS pixels and rebuilds the cached layers. */
+  resize(w, h) {
+    w = Math.max(50, Math.floor(w));
+    h = Math.max(50, Math.floor(h));
+    if (w === this.w && h === this.h) return;
+    this.w = w;
+    this.h = h;
+    this.dpr = window.devicePixelRatio || 1;
+    fitCanvas(this.canvas, w, h);
+    this.rebuild();
+  }
+
+  /** World → screen transform for the current size, then the static layer. */
+  rebuild() {
+    const m = this.model;
+    if (!m || !this.w) return;
+    // Room for the mm tick labels left and below, the title above.
+    const pl = 40;
+    const pr = 14;
+    const pt = 22;
+    const pb = 22;
+    this.s = Math.min((this.w - pl - pr) / m.W, (this.h - pt - pb) / m.H);
+    this.ox = pl + (this.w - pl - pr - m.W * this.s) / 2;
+    this.oy = pt + (this.h - pt - pb - m.H * this.s) / 2;
+    this.sq = clamp(360 * this.s, 12, 24);
+    for (const c of [this.staticLayer, this.doneLayer]) {
+      c.width = this.canvas.width;
+      c.height = this.canvas.height;
+    }
+    this.drawStatic();
+    this.doneCount = -1;
+  }
+
+  /** Screen x of world x. */
+  X(x) {
+    return this.ox + x * this.s;
+  }
+
+  /** Screen y of world y (y grows upwards on the table). */
+  Y(y) {
+    return this.oy + (this.model.H - y) * this.s;
+  }
+
+  /** Renders the static layer: table, grid, reach, regions, workpieces, welds to do. */
+  drawStatic() {
+    const m = this.model;
+    const c = this.staticLayer.getContext('2d');
+    c.setTransform(this.dpr, 0, 0, this.dpr, 0, 0);
+    c.clearRect(0, 0, this.w, this.h);
+    const x0 = this.X(0);
+    const y0 = this.Y(m.H);
+    const tw = m.W * this.s;
+    const th = m.H * this.s;
+    c.fillStyle = '#1a222b';
+    c.fillRect(x0, y0, tw, th);
+    // Grid and mm ticks.
+    c.font = '10px system-ui, sans-serif';
+    c.fillStyle = '#7f8c99';
+    c.strokeStyle = 'rgba(255,255,255,0.05)';
+    c.lineWidth = 1;
+    const xt = niceTicks(0, m.W, Math.max(2, tw / 90));
+    const yt = niceTicks(0, m.H, Math.max(2, th / 60));
+    c.textAlign = 'center';
+    c.textBaseline = 'top';
+    for (const v of xt) {
+      const x = Math.round(this.X(v)) + 0.5;
+      c.beginPath();
+      c.moveTo(x, y0);
+      c.lineTo(x, y0 + th);
+      c.stroke();
+      c.fillText(tickLabel(v, xt), x, y0 + th + 3);
+    }
+    c.textAlign = 'right';
+    c.textBaseline = 'middle';
+    for (const v of yt) {
+      const y = Math.round(this.Y(v)) + 0.5;
+      c.beginPath();
+      c.moveTo(x0, y);
+      c.lineTo(x0 + tw, y);
+      c.stroke();
+      c.fillText(tickLabel(v, yt), x0 - 3, y);
+    }
+    c.textAlign = 'left';
+    c.textBaseline = 'bottom';
+    c.fillText(`${m.name} — ${int(m.W)} × ${int(m.H)} mm`, x0, y0 - 4);
+    c.strokeStyle = '#90a4ae';
+    c.lineWidth = 1.5;
+    c.strokeRect(x0, y0, tw, th);
+
+    // Reach rectangles (faint, dashed).
+    if (this.layers.reach) {
+      c.setLineDash([4, 4]);
+      c.strokeStyle = 'rgba(255,255,255,0.16)';
+      c.lineWidth = 1;
+      for (const r of m.robots) {
+        if (!r.reachMin || !r.reachMax) continue;
+        c.strokeRect(
+          this.X(r.reachMin[0]) + 0.5,
+          this.Y(r.reachMax[1]) + 0.5,
+          (r.reachMax[0] - r.reachMin[0]) * this.s,
+          (r.reachMax[1] - r.reachMin[1]) * this.s,
+        );
+      }
+      c.setLineDash([]);
+    }
+    // Boundary regions (faint fill in the Gantt colour).
+    if (this.layers.regions) {
+      c.font = '9px system-ui, sans-serif';
+      c.textAlign = 'center';
+      c.textBaseline = 'middle';
+      for (const b of m.regions) {
+        if (!b.min || !b.max) continue;
+        const rx = this.X(b.min[0]);
+        const ry = this.Y(b.max[1]);
+        const rw = (b.max[0] - b.min[0]) * this.s;
+        const rh = (b.max[1] - b.min[1]) * this.s;
+        c.globalAlpha = 0.07;
+        c.fillStyle = b.color;
+        c.fillRect(rx, ry, rw, rh);
+        c.globalAlpha = 0.3;
+        c.strokeStyle = b.color;
+        c.strokeRect(rx + 0.5, ry + 0.5, rw, rh);
+        c.globalAlpha = 0.55;
+        if (this.layers.labels && rw > 14 && rh > 10) {
+          c.fillStyle = b.color;
+          c.fillText(b.id, rx + rw / 2, ry + rh / 2);
+        }
+        c.globalAlpha = 1;
+      }
+    }
+    // Workpieces.
+    c.font = '10px system-ui, sans-serif';
+    c.textAlign = 'left';
+    c.textBaseline = 'top';
+    for (const w of m.workpieces) {
+      if (!w.min || !w.max) continue;
+      const rx = this.X(w.min[0]);
+      const ry = this.Y(w.max[1]);
+      const rw = Math.max(1, (w.max[0] - w.min[0]) * this.s);
+      const rh = Math.max(1, (w.max[1] - w.min[1]) * this.s);
+      c.fillStyle = 'rgba(84,110,122,0.22)';
+      c.fillRect(rx, ry, rw, rh);
+      c.strokeStyle = '#8fa4b3';
+      c.lineWidth = 1.2;
+      c.strokeRect(rx, ry, rw, rh);
+      if (this.layers.labels) {
+        c.fillStyle = '#b0bec5';
+        // Inside the top-left corner, or above a workpiece too thin for it.
+        c.fillText(w.id, rx + 3, rh > 16 && rw > 20 ? ry + 2 : ry - 13);
+      }
+    }
+    // Welds to do, with a direction arrow; home positions.
+    for (const w of m.welds) this.drawWeld(c, w, WELD_TODO_COLOR, 1.6);
+    c.fillStyle = 'rgba(255,255,255,0.35)';
+    for (const r of m.robots) {
+      c.beginPath();
+      c.arc(this.X(r.home[0]), this.Y(r.home[1]), 2, 0, Math.PI * 2);
+      c.fill();
+    }
+  }
+
+  /** Draws one weld line (or a spot weld) with its direction arrow. */
+  drawWeld(c, w, color, width) {
+    const x1 = this.X(w.sx);
+    const y1 = this.Y(w.sy);
+    const x2 = this.X(w.ex);
+    const y2 = this.Y(w.ey);
+    c.strokeStyle = color;
+    c.fillStyle = color;
+    c.lineWidth = width;
+    const len = Math.hypot(x2 - x1, y2 - y1);
+    if (len < 1) {
+      c.beginPath();
+      c.arc(x1, y1, 2.5, 0, Math.PI * 2);
+      c.fill();
+      return;
+    }
+    c.beginPath();
+    c.moveTo(x1, y1);
+    c.lineTo(x2, y2);
+    c.stroke();
+    if (len >= 10) {
+      // Arrow head at the middle, pointing along the weld direction.
+      const ux = (x2 - x1) / len;
+      const uy = (y2 - y1) / len;
+      const mx = (x1 + x2) / 2 + ux * 3;
+      const my = (y1 + y2) / 2 + uy * 3;
+      const a = 4.5;
+      c.beginPath();
+      c.moveTo(mx, my);
+      c.lineTo(mx - ux * a * 1.6 - uy * a, my - uy * a * 1.6 + ux * a);
+      c.lineTo(mx - ux * a * 1.6 + uy * a, my - uy * a * 1.6 - ux * a);
+      c.closePath();
+      c.fill();
+    }
+  }
+
+  /** Rebuilds the done layer when the number of finished weld segments changed. */
+  ensureDone(count) {
+    if (count === this.doneCount) return;
+    const m = this.model;
+    const c = this.doneLayer.getContext('2d');
+    c.setTransform(1, 0, 0, 1, 0, 0);
+    c.clearRect(0, 0, this.doneLayer.width, this.doneLayer.height);
+    c.drawImage(this.staticLayer, 0, 0);
+    c.setTransform(this.dpr, 0, 0, this.dpr, 0, 0);
+    for (let i = 0; i < count; i++) {
+      const seg = m.weldSegs[i];
+      this.drawWeld(c, { sx: seg.fx, sy: seg.fy, ex: seg.tx, ey: seg.ty }, WELD_DONE_COLOR, 3);
+    }
+    this.doneCount = count;
+  }
+
+  /** Draws one frame at time t from the robot states. */
+  draw(t, states) {
+    const m = this.model;
+    if (!m || !this.w) return;
+    const c = this.ctx;
+    this.ensureDone(upperBound(m.weldSegEnds, t));
+    c.setTransform(1, 0, 0, 1, 0, 0);
+    c.clearRect(0, 0, this.canvas.width, this.canvas.height);
+    c.drawImage(this.doneLayer, 0, 0);
+    c.setTransform(this.dpr, 0, 0, this.dpr, 0, 0);
+
+    // Boundary regions in use now: region colour, red when two robots are in it.
+    if (this.layers.regions && m.regions.length) {
+      const counts = this.regionCounts;
+      counts.fill(0);
+      for (const o of m.occupancy) if (o.start <= t && t <= o.end) counts[o.region]++;
+      for (let i = 0; i < counts.length; i++) {
+        const b = m.regions[i];
+        if (!counts[i] || !b.min || !b.max) continue;
+        const rx = this.X(b.min[0]);
+        const ry = this.Y(b.max[1]);
+        const rw = (b.max[0] - b.min[0]) * this.s;
+        const rh = (b.max[1] - b.min[1]) * this.s;
+        c.globalAlpha = counts[i] > 1 ? 0.3 : 0.16;
+        c.fillStyle = counts[i] > 1 ? DEADLOCK_COLOR : b.color;
+        c.fillRect(rx, ry, rw, rh);
+        c.globalAlpha = 1;
+        if (counts[i] > 1) {
+          c.strokeStyle = DEADLOCK_COLOR;
+          c.lineWidth = 1.5;
+          c.strokeRect(rx, ry, rw, rh);
+        }
+      }
+    }
+
+    // Welds in progress: the welded part so far.
+    c.lineCap = 'round';
+    for (let ri = 0; ri < states.length; ri++) {
+      const s = states[ri];
+      if (s.phase !== 'move' || s.kind !== 'weld') continue;
+      const r = m.robots[ri];
+      c.strokeStyle = WELD_ACTIVE_COLOR;
+      c.lineWidth = 3.5;
+      c.beginPath();
+      c.moveTo(this.X(r.fx[s.motion]), this.Y(r.fy[s.motion]));
+      c.lineTo(this.X(s.x), this.Y(s.y));
+      c.stroke();
+    }
+    c.lineCap = 'butt';
+
+    // Robots: body square (offset beside the weld while the torch is down), torch, frame.
+    const sq = this.sq;
+    const labels = [];
+    if (!this.boxes || this.boxes.length !== states.length * 4) this.boxes = new Float32Array(states.length * 4);
+    const boxes = this.boxes;
+    c.font = `${sq >= 16 ? 10 : 9}px system-ui, sans-serif`;
+    c.textAlign = 'center';
+    c.textBaseline = 'middle';
+    for (let ri = 0; ri < states.length; ri++) {
+      const s = states[ri];
+      const r = m.robots[ri];
+      const px = this.X(s.x);
+      const py = this.Y(s.y);
+      let bx = px;
+      let by = py;
+      if (s.torch > 0 && s.motion >= 0) {
+        const off = sq * 1.05 * s.torch;
+        bx = px + r.nx[s.motion] * off;
+        by = py - r.ny[s.motion] * off;
+        // Torch: a bar from the body to the weld point, with the arc while welding.
+        c.strokeStyle = '#fff59d';
+        c.lineWidth = 2.5;
+        c.beginPath();
+        c.moveTo(bx, by);
+        c.lineTo(px, py);
+        c.stroke();
+        if (s.phase === 'move' && s.kind === 'weld') {
+          c.fillStyle = 'rgba(255,255,200,0.35)';
+          c.beginPath();
+          c.arc(px, py, 6, 0, Math.PI * 2);
+          c.fill();
+          c.fillStyle = '#ffffff';
+          c.beginPath();
+          c.arc(px, py, 2.5, 0, Math.PI * 2);
+          c.fill();
+        }
+      }
+      const color = frameColor(s);
+      const h = sq / 2;
+      c.fillStyle = 'rgba(38,50,56,0.92)';
+      c.fillRect(bx - h, by - h, sq, sq);
+      c.strokeStyle = color;
+      c.lineWidth = s.deadlock || s.phase === 'wait' || s.partnerOf ? 3.5 : 2.5;
+      if (s.partnerOf) c.setLineDash([3, 2]);
+      c.strokeRect(bx - h, by - h, sq, sq);
+      c.setLineDash([]);
+      c.fillStyle = '#eceff1';
+      c.fillText(r.id, bx, by + 0.5);
+      boxes[ri * 4] = bx - h;
+      boxes[ri * 4 + 1] = by - h;
+      boxes[ri * 4 + 2] = bx + h;
+      boxes[ri * 4 + 3] = by + h;
+      if (s.deadlock)
+        labels.push({
+          ri,
+          x: bx,
+          y: by,
+          color: DEADLOCK_COLOR,
+          text: `DEADLOCK ${fmt(s.deadlock.time)} s · ${s.deadlock.involved.join(', ')}`,
+        });
+      else if (s.phase === 'wait')
+        labels.push({
+          ri,
+          x: bx,
+          y: by,
+          color: WAIT_COLOR,
+          text: `wait ${fmt(s.wait.since)}–${fmt(s.wait.until)} s · ${s.wait.partners.join(', ')}`,
+        });
+    }
+    this.drawLabels(c, labels, boxes, sq / 2);
+    this.drawn = true;
+  }
+
+  /**
+   * Draws the wait/deadlock labels next to their robots, trying above, below,
+   * right and left so that a label covers no robot and no other label.
+   */
+  drawLabels(c, labels, boxes, h) {
+    if (!labels.length) return;
+    c.font = '10px system-ui, sans-serif';
+    c.textBaseline = 'middle';
+    c.textAlign = 'left';
+    const placed = [];
+    const nb = boxes.length / 4;
+    /** True when the rectangle overlaps a robot (other than ri) or a placed label. */
+    const hits = (x0, y0, x1, y1, ri) => {
+      for (let k = 0; k < nb; k++) {
+        if (k === ri) continue;
+        if (x0 < boxes[k * 4 + 2] && boxes[k * 4] < x1 && y0 < boxes[k * 4 + 3] && boxes[k * 4 + 1] < y1) return true;
+      }
+      return placed.some((p) => x0 < p[2] && p[0] < x1 && y0 < p[3] && p[1] < y1);
+    };
+    for (const l of labels) {
+      const tw = c.measureText(l.text).width + 8;
+      const lh = 14;
+      const cands = [
+        [l.x - tw / 2, l.y - h - 3 - lh],
+        [l.x - tw / 2, l.y + h + 3],
+        [l.x + h + 4, l.y - lh / 2],
+        [l.x - h - 4 - tw, l.y - lh / 2],
+        [l.x - tw / 2, l.y - h - 6 - 2 * lh],
+        [l.x - tw / 2, l.y + h + 6 + lh],
+      ].map(([x, y]) => [clamp(x, 2, this.w - tw - 2), clamp(y, 2, this.h - lh - 2)]);
+      const [x, y] = cands.find(([cx, cy]) => !hits(cx, cy, cx + tw, cy + lh, l.ri)) || cands[0];
+      placed.push([x, y, x + tw, y + lh]);
+      c.fillStyle = 'rgba(0,0,0,0.8)';
+      c.fillRect(x, y, tw, lh);
+      c.strokeStyle = l.color;
+      c.lineWidth = 1;
+      c.strokeRect(x + 0.5, y + 0.5, tw - 1, lh - 1);
+      c.fillStyle = l.color;
+      c.fillText(l.text, x + 4, y + lh / 2 + 0.5);
+    }
+  }
+}
