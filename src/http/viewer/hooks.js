@@ -15,7 +15,7 @@ function hookLoadTrace(trace) {
   return s;
 }
 
-window.weldpathViewer = {
+/** @type {any} */ (window).weldpathViewer = {
   /** The playback time, s. */
   currentTime: () => (appState.player ? appState.player.time : 0),
   /** The run's duration (makespan), s. */

@@ -30,8 +30,8 @@ export function route() {
         return p;
       }
     });
-  for (const a of document.querySelectorAll('[data-nav]'))
-    a.classList.toggle('active', a.dataset.nav === (parts[0] || 'jobs'));
+  for (const a of document.querySelectorAll('a[data-nav]'))
+    a.classList.toggle('active', a.getAttribute('data-nav') === (parts[0] || 'jobs'));
   if (parts[0] === 'jobs' && parts.length === 1) appState.page = jobsPage(app);
   else if (parts[0] === 'jobs' && parts.length === 2) appState.page = jobPage(app, parts[1]);
   else if (parts[0] === 'jobs' && parts.length === 3 && parts[2] === 'play')

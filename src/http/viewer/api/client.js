@@ -38,13 +38,24 @@ export async function problemOf(res) {
  * Calls the API on this origin with the bearer token. On 401 it asks for the
  * token (one dialog shared by all callers) and retries. `raw` returns the
  * Response itself (for streams); otherwise the parsed JSON body.
+ *
+ * @typedef {object} ApiOptions
+ * @property {string} [method] HTTP method, GET by default
+ * @property {unknown} [body] a JSON value, or a string sent as is
+ * @property {Record<string, string>} [headers] extra request headers
+ * @property {boolean} [raw] return the Response itself
+ * @property {AbortSignal} [signal] aborts the request
+ *
+ * @param {string} path
+ * @param {ApiOptions} [options]
+ * @returns {Promise<any>}
  */
 export async function api(path, { method = 'GET', body, headers = {}, raw = false, signal } = {}) {
   for (let attempt = 0; attempt < 4; attempt++) {
     const h = new Headers(headers);
     if (appState.token) h.set('Authorization', `Bearer ${appState.token}`);
-    let payload = body;
-    if (body != null && typeof body !== 'string') payload = JSON.stringify(body);
+    /** @type {string | undefined} */
+    const payload = body == null ? undefined : typeof body === 'string' ? body : JSON.stringify(body);
     if (payload != null && !h.has('Content-Type')) h.set('Content-Type', 'application/json');
     if (!h.has('Accept')) h.set('Accept', 'application/json, application/problem+json');
     const res = await fetch(path, { method, headers: h, body: payload, signal });

@@ -1,7 +1,15 @@
 // @ts-check
 import { niceTicks, tickLabel } from '../util/num.js';
 
-/** Axes frame for a chart: returns the plot rectangle after drawing ticks and labels. */
+/**
+ * Axes frame for a chart: returns the plot rectangle after drawing ticks and labels.
+ *
+ * @param {CanvasRenderingContext2D} c
+ * @param {number} w
+ * @param {number} h
+ * @param {{x0: number, x1: number, y0: number, y1: number, xLabel?: string, yLabel?: string,
+ *   yTransform?: (v: number) => number, margin?: {l: number, r: number, t: number, b: number}}} axes
+ */
 export function drawAxes(c, w, h, { x0, x1, y0, y1, xLabel, yLabel, yTransform, margin = { l: 58, r: 12, t: 12, b: 30 } }) {
   const L = margin.l;
   const T = margin.t;

@@ -244,8 +244,8 @@ export function jobsPage(app) {
       return;
     }
     const parameters = {};
-    for (const k of ['population', 'generations']) if (fd.get(k)) parameters[k] = parseInt(fd.get(k), 10);
-    if (fd.get('time_limit_s')) parameters.time_limit_s = parseFloat(fd.get('time_limit_s'));
+    for (const k of ['population', 'generations']) if (fd.get(k)) parameters[k] = parseInt(String(fd.get(k)), 10);
+    if (fd.get('time_limit_s')) parameters.time_limit_s = parseFloat(String(fd.get('time_limit_s')));
     for (const k of ['strategy', 'objective']) if (fd.get(k)) parameters[k] = fd.get(k);
     const seed = String(fd.get('seed') || '').trim();
     if (seed && !/^\d+$/.test(seed)) {

@@ -30,6 +30,8 @@ export class GanttView {
     this.top = 20;
     this.rowH = 17;
     this.drag = null;
+    /** @type {(() => void) | null} called after a zoom or pan */
+    this.onChange = null;
     canvas.addEventListener('wheel', (e) => this.onWheel(e), { passive: false });
     canvas.addEventListener('pointerdown', (e) => this.onDown(e));
     canvas.addEventListener('pointermove', (e) => this.onMove(e));
