@@ -2,6 +2,7 @@
 //! (Perfetto, chrome://tracing) and CSV. All are regenerated
 //! deterministically from a layout and a plan.
 
+pub mod analysis;
 pub mod chrome;
 pub mod csv;
 pub mod viewer;
@@ -157,7 +158,19 @@ mod tests {
         assert_eq!(serde_json::to_string(&parsed).unwrap(), text);
         assert_eq!(parsed.format, viewer::FORMAT);
         let v: Value = serde_json::from_str(&text).unwrap();
-        for key in ["cell", "boundary_regions", "occupancy", "summary", "motions", "deadlocks"] {
+        for key in [
+            "cell",
+            "boundary_regions",
+            "occupancy",
+            "events",
+            "gaps",
+            "overlaps",
+            "slack",
+            "robots",
+            "summary",
+            "motions",
+            "deadlocks",
+        ] {
             assert!(v.get(key).is_some(), "missing {key}");
         }
         // Count region entries independently by sampling each robot's position.

@@ -1,8 +1,9 @@
 //! The native JSON trace: the simulator's trace plus everything a viewer
-//! needs to draw the cell.
+//! needs to draw the cell and judge the schedule.
 
 use serde::{Deserialize, Serialize};
 
+use super::analysis::TraceAnalysis;
 use crate::domain::boundary::{BoundaryRegion, Occupancy, boundary_regions, occupancy};
 use crate::domain::geometry::Vec2;
 use crate::domain::layout::Layout;
@@ -11,8 +12,9 @@ use crate::domain::trace::Trace;
 
 /// Identifies the format in the file.
 pub const FORMAT: &str = "weldpath-trace";
-/// The format's version.
-pub const VERSION: u32 = 1;
+/// The format's version. 2 added the analysis: `events`, `gaps`,
+/// `overlaps`, `slack` and `robots`.
+pub const VERSION: u32 = 2;
 
 /// The table's extent.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -104,6 +106,9 @@ pub struct ViewerTrace {
     pub boundary_regions: Vec<BoundaryRegion>,
     /// Occupancy intervals per region and robot.
     pub occupancy: Vec<Occupancy>,
+    /// Events, region gaps and overlaps, slack, per-robot figures.
+    #[serde(flatten)]
+    pub analysis: TraceAnalysis,
     /// The simulator's trace: summary, motions and deadlocks.
     #[serde(flatten)]
     pub trace: Trace,
@@ -176,12 +181,14 @@ impl ViewerTrace {
     pub fn new(layout: &Layout, plan: &Plan, trace: Trace) -> ViewerTrace {
         let regions = boundary_regions(layout);
         let occupancy = occupancy(layout, &regions, &trace);
+        let analysis = TraceAnalysis::new(layout, &regions, &occupancy, &trace);
         ViewerTrace {
             format: FORMAT.to_string(),
             version: VERSION,
             cell: CellView::new(layout, plan),
             boundary_regions: regions,
             occupancy,
+            analysis,
             trace,
         }
     }

@@ -56,8 +56,12 @@ pub static ASSETS: &[Asset] = assets![
     "util/dom.js" => JS,
     "util/num.js" => JS,
     "util/sleep.js" => JS,
+    "views/events.js" => JS,
     "views/gantt.js" => JS,
+    "views/help.js" => JS,
     "views/player.js" => JS,
+    "views/quality.js" => JS,
+    "views/robot-panel.js" => JS,
     "views/table.js" => JS,
     "views/widgets.js" => JS,
 ];

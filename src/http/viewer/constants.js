@@ -38,3 +38,14 @@ export const POLL_MS = 2000;
 export const TERMINAL = new Set(['succeeded', 'failed', 'cancelled']);
 
 export const TOKEN_KEY = 'weldpath.apiToken';
+/** The version of the weldpath-trace format the viewer reads. */
+export const TRACE_VERSION = 2;
+/**
+ * The event kinds of a trace's `events` list the viewer shows. Interlock
+ * waits of the drift playback will be one more kind.
+ */
+export const EVENT_KINDS = ['wait', 'deadlock'];
+/** Colour of two robots in one region at once: not the deadlock red. */
+export const OVERLAP_COLOR = '#e040fb';
+/** Colour of the bottleneck robot's marks. */
+export const BOTTLENECK_COLOR = '#ffd740';

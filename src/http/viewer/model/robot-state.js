@@ -76,7 +76,7 @@ export function applyDeadlocks(model, t, states) {
     if (d.time > t) break;
     if (t > d.until) continue;
     states[d.robot].deadlock = d;
-    for (const p of d.involved) {
+    for (const p of d.partners) {
       const pi = model.robotIndex.get(p);
       if (pi != null && !states[pi].deadlock) states[pi].partnerOf = d;
     }
@@ -93,7 +93,7 @@ export function frameColor(s) {
 
 /** A short human text for a robot state (status panel). */
 export function stateText(s) {
-  if (s.deadlock) return `deadlock with ${s.deadlock.involved.join(', ') || '?'}`;
+  if (s.deadlock) return `deadlock with ${s.deadlock.partners.join(', ') || '?'}`;
   if (s.phase === 'wait') return `waits for ${s.wait.partners.join(', ') || '?'}`;
   if (s.phase === 'move') return s.kind;
   if (s.phase === 'done') return 'finished';

@@ -1,9 +1,33 @@
 // @ts-check
-import { arr, numOr, obj, pt, upperBound } from '../util/num.js';
+import { EVENT_KINDS, TRACE_VERSION } from '../constants.js';
+import { arr, isNum, numOr, obj, pt } from '../util/num.js';
 
-/** A distinct colour for the i-th boundary region (golden-angle hues). */
+/**
+ * Region colours: twelve distinct hues with no red, orange or magenta, which
+ * mean deadlock, wait and overlap.
+ */
+const REGION_PALETTE = [
+  '#4e9be6',
+  '#59a14f',
+  '#edc948',
+  '#76b7b2',
+  '#b07aa1',
+  '#9c755f',
+  '#a0cbe8',
+  '#8cd17d',
+  '#b6992d',
+  '#499894',
+  '#d4a6c8',
+  '#bab0ac',
+];
+
+/**
+ * The colour of the i-th boundary region.
+ *
+ * @param {number} i
+ */
 function regionColor(i) {
-  return `hsl(${(i * 137.508 + 200) % 360}, 72%, 60%)`;
+  return REGION_PALETTE[i % REGION_PALETTE.length];
 }
 
 /**
@@ -20,6 +44,12 @@ export function buildModel(input) {
   if (trace.format != null && trace.format !== 'weldpath-trace')
     throw new Error(`Unknown trace format "${trace.format}" (expected "weldpath-trace").`);
   if (!Array.isArray(trace.motions)) throw new Error('The trace has no "motions" list; is it a weldpath json trace?');
+  if (trace.version !== TRACE_VERSION)
+    throw new Error(
+      `This is a version ${trace.version ?? '?'} trace; the viewer reads version ${TRACE_VERSION} (events, gaps, slack and robot figures). Write it again with this weldpath: weldpath simulate LAYOUT PLAN --trace FILE.`,
+    );
+  /** @type {string[]} what is wrong with the file, shown above the playback */
+  const warnings = [];
   const cell = obj(trace.cell);
   const summary = obj(trace.summary);
 
@@ -42,8 +72,16 @@ export function buildModel(input) {
     return robots.length - 1;
   };
   for (const r of arr(cell.robots)) if (r && r.id != null) addRobot(String(r.id), r);
+  const declared = robots.length;
   for (const m of trace.motions) if (m && m.robot != null) addRobot(String(m.robot), { home: m.from });
   for (const o of arr(trace.occupancy)) if (o && o.robot != null) addRobot(String(o.robot), {});
+  if (robots.length > declared)
+    warnings.push(
+      `Robots ${robots
+        .slice(declared)
+        .map((r) => r.id)
+        .join(', ')} are not in the cell but have motions or occupancy.`,
+    );
 
   // Welds.
   const welds = arr(cell.welds)
@@ -72,7 +110,6 @@ export function buildModel(input) {
   const per = robots.map(() => []);
   for (const m of trace.motions) if (m && m.robot != null) per[robotIndex.get(String(m.robot))].push(m);
   const weldSegs = [];
-  const waits = [];
   let maxEnd = 0;
   robots.forEach((r, ri) => {
     const list = per[ri].sort((a, b) => numOr(a.start) - numOr(b.start));
@@ -128,13 +165,10 @@ export function buildModel(input) {
       r.ny[i] = ny;
       if (r.kind[i] === 'weld' && wi >= 0)
         weldSegs.push({ weld: wi, robot: ri, start: s, end: e, fx: f[0], fy: f[1], tx: t[0], ty: t[1] });
-      if (r.wait[i] > 0)
-        waits.push({ robot: ri, start: s - r.wait[i], end: s, partners: arr(m.waited_for).map(String) });
       maxEnd = Math.max(maxEnd, e);
     });
   });
   weldSegs.sort((a, b) => a.end - b.end);
-  waits.sort((a, b) => a.start - b.start);
 
   // Boundary regions and occupancy.
   const regions = [];
@@ -154,6 +188,7 @@ export function buildModel(input) {
     return regions.length - 1;
   };
   for (const b of arr(trace.boundary_regions)) if (b && b.id != null) addRegion(String(b.id), b);
+  const declaredRegions = regions.length;
   const occupancy = [];
   for (const o of arr(trace.occupancy)) {
     if (!o || o.robot == null) continue;
@@ -168,64 +203,89 @@ export function buildModel(input) {
     });
     maxEnd = Math.max(maxEnd, numOr(o.end));
   }
-  // Overlaps in time of different robots on the same region, the gaps between
-  // consecutive intervals of different robots, and the slack (minimum gap).
-  const gaps = [];
-  let slack = null;
-  const byRegion = regions.map(() => []);
-  occupancy.forEach((o) => byRegion[o.region].push(o));
-  for (const list of byRegion) {
-    list.sort((a, b) => a.start - b.start || a.end - b.end);
-    for (let i = 0; i < list.length; i++) {
-      for (let j = i + 1; j < list.length; j++) {
-        const a = list[i];
-        const b = list[j];
-        if (a.robot === b.robot) continue;
-        const g = b.start - a.end;
-        if (slack == null || g < slack) slack = g;
-        const os = Math.max(a.start, b.start);
-        const oe = Math.min(a.end, b.end);
-        if (oe - os > 1e-9) {
-          a.overlap = b.overlap = true;
-          a.overlapSegs.push([os, oe]);
-          b.overlapSegs.push([os, oe]);
-        }
-      }
-      const next = list[i + 1];
-      if (next && next.robot !== list[i].robot)
-        gaps.push({ a: list[i], b: next, gap: next.start - list[i].end, region: list[i].region });
-    }
-  }
-  let minGap = null;
-  for (const g of gaps) if (!minGap || g.gap < minGap.gap) minGap = g;
+  if (regions.length > declaredRegions)
+    warnings.push(
+      `Occupancy names unknown regions ${regions
+        .slice(declaredRegions)
+        .map((b) => b.id)
+        .join(', ')}.`,
+    );
   const occByRobot = robots.map(() => []);
   occupancy.forEach((o) => occByRobot[o.robot].push(o));
   occByRobot.forEach((l) => l.sort((a, b) => a.start - b.start));
 
-  // Deadlocks: the event list, matched to the robot's motion to know how long to show them.
-  const deadlocks = [];
-  for (const d of arr(trace.deadlocks)) {
-    if (!d || d.robot == null || !robotIndex.has(String(d.robot))) continue;
-    const ri = robotIndex.get(String(d.robot));
-    const r = robots[ri];
-    const time = numOr(d.time);
-    const i = upperBound(r.start, time + 1e-9) - 1;
-    const end = i >= 0 && r.motions[i].deadlock ? r.end[i] : time;
-    deadlocks.push({ robot: ri, time, end, involved: arr(d.involved).map(String) });
-    maxEnd = Math.max(maxEnd, time);
+  // Overlaps, gaps and slack as the trace states them (computed in weldpath, not here).
+  /** The occupancy interval of robot ri in region gi that covers [s, e], if any. */
+  const visit = (gi, ri, s, e) =>
+    occByRobot[ri]?.find((o) => o.region === gi && o.start <= s + 1e-9 && e <= o.end + 1e-9) ?? null;
+  const overlaps = [];
+  for (const v of arr(trace.overlaps)) {
+    const gi = regionIndex.get(String(v?.region));
+    const pair = arr(v?.robots).map((id) => robotIndex.get(String(id)));
+    if (gi == null || pair.length !== 2 || pair.some((x) => x == null)) {
+      warnings.push(`An overlap names an unknown region or robot (${v?.region}, ${arr(v?.robots).join(', ')}).`);
+      continue;
+    }
+    const ov = { region: gi, robots: pair, start: numOr(v.start), end: numOr(v.end) };
+    overlaps.push(ov);
+    for (let k = 0; k < 2; k++) {
+      const o = visit(gi, pair[k], ov.start, ov.end);
+      if (o) {
+        o.overlap = true;
+        o.overlapSegs.push({ start: ov.start, end: ov.end, partner: pair[1 - k] });
+      }
+    }
   }
-  if (!deadlocks.length) {
-    // Older traces: only the motion flag.
-    robots.forEach((r, ri) =>
-      r.motions.forEach((m, i) => {
-        if (m.deadlock)
-          deadlocks.push({ robot: ri, time: r.start[i], end: r.end[i], involved: arr(m.waited_for).map(String) });
-      }),
-    );
+  const gaps = [];
+  for (const g of arr(trace.gaps)) {
+    const gi = regionIndex.get(String(g?.region));
+    const a = robotIndex.get(String(g?.earlier));
+    const b = robotIndex.get(String(g?.later));
+    if (gi == null || a == null || b == null) {
+      warnings.push(`A gap names an unknown region or robot (${g?.region}).`);
+      continue;
+    }
+    gaps.push({ region: gi, earlier: a, later: b, gap: numOr(g.gap), from: numOr(g.from), to: numOr(g.to) });
   }
-  deadlocks.sort((a, b) => a.time - b.time);
+  let minGap = null;
+  for (const g of gaps) if (!minGap || g.gap < minGap.gap) minGap = g;
+  const slack = isNum(trace.slack) ? trace.slack : null;
+
+  // Waits and deadlocks: the trace's event list, in time order.
+  const events = [];
+  for (const e of arr(trace.events)) {
+    const ri = robotIndex.get(String(e?.robot));
+    if (ri == null) {
+      warnings.push(`An event names an unknown robot ${e?.robot}.`);
+      continue;
+    }
+    const kind = EVENT_KINDS.includes(e.kind) ? e.kind : null;
+    if (!kind) {
+      warnings.push(`Unknown event kind ${e.kind}; it is not shown.`);
+      continue;
+    }
+    const time = numOr(e.time);
+    const duration = Math.max(0, numOr(e.duration));
+    events.push({
+      kind,
+      time,
+      end: time + duration,
+      duration,
+      robot: ri,
+      partners: arr(e.partners).map(String),
+      weld: e.weld == null ? null : String(e.weld),
+    });
+  }
+  events.sort((a, b) => a.time - b.time);
+  events.forEach((e, i) => {
+    e.index = i;
+  });
+  const waits = events.filter((e) => e.kind === 'wait');
+  const deadlocks = events.filter((e) => e.kind === 'deadlock');
+  for (const d of deadlocks) maxEnd = Math.max(maxEnd, d.time);
 
   const makespan = numOr(summary.makespan, maxEnd);
+  checkSummary(summary, robots, welds, weldSegs, maxEnd, warnings);
   const duration = Math.max(makespan, maxEnd) || 1;
   // Deadlocks stay highlighted at least a small share of the run, so they are seen at high speed.
   const minShow = duration * 0.004;
@@ -267,12 +327,70 @@ export function buildModel(input) {
     gaps,
     minGap,
     slack,
+    overlaps,
+    events,
     waits,
-    waitStarts: waits.map((w) => w.start),
+    waitStarts: waits.map((w) => w.time),
+    eventTimes: events.map((e) => e.time),
     deadlocks,
     deadlockTimes: deadlocks.map((d) => d.time),
     makespan,
     duration,
     summary,
+    figures: robotFigures(trace, robotIndex),
+    warnings,
   };
+}
+
+/**
+ * Compares the summary with the motions, and the motions with the cell, so
+ * that a truncated or edited file is reported rather than shown as if whole.
+ */
+function checkSummary(summary, robots, welds, weldSegs, maxEnd, warnings) {
+  const near = (a, b) => Math.abs(a - b) <= 1e-6 * Math.max(1, Math.abs(a), Math.abs(b));
+  if (!isNum(summary.makespan)) warnings.push('The summary has no makespan.');
+  else if (!near(summary.makespan, maxEnd))
+    warnings.push(
+      `The summary's makespan ${summary.makespan.toFixed(1)} s does not match the motions, which end at ${maxEnd.toFixed(1)} s.`,
+    );
+  const welded = new Set(weldSegs.map((w) => w.weld));
+  const missing = welds.filter((_, i) => !welded.has(i));
+  if (missing.length)
+    warnings.push(
+      `${missing.length} of ${welds.length} welds have no weld motion (${missing
+        .slice(0, 3)
+        .map((w) => w.id)
+        .join(', ')}${missing.length > 3 ? ', …' : ''}): is the motions list truncated?`,
+    );
+  let wait = 0;
+  for (const r of robots) for (let i = 0; i < r.n; i++) wait += r.wait[i];
+  if (isNum(summary.total_wait) && !near(summary.total_wait, wait))
+    warnings.push(
+      `The summary's total wait ${summary.total_wait.toFixed(1)} s does not match the motions' ${wait.toFixed(1)} s.`,
+    );
+  for (const s of arr(summary.robots)) {
+    const r = robots.find((x) => x.id === String(s?.id));
+    if (!r) continue;
+    const n = new Set(weldSegs.filter((w) => w.robot === r.idx).map((w) => w.weld)).size;
+    if (isNum(s.welds) && s.welds !== n)
+      warnings.push(`The summary gives ${r.id} ${s.welds} welds; its motions weld ${n}.`);
+  }
+}
+
+/**
+ * Each robot's completion, work, wait, welds and bottleneck flag, as the
+ * trace states them, in robot order.
+ */
+function robotFigures(trace, robotIndex) {
+  return arr(trace.robots)
+    .filter((f) => f && robotIndex.has(String(f.id)))
+    .map((f) => ({
+      id: String(f.id),
+      robot: robotIndex.get(String(f.id)),
+      completion: numOr(f.completion),
+      work: numOr(f.work),
+      wait: numOr(f.wait),
+      welds: numOr(f.welds),
+      bottleneck: f.bottleneck === true,
+    }));
 }

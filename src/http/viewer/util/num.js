@@ -101,3 +101,35 @@ export function shortId(id) {
   const s = String(id ?? '');
   return s.length > 12 ? `${s.slice(0, 10)}…` : s;
 }
+
+/**
+ * A time in seconds as h:mm:ss (m:ss under an hour), or an em dash.
+ *
+ * @param {number} v seconds
+ */
+export function fmtClock(v) {
+  if (!isNum(v)) return '—';
+  const neg = v < 0;
+  const t = Math.round(Math.abs(v));
+  const h = Math.floor(t / 3600);
+  const m = Math.floor((t % 3600) / 60);
+  const s = t % 60;
+  const mm = h ? String(m).padStart(2, '0') : String(m);
+  return `${neg ? '−' : ''}${h ? `${h}:` : ''}${mm}:${String(s).padStart(2, '0')}`;
+}
+
+/**
+ * Parses a typed time: seconds (`1225.6`), `m:ss` or `h:mm:ss`; null when it is none.
+ *
+ * @param {string} text
+ * @returns {number | null}
+ */
+export function parseClock(text) {
+  const t = String(text).trim().replace(/\s*s$/, '');
+  if (/^\d+(\.\d+)?$/.test(t)) return Number(t);
+  const m = /^(?:(\d+):)?(\d{1,2}):(\d{1,2}(?:\.\d+)?)$/.exec(t);
+  if (!m) return null;
+  const [h, mi, s] = [Number(m[1] ?? 0), Number(m[2]), Number(m[3])];
+  if (mi >= 60 || s >= 60) return null;
+  return h * 3600 + mi * 60 + s;
+}

@@ -1,7 +1,7 @@
 // @ts-check
-import { DEADLOCK_COLOR } from '../constants.js';
+import { BOTTLENECK_COLOR, DEADLOCK_COLOR, OVERLAP_COLOR, WAIT_COLOR } from '../constants.js';
 import { fitCanvas } from '../util/dom.js';
-import { clamp, fmt, niceTicks, tickLabel } from '../util/num.js';
+import { clamp, fmt, fmtClock, niceTicks, tickLabel } from '../util/num.js';
 
 /**
  * The boundary-region Gantt (paper Fig. 7): one row per robot, bars
@@ -109,20 +109,30 @@ export class GanttView {
     this.layer.height = this.canvas.height;
     const c = this.layer.getContext('2d');
     c.setTransform(dpr, 0, 0, dpr, 0, 0);
-    const hatch = c.createPattern(hatchTile(), 'repeat');
+    const overlapHatch = c.createPattern(hatchTile(OVERLAP_COLOR, 'rgba(224,64,251,0.35)'), 'repeat');
+    const waitHatch = c.createPattern(hatchTile(WAIT_COLOR, 'rgba(255,152,0,0.25)'), 'repeat');
     const { L, R, top, rowH, w, h } = this;
     c.fillStyle = '#141a21';
     c.fillRect(0, 0, w, h);
     // Rows.
     c.font = '10px system-ui, sans-serif';
     c.textBaseline = 'middle';
+    const bottleneck = new Set(m.figures.filter((f) => f.bottleneck).map((f) => f.robot));
     m.robots.forEach((r, i) => {
       const y = top + i * rowH;
       c.fillStyle = i % 2 ? '#19212a' : '#1d2630';
       c.fillRect(L, y, w - L - R, rowH);
-      c.fillStyle = '#b0bec5';
       c.textAlign = 'right';
-      c.fillText(r.id, L - 6, y + rowH / 2);
+      if (bottleneck.has(i)) {
+        c.fillStyle = BOTTLENECK_COLOR;
+        c.fillRect(0, y + 1, 3, rowH - 2);
+        c.font = 'bold 10px system-ui, sans-serif';
+        c.fillText(`★ ${r.id}`, L - 6, y + rowH / 2);
+        c.font = '10px system-ui, sans-serif';
+      } else {
+        c.fillStyle = '#b0bec5';
+        c.fillText(r.id, L - 6, y + rowH / 2);
+      }
     });
     // Time axis.
     const ticks = niceTicks(this.t0, this.t1, Math.max(2, (w - L - R) / 80));
@@ -166,17 +176,39 @@ export class GanttView {
       c.fillStyle = m.regions[o.region].color;
       c.fillRect(x0, y, x1 - x0, bh);
       if (o.overlap) {
-        c.fillStyle = hatch;
-        for (const [s, e] of o.overlapSegs) {
-          const a = this.X(s);
-          c.fillRect(a, y, Math.max(1.5, this.X(e) - a), bh);
+        c.fillStyle = overlapHatch;
+        for (const seg of o.overlapSegs) {
+          const a = this.X(seg.start);
+          c.fillRect(a, y, Math.max(1.5, this.X(seg.end) - a), bh);
         }
-        c.strokeStyle = DEADLOCK_COLOR;
+        c.strokeStyle = OVERLAP_COLOR;
         c.lineWidth = 1.5;
         c.strokeRect(x0 - 0.5, y - 0.5, x1 - x0 + 1, bh + 1);
       }
       count++;
     }
+    // Events in their robot's row: waits hatched in the wait colour, deadlocks red.
+    let marks = 0;
+    for (const e of m.events) {
+      if (e.end < this.t0 || e.time > this.t1) continue;
+      const y = top + e.robot * rowH + 1;
+      const x0 = this.X(e.time);
+      if (e.kind === 'wait') {
+        // The lower half of the row, so the region bars above stay readable.
+        c.fillStyle = waitHatch;
+        c.fillRect(x0, y + (rowH - 2) / 2, Math.max(2, this.X(e.end) - x0), (rowH - 2) / 2);
+      } else {
+        c.fillStyle = DEADLOCK_COLOR;
+        c.fillRect(x0 - 1.5, y - 1, 3, rowH);
+        c.beginPath();
+        c.moveTo(x0 - 5, y - 1);
+        c.lineTo(x0 + 5, y - 1);
+        c.lineTo(x0, y + 5);
+        c.fill();
+      }
+      marks++;
+    }
+    this.eventMarks = marks;
     // Gaps between consecutive intervals of different robots on a region.
     if (this.showGaps) {
       // A thin connector from the end of the earlier bar to the start of the
@@ -188,13 +220,13 @@ export class GanttView {
       const placed = [];
       const sorted = [...m.gaps].sort((p, q) => (p === m.minGap ? -1 : q === m.minGap ? 1 : p.gap - q.gap));
       for (const g of sorted) {
-        if (g.b.start < this.t0 || g.a.end > this.t1) continue;
+        if (g.to < this.t0 || g.from > this.t1) continue;
         const isMin = g === m.minGap;
         if (g.gap < 0 && !isMin) continue;
-        const xa = this.X(g.a.end);
-        const xb = this.X(g.b.start);
-        const ya = top + g.a.robot * rowH + rowH / 2;
-        const yb = top + g.b.robot * rowH + rowH / 2;
+        const xa = this.X(g.from);
+        const xb = this.X(g.to);
+        const ya = top + g.earlier * rowH + rowH / 2;
+        const yb = top + g.later * rowH + rowH / 2;
         c.strokeStyle = isMin ? '#ffffff' : m.regions[g.region].color;
         c.globalAlpha = isMin ? 1 : 0.55;
         c.lineWidth = isMin ? 1.8 : 1;
@@ -281,20 +313,33 @@ export class GanttView {
       }
       return;
     }
-    const row = Math.floor((e.offsetY - this.top) / this.rowH);
-    const list = this.model.occByRobot[row];
-    const t = this.T(e.offsetX);
-    const tol = (2 / (this.w - this.L - this.R)) * (this.t1 - this.t0);
-    const o = list?.find((b) => b.start - tol <= t && t <= b.end + tol);
-    if (!o) {
+    const text = this.tipText(e.offsetX, e.offsetY);
+    if (!text) {
       this.tip.hidden = true;
       return;
     }
-    const reg = this.model.regions[o.region];
-    this.tip.textContent = `${this.model.robots[o.robot].id} in ${reg.id}${reg.robots.length ? ` (${reg.robots.join('–')})` : ''}: ${fmt(o.start)}–${fmt(o.end)} s (${fmt(o.end - o.start)} s)${o.overlap ? ' · overlaps another robot' : ''}`;
+    this.tip.textContent = text;
     this.tip.hidden = false;
-    this.tip.style.left = `${Math.min(e.offsetX + 12, this.w - 260)}px`;
-    this.tip.style.top = `${e.offsetY + 14}px`;
+    placeTip(this.tip, e.clientX, e.clientY);
+  }
+
+  /** The tooltip text for the point (x, y) of the chart: an event, else a bar; null for nothing. */
+  tipText(x, y) {
+    const m = this.model;
+    const row = Math.floor((y - this.top) / this.rowH);
+    const t = this.T(x);
+    const tol = (3 / (this.w - this.L - this.R)) * (this.t1 - this.t0);
+    const ev = m.events.find((v) => v.robot === row && v.time - tol <= t && t <= v.end + tol);
+    if (ev) return eventText(m, ev);
+    const o = m.occByRobot[row]?.find((b) => b.start - tol <= t && t <= b.end + tol);
+    if (!o) return null;
+    const reg = m.regions[o.region];
+    const seg = o.overlapSegs.find((v) => v.start - tol <= t && t <= v.end + tol);
+    const who = m.robots[o.robot].id;
+    const head = `${who} in ${reg.id}${reg.robots.length ? ` (${reg.robots.join('–')})` : ''}: ${fmtClock(o.start)}–${fmtClock(o.end)} (${fmt(o.start)}–${fmt(o.end)} s, ${fmt(o.end - o.start)} s)`;
+    return seg
+      ? `${head}\noverlap: ${who} and ${m.robots[seg.partner].id} both in ${reg.id}, ${fmt(seg.start)}–${fmt(seg.end)} s`
+      : head;
   }
 
   /** Ends a drag; a click without movement seeks to that time. */
@@ -305,18 +350,57 @@ export class GanttView {
   }
 }
 
-/** The tile of the red diagonal hatch that marks overlapping bars. */
-function hatchTile() {
+/**
+ * A tile of diagonal hatch: overlaps of two robots in one region, waits.
+ *
+ * @param {string} line the hatch colour
+ * @param {string} ground the translucent background
+ */
+function hatchTile(line, ground) {
   const p = document.createElement('canvas');
   p.width = p.height = 6;
   const c = p.getContext('2d');
-  c.fillStyle = 'rgba(255,23,68,0.35)';
+  c.fillStyle = ground;
   c.fillRect(0, 0, 6, 6);
-  c.strokeStyle = '#ff1744';
+  c.strokeStyle = line;
   c.lineWidth = 1.5;
   c.beginPath();
   c.moveTo(0, 6);
   c.lineTo(6, 0);
   c.stroke();
   return p;
+}
+
+/**
+ * A one-line description of an event: what, who, with whom, when, how long.
+ *
+ * @param {any} m the trace model
+ * @param {any} e one of m.events
+ */
+export function eventText(m, e) {
+  const who = m.robots[e.robot].id;
+  const partners = e.partners.join(', ') || '?';
+  const when = `${fmtClock(e.time)} (${fmt(e.time, 1)} s)`;
+  if (e.kind === 'deadlock')
+    return `deadlock at ${when}: ${who} let through past ${partners}, ${fmt(e.duration)} s${e.weld ? ` · weld ${e.weld}` : ''}`;
+  return `${who} waits ${fmt(e.duration)} s for ${partners} from ${when}${e.weld ? ` · before weld ${e.weld}` : ''}`;
+}
+
+/**
+ * Puts a fixed-position tooltip next to the pointer, inside the viewport.
+ *
+ * @param {HTMLElement} tip
+ * @param {number} x client x
+ * @param {number} y client y
+ */
+export function placeTip(tip, x, y) {
+  const r = tip.getBoundingClientRect();
+  const vw = document.documentElement.clientWidth;
+  const vh = document.documentElement.clientHeight;
+  let left = x + 12;
+  let top = y + 14;
+  if (left + r.width > vw - 4) left = Math.max(4, x - 12 - r.width);
+  if (top + r.height > vh - 4) top = Math.max(4, y - 14 - r.height);
+  tip.style.left = `${left}px`;
+  tip.style.top = `${top}px`;
 }

@@ -1,11 +1,15 @@
 // @ts-check
 import { appState } from '../app-state.js';
-import { DEADLOCK_COLOR, DEFAULT_SPEED, FRAME_SAMPLES, IDLE_COLOR, KIND_COLORS, SPEEDS, WAIT_COLOR, WELD_DONE_COLOR, WELD_TODO_COLOR } from '../constants.js';
+import { BOTTLENECK_COLOR, DEADLOCK_COLOR, DEFAULT_SPEED, FRAME_SAMPLES, IDLE_COLOR, KIND_COLORS, OVERLAP_COLOR, SPEEDS, WAIT_COLOR, WELD_DONE_COLOR, WELD_TODO_COLOR } from '../constants.js';
 import { applyDeadlocks, frameColor, newState, robotStateAt, stateText } from '../model/robot-state.js';
 import { buildModel } from '../model/trace-model.js';
 import { el, fill } from '../util/dom.js';
-import { clamp, fmt, isNum, lowerBound, upperBound } from '../util/num.js';
+import { clamp, fmt, fmtClock, isNum, lowerBound, parseClock, upperBound } from '../util/num.js';
+import { EventList, sliderMarks } from './events.js';
 import { GanttView } from './gantt.js';
+import { helpOverlay } from './help.js';
+import { qualityBlock } from './quality.js';
+import { robotPanel } from './robot-panel.js';
 import { TableView } from './table.js';
 
 /** Records the duration of one animation frame's drawing (ring buffer). */
@@ -77,7 +81,28 @@ export class Player {
       SPEEDS.map((s) => el('option', { value: s, selected: s === DEFAULT_SPEED }, `${s}×`)),
     );
     this.speedSel = speedSel;
+    // The time display takes a typed time (seconds, m:ss or h:mm:ss) on Enter.
+    this.timeInput = el('input', {
+      id: 'time-input',
+      class: 'time-input',
+      type: 'text',
+      inputmode: 'decimal',
+      'aria-label': 'time (seconds, m:ss or h:mm:ss); Enter to go there',
+      title: 'type a time (1225.6, 20:25 or 1:02:05) and press Enter',
+      value: '0:00',
+    });
+    this.timeInput.addEventListener('keydown', (e) => {
+      if (e.key !== 'Enter') return;
+      const t = parseClock(this.timeInput.value);
+      this.timeInput.classList.toggle('bad', t == null);
+      if (t != null) {
+        this.setTime(t);
+        this.announce(`time set to ${fmtClock(this.time)}`);
+      }
+    });
     this.timeText = el('span', { id: 'time-display', class: 'time-display' }, 't = 0.0 s');
+    this.marks = el('div', { class: 'slider-marks', 'aria-hidden': 'true' });
+    this.sliderWrap = el('div', { class: 'slider-wrap' }, this.slider, this.marks);
     /** A control button. */
     const btn = (id, text, title, fn) => el('button', { id, title, onclick: fn }, text);
     this.controls = el(
@@ -86,7 +111,8 @@ export class Player {
       btn('restart', '◀◀', 'Back to t = 0', () => this.setTime(0)),
       this.playBtn,
       speedSel,
-      this.slider,
+      this.sliderWrap,
+      this.timeInput,
       this.timeText,
       btn('prev-event', '◀ event', 'Previous wait or deadlock', () => this.prevEvent()),
       btn('next-wait', 'Next wait ▶', 'Jump to the next wait', () => this.nextWait()),
@@ -124,11 +150,17 @@ export class Player {
       el('span', { class: 'chip' }, el('i', { style: { borderColor: IDLE_COLOR } }), 'idle / parked'),
       el('span', { class: 'chip' }, el('b', { style: { background: WELD_TODO_COLOR } }), 'weld to do'),
       el('span', { class: 'chip' }, el('b', { style: { background: WELD_DONE_COLOR } }), 'welded'),
+      el('span', { class: 'chip' }, el('b', { style: { background: OVERLAP_COLOR } }), 'two robots in a region'),
+      el('span', { class: 'chip' }, el('i', { style: { borderColor: BOTTLENECK_COLOR } }), '★ bottleneck'),
     );
-    this.side = el(
-      'aside',
-      { class: 'pl-side' },
-      this.info,
+    this.events = new EventList((t) => {
+      this.setTime(t);
+      this.announce(`at ${fmtClock(this.time)}`);
+    });
+    this.robotsTab = el('div', { class: 'tab-body', id: 'tab-robots', hidden: true });
+    const now = el(
+      'div',
+      { class: 'tab-body', id: 'tab-now' },
       el(
         'table',
         { class: 'robot-states' },
@@ -145,7 +177,36 @@ export class Player {
         layerBox('labels', 'labels'),
       ),
     );
-    this.side.title = 'Space: play/pause · ←/→: step · Gantt: click to seek, wheel to zoom, shift+wheel or drag to pan';
+    const eventsTab = el('div', { class: 'tab-body', id: 'tab-events', hidden: true }, this.events.root);
+    this.tabs = { now, events: eventsTab, robots: this.robotsTab };
+    this.tabButtons = el(
+      'div',
+      { class: 'tabs', role: 'tablist' },
+      [
+        ['now', 'Now'],
+        ['events', 'Events'],
+        ['robots', 'Robots'],
+      ].map(([k, label]) =>
+        el(
+          'button',
+          {
+            type: 'button',
+            role: 'tab',
+            id: `tab-${k}-button`,
+            'data-tab': k,
+            'aria-selected': String(k === 'now'),
+            onclick: () => this.showTab(k),
+          },
+          label,
+        ),
+      ),
+    );
+    this.warningsEl = el('div', { class: 'trace-warnings', id: 'trace-warnings', role: 'status' });
+    this.side = el('aside', { class: 'pl-side' }, this.info, this.tabButtons, now, eventsTab, this.robotsTab);
+    this.side.title = 'Press ? for the keyboard shortcuts';
+    // State changes for screen readers (play, pause, jumps), polite.
+    this.status = el('div', { class: 'sr-status', id: 'status-line', 'aria-live': 'polite', role: 'status' });
+    this.help = helpOverlay();
 
     this.ganttCanvas = el('canvas', { id: 'gantt-canvas', 'aria-label': 'boundary-region Gantt chart' });
     this.ganttTip = el('div', { class: 'tooltip', hidden: true });
@@ -224,7 +285,10 @@ export class Player {
       el('div', { class: 'pl-main' }, this.tableWrap, this.side),
       el('section', { class: 'pl-gantt' }, ganttHead, this.ganttWrap),
       this.placeholder,
+      this.status,
+      this.help,
     );
+    this.controls.after(this.warningsEl);
     host.append(this.root);
   }
 
@@ -240,6 +304,24 @@ export class Player {
     this.root.classList.add('loaded');
     this.table.setModel(model);
     this.gantt.setModel(model, this.showGaps);
+    this.events.setModel(model);
+    sliderMarks(this.marks, model);
+    fill(this.robotsTab, robotPanel(model));
+    fill(
+      this.warningsEl,
+      model.warnings.length
+        ? el(
+            'div',
+            { class: 'warn-box' },
+            el('strong', null, 'This trace does not add up:'),
+            el(
+              'ul',
+              null,
+              model.warnings.map((w) => el('li', null, w)),
+            ),
+          )
+        : null,
+    );
     this.buildSide();
     this.time = 0;
     this.layout();
@@ -262,7 +344,40 @@ export class Player {
       deadlocks: m.deadlocks.length,
       makespan: m.makespan,
       duration: m.duration,
+      events: m.events.length,
+      bottleneck: m.figures.filter((f) => f.bottleneck).map((f) => f.id),
+      warnings: m.warnings.slice(),
     };
+  }
+
+  /**
+   * Shows one tab of the side panel.
+   *
+   * @param {string} key now, events or robots
+   */
+  showTab(key) {
+    for (const [k, body] of Object.entries(this.tabs)) body.hidden = k !== key;
+    for (const b of this.tabButtons.querySelectorAll('button'))
+      b.setAttribute('aria-selected', String(b.getAttribute('data-tab') === key));
+  }
+
+  /**
+   * Sets the quality context the server knows (lower bound, baseline, robust figures).
+   *
+   * @param {import('./quality.js').Quality | null} q
+   */
+  setQuality(q) {
+    this.quality = q;
+    if (this.model) this.buildSide();
+  }
+
+  /**
+   * Says a state change on the aria-live status line.
+   *
+   * @param {string} text
+   */
+  announce(text) {
+    this.status.textContent = text;
   }
 
   /** Fills the info block, the robot state rows and the region legend. */
@@ -273,11 +388,10 @@ export class Player {
     fill(
       this.info,
       el('h3', { title: m.name }, m.name),
+      qualityBlock(m, this.quality ?? null),
       el(
         'div',
         { class: 'kv' },
-        el('span', null, 'makespan'),
-        el('b', null, `${fmt(m.makespan)} s`),
         el('span', null, 'deadlocks'),
         el('b', null, String(isNum(s.deadlocks) ? s.deadlocks : m.deadlocks.length)),
         el('span', null, 'objective J'),
@@ -293,7 +407,16 @@ export class Player {
       const chip = el('i', { class: 'dot' });
       const state = el('td');
       const weld = el('td');
-      rows.push(el('tr', null, el('td', null, chip, r.id), state, weld));
+      const bottleneck = m.figures.some((f) => f.robot === r.idx && f.bottleneck);
+      rows.push(
+        el(
+          'tr',
+          { class: bottleneck ? 'bottleneck' : '', title: bottleneck ? 'bottleneck: finishes at the makespan' : null },
+          el('td', null, chip, bottleneck ? `★ ${r.id}` : r.id),
+          state,
+          weld,
+        ),
+      );
       return { chip, state, weld, key: '' };
     });
     fill(this.statusBody, rows);
@@ -308,10 +431,9 @@ export class Player {
         ),
       ),
     );
-    this.slackText.textContent =
-      m.slack == null
-        ? 'no region shared in use'
-        : `slack (min gap) ${fmt(m.slack)} s · ${m.occupancy.length} intervals`;
+    this.slackText.textContent = !m.gaps.length
+      ? 'no region shared in use'
+      : `slack (min gap) ${fmt(m.slack)} s · ${m.occupancy.length} intervals · ${m.overlaps.length} overlaps`;
   }
 
   /** Toggles the gap connectors on the Gantt. */
@@ -348,11 +470,13 @@ export class Player {
     this.playing = true;
     this.lastNow = performance.now();
     this.playBtn.textContent = '❚❚ Pause';
+    this.announce(`playing at ${this.speed}× from ${fmtClock(this.time)}`);
     this.requestDraw();
   }
 
   /** Stops playback. */
   pause() {
+    if (this.playing) this.announce(`paused at ${fmtClock(this.time)}`);
     this.playing = false;
     this.playBtn.textContent = '▶ Play';
   }
@@ -387,7 +511,7 @@ export class Player {
   /** Jumps to the next wait; returns its start time, or null. */
   nextWait() {
     const m = this.model;
-    return m ? this.jumpTo(m.waitStarts, (i) => Math.min(1e-3, (m.waits[i].end - m.waits[i].start) / 2)) : null;
+    return m ? this.jumpTo(m.waitStarts, (i) => Math.min(1e-3, m.waits[i].duration / 2)) : null;
   }
 
   /** Jumps to the next deadlock; returns its time, or null. */
@@ -403,22 +527,45 @@ export class Player {
     const t = this.time - 0.01;
     const wi = lowerBound(m.waitStarts, t) - 1;
     const di = lowerBound(m.deadlockTimes, t) - 1;
-    const best = Math.max(wi >= 0 ? m.waits[wi].start : -1, di >= 0 ? m.deadlocks[di].time : -1);
+    const best = Math.max(wi >= 0 ? m.waits[wi].time : -1, di >= 0 ? m.deadlocks[di].time : -1);
     this.setTime(best >= 0 ? best + 1e-3 : 0);
   }
 
   /** Keyboard: space toggles play, arrows step by 0.5 % of the run. */
   key(e) {
-    if (!this.model || e.target.closest?.('input:not([type=range]), select, textarea, dialog')) return;
-    if (e.key === ' ') {
+    if (!this.model || e.ctrlKey || e.metaKey || e.altKey) return;
+    if (e.target.closest?.('input:not([type=range]), select, textarea, dialog')) return;
+    // Space and Enter on a focused button press that button, as everywhere else.
+    const onButton = Boolean(e.target.closest?.('button, a[href], summary'));
+    const m = this.model;
+    /** Runs a jump and says where it went. */
+    const jump = (what, t) => this.announce(t == null ? `no next ${what}` : `${what} at ${fmtClock(t)}`);
+    if (e.key === ' ' && !onButton) {
       e.preventDefault();
       if (this.playing) this.pause();
       else this.play();
     } else if (e.key === 'ArrowRight' || e.key === 'ArrowLeft') {
       if (e.target === this.slider) return;
       e.preventDefault();
-      this.setTime(this.time + (e.key === 'ArrowRight' ? 1 : -1) * this.model.duration * 0.005);
-    }
+      this.setTime(this.time + (e.key === 'ArrowRight' ? 1 : -1) * m.duration * 0.005);
+    } else if (e.key === 'Home' || e.key === 'End') {
+      if (e.target === this.slider) return;
+      e.preventDefault();
+      this.setTime(e.key === 'Home' ? 0 : m.duration);
+      this.announce(e.key === 'Home' ? 'start' : 'end');
+    } else if (e.key === 'w') jump('wait', this.nextWait());
+    else if (e.key === 'd') jump('deadlock', this.nextDeadlock());
+    else if (e.key === 'e') {
+      this.prevEvent();
+      this.announce(`back to ${fmtClock(this.time)}`);
+    } else if (e.key === '?') this.toggleHelp();
+    else if (e.key === 'Escape' && !this.help.hidden) this.toggleHelp();
+  }
+
+  /** Shows or hides the keyboard help overlay. */
+  toggleHelp() {
+    this.help.hidden = !this.help.hidden;
+    if (!this.help.hidden) this.help.querySelector('button')?.focus();
   }
 
   /** Schedules one animation frame (no-op when one is pending). */
@@ -459,11 +606,15 @@ export class Player {
   /** Updates slider, time text and the robot state rows (only what changed). */
   updateDom(t) {
     if (Math.abs(parseFloat(this.slider.value) - t) > 1e-9) this.slider.value = String(t);
-    const text = `t = ${t.toFixed(1)} s / ${this.model.duration.toFixed(1)} s`;
+    const text = `${t.toFixed(1)} s / ${fmtClock(this.model.duration)}`;
     if (text !== this.lastTimeText) {
       this.timeText.textContent = text;
       this.lastTimeText = text;
       this.weldsDoneText.textContent = String(upperBound(this.model.weldSegEnds, t));
+      const clock = fmtClock(t);
+      this.slider.setAttribute('aria-valuetext', `${clock} of ${fmtClock(this.model.duration)}`);
+      if (document.activeElement !== this.timeInput) this.timeInput.value = clock;
+      this.events.setTime(t);
     }
     for (let i = 0; i < this.states.length; i++) {
       const s = this.states[i];

@@ -1,5 +1,5 @@
 // @ts-check
-import { DEADLOCK_COLOR, WAIT_COLOR, WELD_ACTIVE_COLOR, WELD_DONE_COLOR, WELD_TODO_COLOR } from '../constants.js';
+import { BOTTLENECK_COLOR, DEADLOCK_COLOR, OVERLAP_COLOR, WAIT_COLOR, WELD_ACTIVE_COLOR, WELD_DONE_COLOR, WELD_TODO_COLOR } from '../constants.js';
 import { frameColor } from '../model/robot-state.js';
 import { fitCanvas } from '../util/dom.js';
 import { clamp, fmt, int, niceTicks, pt, tickLabel, upperBound } from '../util/num.js';
@@ -20,6 +20,7 @@ export class TableView {
     this.doneCount = -1;
     this.drawn = false;
     this.model = null;
+    this.bottleneck = new Set();
     this.layers = { reach: true, regions: true, labels: true };
     this.w = 0;
     this.h = 0;
@@ -29,6 +30,8 @@ export class TableView {
   setModel(model) {
     this.model = model;
     this.regionCounts = new Int32Array(model.regions.length);
+    /** @type {Set<number>} robots whose completion is the makespan */
+    this.bottleneck = new Set(model.figures.filter((f) => f.bottleneck).map((f) => f.robot));
     this.drawn = false;
     this.rebuild();
   }
@@ -155,9 +158,13 @@ export class TableView {
         c.globalAlpha = 0.3;
         c.strokeStyle = b.color;
         c.strokeRect(rx + 0.5, ry + 0.5, rw, rh);
-        c.globalAlpha = 0.55;
+        c.globalAlpha = 1;
         if (this.layers.labels && rw > 14 && rh > 10) {
-          c.fillStyle = b.color;
+          // Light text on a dark plate: readable on any region colour.
+          const tw = c.measureText(b.id).width + 4;
+          c.fillStyle = 'rgba(15,20,26,0.75)';
+          c.fillRect(rx + rw / 2 - tw / 2, ry + rh / 2 - 6, tw, 12);
+          c.fillStyle = '#eef3f6';
           c.fillText(b.id, rx + rw / 2, ry + rh / 2);
         }
         c.globalAlpha = 1;
@@ -270,11 +277,11 @@ export class TableView {
         const rw = (b.max[0] - b.min[0]) * this.s;
         const rh = (b.max[1] - b.min[1]) * this.s;
         c.globalAlpha = counts[i] > 1 ? 0.3 : 0.16;
-        c.fillStyle = counts[i] > 1 ? DEADLOCK_COLOR : b.color;
+        c.fillStyle = counts[i] > 1 ? OVERLAP_COLOR : b.color;
         c.fillRect(rx, ry, rw, rh);
         c.globalAlpha = 1;
         if (counts[i] > 1) {
-          c.strokeStyle = DEADLOCK_COLOR;
+          c.strokeStyle = OVERLAP_COLOR;
           c.lineWidth = 1.5;
           c.strokeRect(rx, ry, rw, rh);
         }
@@ -342,6 +349,12 @@ export class TableView {
       if (s.partnerOf) c.setLineDash([3, 2]);
       c.strokeRect(bx - h, by - h, sq, sq);
       c.setLineDash([]);
+      if (this.bottleneck.has(ri)) {
+        // The bottleneck: a gold ring outside the frame.
+        c.strokeStyle = BOTTLENECK_COLOR;
+        c.lineWidth = 1.5;
+        c.strokeRect(bx - h - 3, by - h - 3, sq + 6, sq + 6);
+      }
       c.fillStyle = '#eceff1';
       c.fillText(r.id, bx, by + 0.5);
       boxes[ri * 4] = bx - h;
@@ -354,7 +367,7 @@ export class TableView {
           x: bx,
           y: by,
           color: DEADLOCK_COLOR,
-          text: `DEADLOCK ${fmt(s.deadlock.time)} s · ${s.deadlock.involved.join(', ')}`,
+          text: `DEADLOCK ${fmt(s.deadlock.time)} s · ${s.deadlock.partners.join(', ')}`,
         });
       else if (s.phase === 'wait')
         labels.push({
@@ -398,7 +411,7 @@ export class TableView {
         [l.x - h - 4 - tw, l.y - lh / 2],
         [l.x - tw / 2, l.y - h - 6 - 2 * lh],
         [l.x - tw / 2, l.y + h + 6 + lh],
-      ].map(([x, y]) => [clamp(x, 2, this.w - tw - 2), clamp(y, 2, this.h - lh - 2)]);
+      ].map(([x, y]) => [clamp(x, 2, this.w - tw - 2), clamp(y, this.oy + 1, this.h - lh - 2)]);
       const [x, y] = cands.find(([cx, cy]) => !hits(cx, cy, cx + tw, cy + lh, l.ri)) || cands[0];
       placed.push([x, y, x + tw, y + lh]);
       c.fillStyle = 'rgba(0,0,0,0.8)';
