@@ -333,6 +333,16 @@ impl Db {
         Ok(row.map(|(Json(v),)| v))
     }
 
+    /// The job's warm-start plan document: `None` when the job does not exist,
+    /// `Some(None)` when it has none.
+    pub async fn job_warm_start_plan(&self, id: &str) -> Result<Option<Option<Value>>, DbError> {
+        let row: Option<(Option<Json<Value>>,)> = sqlx::query_as("SELECT warm_start_plan FROM jobs WHERE id = ?")
+            .bind(id)
+            .fetch_optional(self.reader())
+            .await?;
+        Ok(row.map(|(plan,)| plan.map(|Json(v)| v)))
+    }
+
     /// The job's status, if the job exists.
     pub async fn job_status(&self, id: &str) -> Result<Option<JobStatus>, DbError> {
         let row: Option<(JobStatus,)> =

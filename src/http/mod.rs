@@ -2,6 +2,7 @@
 //! bearer auth, metrics, the OpenAPI document and the docs UI.
 
 pub mod auth;
+pub mod baseline;
 pub mod dto;
 pub mod error;
 pub mod extract;
@@ -86,6 +87,7 @@ fn api_router() -> OpenApiRouter<AppState> {
         .routes(routes!(progress::job_events))
         .routes(routes!(progress::job_result))
         .routes(routes!(trace::job_trace))
+        .routes(routes!(baseline::job_baseline_trace))
         .routes(routes!(robust::job_pareto))
         .routes(routes!(robust::job_schedule))
         .routes(routes!(robust::job_schedule_trace))
