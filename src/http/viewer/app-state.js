@@ -10,6 +10,9 @@ import { TOKEN_KEY } from './constants.js';
  * @property {import('./views/player.js').Player} [player] the page's player, if it has one
  * @property {(text: string) => void} [setName] shows the loaded trace's name
  * @property {() => number} [rows] job rows listed
+ * @property {(trace: unknown) => any} [load] loads a trace (file mode)
+ * @property {(a: unknown, b: unknown) => Promise<any>} [loadPair] loads two traces (compare page)
+ * @property {() => any} [state] the compare page's state
  */
 
 /**
@@ -21,6 +24,8 @@ import { TOKEN_KEY } from './constants.js';
  * @property {Page | null} page the page on screen
  * @property {any} jobView the job page's chart state, for the hooks
  * @property {number[]} frameTimes draw times of the last animation frames, ms
+ * @property {unknown} fileTrace the trace last opened in file mode, for its robot sheet
+ * @property {unknown} compareTrace the second trace of a file-mode comparison
  */
 
 /** @type {AppState} */
@@ -32,4 +37,6 @@ export const appState = {
   page: null,
   jobView: null,
   frameTimes: [],
+  fileTrace: null,
+  compareTrace: null,
 };

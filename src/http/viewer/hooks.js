@@ -10,7 +10,7 @@ function hookLoadTrace(trace) {
     history.pushState(null, '', '#/file');
     route();
   }
-  const s = appState.page.player.load(trace);
+  const s = appState.page.load ? appState.page.load(trace) : appState.page.player.load(trace);
   appState.page.setName?.(`loaded by script · ${s.robots} robots · ${s.welds} welds · ${s.motions} motions`);
   return s;
 }
@@ -90,6 +90,33 @@ function hookLoadTrace(trace) {
       : null,
   /** Screen positions (CSS px in the canvas) of the final Pareto points. */
   paretoScreenPoints: () => (appState.jobView ? appState.jobView.finalPoints.map((p) => ({ x: p.x, y: p.y, index: p.point.index })) : []),
+  /** Loads two traces into the file-mode compare page; resolves to its state. */
+  loadCompare: async (a, b) => {
+    if (location.hash !== '#/file/compare') {
+      history.pushState(null, '', '#/file/compare');
+      route();
+    }
+    return appState.page.loadPair(a, b);
+  },
+  /** The compare page's state: shared time, both makespans, both players' times, the comparison. */
+  compareState: () => (appState.page?.state ? appState.page.state() : null),
+  /** The event list of the loaded trace: kind, time, robot, partners, duration. */
+  events: () =>
+    appState.player?.model
+      ? appState.player.model.events.map((e) => ({
+          kind: e.kind,
+          time: e.time,
+          robot: appState.player.model.robots[e.robot].id,
+          partners: e.partners,
+          duration: e.duration,
+        }))
+      : [],
+  /** The robot sheet's sections: robot id and weld count of each. */
+  sheetSections: () =>
+    [...document.querySelectorAll('#robot-sheets .sheet')].map((s) => ({
+      robot: s.getAttribute('data-robot'),
+      welds: s.querySelectorAll('tbody tr').length,
+    })),
   /** The current route (hash). */
   route: () => location.hash,
 };

@@ -4,6 +4,8 @@ import { filePage } from './pages/file.js';
 import { jobPage } from './pages/job.js';
 import { jobsPage } from './pages/jobs.js';
 import { playPage } from './pages/play.js';
+import { comparePage } from './pages/compare.js';
+import { sheetPage } from './pages/sheet.js';
 import { $, el, fill } from './util/dom.js';
 import { pageHead } from './views/widgets.js';
 
@@ -32,13 +34,8 @@ export function route() {
     });
   for (const a of document.querySelectorAll('a[data-nav]'))
     a.classList.toggle('active', a.getAttribute('data-nav') === (parts[0] || 'jobs'));
-  if (parts[0] === 'jobs' && parts.length === 1) appState.page = jobsPage(app);
-  else if (parts[0] === 'jobs' && parts.length === 2) appState.page = jobPage(app, parts[1]);
-  else if (parts[0] === 'jobs' && parts.length === 3 && parts[2] === 'play')
-    appState.page = playPage(app, parts[1], null);
-  else if (parts[0] === 'jobs' && parts.length === 5 && parts[2] === 'schedules' && parts[4] === 'play')
-    appState.page = playPage(app, parts[1], parts[3]);
-  else if (parts[0] === 'file') appState.page = filePage(app);
+  const page = pageFor(app, parts);
+  if (page) appState.page = page;
   else {
     app.append(
       el(
@@ -51,4 +48,43 @@ export function route() {
     appState.page = { dispose() {} };
   }
   document.title = `weldpath · ${parts[0] || 'jobs'}`;
+}
+
+/**
+ * The page of a route, or null for an unknown one. Job routes:
+ * `/jobs/{id}[/schedules/{n} | /baseline]/(play|sheet)`, `/jobs/{id}/compare`
+ * (baseline against the best plan), `/jobs/{id}/compare/{a}/{b}` (front
+ * schedules, or `baseline` / `best`); file mode: `/file`, `/file/sheet`, `/file/compare`.
+ *
+ * @param {HTMLElement} app
+ * @param {string[]} parts
+ * @returns {import('./app-state.js').Page | null}
+ */
+function pageFor(app, parts) {
+  const [top, id, ...rest] = parts;
+  if (top === 'file') {
+    if (id == null) return filePage(app);
+    if (id === 'sheet' && !rest.length) return sheetPage(app, { job: null, schedule: null });
+    if (id === 'compare' && !rest.length) return comparePage(app, { job: null, a: null, b: null });
+    return null;
+  }
+  if (top !== 'jobs') return null;
+  if (id == null) return jobsPage(app);
+  if (!rest.length) return jobPage(app, id);
+  /** @type {string | null | undefined} the schedule named by the route: undefined when none fits */
+  let schedule;
+  let view = rest[rest.length - 1];
+  if (rest.length === 1) schedule = null;
+  else if (rest.length === 2 && rest[0] === 'baseline') schedule = 'baseline';
+  else if (rest.length === 3 && rest[0] === 'schedules') schedule = rest[1];
+  if (rest[0] === 'compare') {
+    const pick = (v) => (v === 'best' ? null : v);
+    if (rest.length === 1) return comparePage(app, { job: id, a: 'baseline', b: null });
+    if (rest.length === 3) return comparePage(app, { job: id, a: pick(rest[1]), b: pick(rest[2]) });
+    return null;
+  }
+  if (schedule === undefined) return null;
+  if (view === 'play') return playPage(app, id, schedule);
+  if (view === 'sheet') return sheetPage(app, { job: id, schedule });
+  return null;
 }

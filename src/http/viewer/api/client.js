@@ -1,7 +1,7 @@
 // @ts-check
 import { askToken } from './auth.js';
 import { appState } from '../app-state.js';
-import { el, fill } from '../util/dom.js';
+import { fill, saveBlob } from '../util/dom.js';
 import { obj } from '../util/num.js';
 import { errorBox } from '../views/widgets.js';
 
@@ -82,12 +82,7 @@ export async function downloadTrace(path, name, msg) {
   try {
     const res = await api(path, { raw: true, headers: { Accept: '*/*' } });
     if (!res.ok) throw await problemOf(res);
-    const url = URL.createObjectURL(await res.blob());
-    const a = el('a', { href: url, download: name });
-    document.body.append(a);
-    a.click();
-    a.remove();
-    setTimeout(() => URL.revokeObjectURL(url), 10_000);
+    saveBlob(await res.blob(), name);
   } catch (err) {
     fill(msg, errorBox(err, 'Download failed'));
   }

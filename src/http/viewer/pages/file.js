@@ -1,5 +1,7 @@
 // @ts-check
+import { appState } from '../app-state.js';
 import { el, fill } from '../util/dom.js';
+import { exportButtons } from './play.js';
 import { Player } from '../views/player.js';
 import { errorBox } from '../views/widgets.js';
 
@@ -18,16 +20,40 @@ export function filePage(app) {
     el('h2', null, 'Trace file'),
     el('label', { class: 'button' }, 'Open…', input),
     nameEl,
+    el('span', { class: 'spacer' }),
     msg,
   );
   const wrap = el('div', { class: 'page play-page file-page' }, drop);
   app.append(wrap);
   const player = new Player(wrap, { showGaps: false });
+  drop.append(
+    ...exportButtons(player, () => player.model?.name.replace(/[^\w.-]+/g, '_') || 'trace', msg),
+    el('a', { href: '#/file/sheet', class: 'button', id: 'open-sheet' }, 'Robot sheet'),
+    el('a', { href: '#/file/compare', class: 'button', id: 'open-compare' }, 'Compare two files'),
+  );
+  /**
+   * Loads a trace (object or JSON text) and keeps it for the robot sheet.
+   *
+   * @param {unknown} trace
+   */
+  const load = (trace) => {
+    const s = player.load(trace);
+    appState.fileTrace = trace;
+    return s;
+  };
+  if (appState.fileTrace) {
+    try {
+      load(appState.fileTrace);
+      nameEl.textContent = 'the trace opened before';
+    } catch {
+      appState.fileTrace = null;
+    }
+  }
   /** Reads and loads a dropped or chosen file. */
   const open = async (file) => {
     fill(msg);
     try {
-      const s = player.load(await file.text());
+      const s = load(await file.text());
       nameEl.textContent = `${file.name} · ${s.robots} robots · ${s.welds} welds · ${s.motions} motions`;
     } catch (err) {
       fill(msg, errorBox(err, `Cannot open ${file.name}`));
@@ -53,6 +79,7 @@ export function filePage(app) {
   wrap.addEventListener('drop', dropped);
   return {
     player,
+    load,
     setName: (t) => {
       nameEl.textContent = t;
     },

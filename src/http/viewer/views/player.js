@@ -13,7 +13,7 @@ import { robotPanel } from './robot-panel.js';
 import { TableView } from './table.js';
 
 /** Records the duration of one animation frame's drawing (ring buffer). */
-function recordFrame(ms) {
+export function recordFrame(ms) {
   appState.frameTimes.push(ms);
   if (appState.frameTimes.length > FRAME_SAMPLES) appState.frameTimes.shift();
 }
@@ -25,9 +25,19 @@ function recordFrame(ms) {
  * a single frame on demand when paused.
  */
 export class Player {
-  /** Builds the player's DOM inside host. */
-  constructor(host, { showGaps = false } = {}) {
+  /**
+   * Builds the player's DOM inside host. A `driven` player (the compare page
+   * has two) draws only when its driver asks: it has no animation loop, no
+   * keyboard handler and no controls of its own, and reports seeks to `onSeek`.
+   *
+   * @param {HTMLElement} host
+   * @param {{showGaps?: boolean, driven?: {requestDraw: () => void, onSeek: (t: number) => void}}} [options]
+   */
+  constructor(host, { showGaps = false, driven = null } = {}) {
+    this.driven = driven;
     this.model = null;
+    /** @type {import('./quality.js').Quality | null} */
+    this.quality = null;
     this.time = 0;
     this.playing = false;
     this.speed = DEFAULT_SPEED;
@@ -47,7 +57,8 @@ export class Player {
     this.resizeObserver.observe(this.tableWrap);
     this.resizeObserver.observe(this.ganttWrap);
     this.onKey = (e) => this.key(e);
-    window.addEventListener('keydown', this.onKey);
+    if (!driven) window.addEventListener('keydown', this.onKey);
+    else this.root.classList.add('driven');
     appState.player = this;
   }
 
@@ -459,8 +470,27 @@ export class Player {
   /** Sets the playback time (clamped to the run) and redraws. */
   setTime(t) {
     if (!this.model || !isNum(+t)) return;
+    if (this.driven) {
+      this.driven.onSeek(+t);
+      return;
+    }
     this.time = clamp(+t, 0, this.model.duration);
     this.requestDraw();
+  }
+
+  /**
+   * A driven player's time, set by its driver (clamped to this run).
+   *
+   * @param {number} t
+   */
+  syncTime(t) {
+    if (!this.model) return;
+    this.time = clamp(t, 0, this.model.duration);
+  }
+
+  /** Draws now, if a trace is loaded (a driver's frame). */
+  drawNow() {
+    if (this.model && !this.disposed) this.draw();
   }
 
   /** Starts playback (from 0 when at the end). */
@@ -570,7 +600,8 @@ export class Player {
 
   /** Schedules one animation frame (no-op when one is pending). */
   requestDraw() {
-    if (!this.raf && !this.disposed) this.raf = requestAnimationFrame(this.tick);
+    if (this.driven) this.driven.requestDraw();
+    else if (!this.raf && !this.disposed) this.raf = requestAnimationFrame(this.tick);
   }
 
   /** One animation frame: advance time when playing, draw, record the frame time. */
