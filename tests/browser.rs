@@ -28,9 +28,11 @@ async fn the_viewer_works_in_headless_chromium() {
     assert!(PathBuf::from("/usr/bin/chromium").exists(), "install Debian's chromium (.ci/run does)");
 
     let app = spawn_app().await;
+    // A stored layout, so the compare page gets its figures from POST /v1/simulate/compare.
+    let layout_id = app.store_layout(&example_json("trans-panel.json")).await;
     let job = app
         .submit(&json!({
-            "layout": example_json("trans-panel.json"),
+            "layout_id": layout_id,
             "parameters": {"population": 16, "generations": 5, "seed": 1}
         }))
         .await;
@@ -40,6 +42,14 @@ async fn the_viewer_works_in_headless_chromium() {
 
     let screenshots = root.join("target/browser");
     std::fs::create_dir_all(&screenshots).expect("target/browser");
+    // The self-contained viewer, opened through file:// by the harness.
+    let standalone = screenshots.join("weldpath-viewer.html");
+    let written = Command::new(env!("CARGO_BIN_EXE_weldpath"))
+        .args(["viewer", "--out"])
+        .arg(&standalone)
+        .status()
+        .expect("weldpath viewer runs");
+    assert!(written.success(), "weldpath viewer --out failed");
     let (base, dir) = (app.base.clone(), harness.clone());
     let output = tokio::task::spawn_blocking(move || {
         Command::new("npm")
@@ -48,6 +58,7 @@ async fn the_viewer_works_in_headless_chromium() {
             .env("WELDPATH_URL", base)
             .env("WELDPATH_JOB_ID", id)
             .env("SCREENSHOT_DIR", screenshots)
+            .env("WELDPATH_STANDALONE", standalone)
             .output()
     })
     .await

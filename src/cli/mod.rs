@@ -8,6 +8,7 @@ pub mod robustness;
 pub mod serve;
 pub mod simulate;
 pub mod solve;
+pub mod viewer;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use std::io::IsTerminal;
@@ -46,6 +47,8 @@ pub enum Command {
     Naive(naive::NaiveArgs),
     /// Run the HTTP service: layouts, optimization jobs, simulation.
     Serve(serve::ServeArgs),
+    /// Write the viewer as one self-contained HTML file for trace files without a server.
+    Viewer(viewer::ViewerArgs),
     /// Print the OpenAPI document of the HTTP service.
     #[command(hide = true)]
     Openapi,
@@ -101,6 +104,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Robustness(args) => robustness::run(args),
         Command::Naive(args) => naive::run(args),
         Command::Serve(args) => serve::run(args),
+        Command::Viewer(args) => viewer::run(args),
         Command::Openapi => {
             print!("{}", crate::http::openapi_json());
             Ok(())

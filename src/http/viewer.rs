@@ -5,6 +5,7 @@
 //! revalidates each module and an upgrade never mixes old and new modules.
 
 pub mod assets;
+pub mod standalone;
 
 use axum::Router;
 use axum::extract::Path;

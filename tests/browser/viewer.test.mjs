@@ -24,7 +24,7 @@ import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
-import { startStaticServer } from './static-server.mjs';
+import { startStaticServer, VIEWER_CSP } from './static-server.mjs';
 
 const HERE = path.dirname(fileURLToPath(import.meta.url));
 const REPO = path.resolve(HERE, '../..');
@@ -52,6 +52,8 @@ let mode;
 let base;
 let jobId;
 let trace;
+/** The naive trans-panel plan's trace: the job's baseline (server) or the sample trace (static). */
+let naive;
 let frameTrace;
 let server;
 let context;
@@ -218,6 +220,7 @@ before(async () => {
   trace = await http(
     mode === 'static' ? '/sample.trace.json' : `/v1/jobs/${encodeURIComponent(jobId)}/trace?format=json`,
   );
+  naive = mode === 'static' ? trace : await http(`/v1/jobs/${encodeURIComponent(jobId)}/baseline/trace?format=json`);
   frameTrace = process.env.WELDPATH_FRAME_TRACE
     ? JSON.parse(await readFile(path.resolve(process.env.WELDPATH_FRAME_TRACE), 'utf8'))
     : trace;
@@ -485,3 +488,260 @@ test('frame times: trans-panel playback at 1366x768', async () => {
   assert.deepEqual(errors, []);
   await page.close();
 });
+
+/** Opens the naive plan's playback: the job's baseline page (server) or file mode (static). */
+async function openNaive() {
+  if (mode === 'server') {
+    const o = await open(`${base}/viewer#/jobs/${encodeURIComponent(jobId)}/baseline/play`);
+    await waitFor(o.page, () => window.weldpathViewer.tableDrawn());
+    return o;
+  }
+  const o = await open(`${base}/viewer#/file`);
+  await o.page.evaluate((t) => window.weldpathViewer.loadTrace(t), naive);
+  await waitFor(o.page, () => window.weldpathViewer.tableDrawn());
+  return o;
+}
+
+test('the viewer is served under the strict CSP, every module with no-cache and an ETag', async () => {
+  const res = await fetch(`${base}/viewer`);
+  const csp = res.headers.get('content-security-policy');
+  // The static mock always sends the service's policy; the service sends it once the security middleware is in.
+  if (mode === 'static' || csp) assert.equal(csp, VIEWER_CSP);
+  const mod = await fetch(`${base}/viewer/views/events.js`);
+  assert.equal(mod.status, 200);
+  assert.match(mod.headers.get('content-type'), /^text\/javascript/);
+  assert.equal(mod.headers.get('cache-control'), 'no-cache');
+  if (mode === 'server') {
+    const etag = mod.headers.get('etag');
+    assert.ok(etag, 'an ETag');
+    const again = await fetch(`${base}/viewer/views/events.js`, { headers: { 'If-None-Match': etag } });
+    assert.equal(again.status, 304);
+  }
+});
+
+test('events: the naive plan lists its 34 waits and 3 deadlocks; clicking the third deadlock seeks to it', async () => {
+  const { page, errors } = await openNaive();
+  const waits = naive.motions.filter((m) => m.wait_before > 0).length;
+  assert.equal(waits, 34, 'the naive trans-panel plan waits 34 times');
+  assert.equal(naive.deadlocks.length, 3);
+  await page.click('#tab-events-button');
+  assert.equal(await page.locator('#event-list .ev-wait').count(), 34);
+  assert.equal(await page.locator('#event-list .ev-deadlock').count(), 3);
+  assert.equal(await page.locator('.slider-marks .mark').count(), 37, 'a slider mark per event');
+  const third = [...naive.deadlocks].sort((a, b) => a.time - b.time)[2];
+  await page.locator('#event-list .ev-deadlock button').nth(2).click();
+  await frames(page);
+  const t = await page.evaluate(() => window.weldpathViewer.currentTime());
+  assert.ok(Math.abs(t - third.time) < 0.01, `seeks to the third deadlock at ${third.time} (got ${t})`);
+  const states = await page.evaluate(() => window.weldpathViewer.robotStates());
+  assert.equal(states[third.robot].deadlock, true, `${third.robot} is shown deadlocked`);
+  assert.equal(await page.locator('#event-list .ev.current.ev-deadlock').count(), 1, 'the list marks it');
+  // Filter: deadlocks only.
+  await page.click('.ev-filters button[data-filter=deadlock]');
+  assert.equal(await page.locator('#event-list .ev').count(), 3);
+  await page.screenshot({ path: path.join(SHOTS, 'events.png') });
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('bottleneck: the robot whose completion equals the makespan is marked on the panel and the state table', async () => {
+  const { page, errors } = await openNaive();
+  const last = naive.summary.robots.filter((r) => r.completion_time === naive.summary.makespan).map((r) => r.id);
+  assert.equal(last.length, 1, 'one robot finishes at the makespan');
+  assert.deepEqual((await page.evaluate(() => window.weldpathViewer.traceSummary())).bottleneck, last);
+  assert.equal(await page.locator('.robot-states tr.bottleneck').count(), 1);
+  assert.match(await page.locator('.robot-states tr.bottleneck').innerText(), new RegExp(`★ ${last[0]}\\b`));
+  await page.click('#tab-robots-button');
+  const rows = page.locator('#robot-panel tr.bottleneck');
+  assert.equal(await rows.count(), 1);
+  assert.equal(await rows.getAttribute('data-robot'), last[0]);
+  assert.equal(await page.locator('#robot-panel tbody tr').count(), naive.cell.robots.length, 'every robot has a bar');
+  assert.match(await page.locator('#bottleneck').innerText(), new RegExp(last[0]));
+  await page.screenshot({ path: path.join(SHOTS, 'robots.png') });
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('robot sheet: one section per robot, printed as A4 PDF with one page per robot, and as CSV', async () => {
+  let page;
+  let errors;
+  if (mode === 'server') {
+    ({ page, errors } = await open(`${base}/viewer#/jobs/${encodeURIComponent(jobId)}/sheet`));
+  } else {
+    ({ page, errors } = await openNaive());
+    await page.click('#open-sheet');
+  }
+  const tr = mode === 'server' ? trace : naive;
+  await waitFor(page, () => window.weldpathViewer.sheetSections().length > 0);
+  const sections = await page.evaluate(() => window.weldpathViewer.sheetSections());
+  assert.deepEqual(
+    sections.map((s) => s.robot),
+    tr.cell.robots.map((r) => r.id),
+  );
+  const welds = sections.reduce((n, s) => n + s.welds, 0);
+  assert.equal(welds, tr.cell.welds.length, 'every weld once');
+  for (const s of sections)
+    assert.equal(s.welds, tr.summary.robots.find((r) => r.id === s.robot).welds, `${s.robot}'s weld count`);
+  await page.screenshot({ path: path.join(SHOTS, 'sheet.png') });
+  const pdf = await page.pdf({ format: 'A4', printBackground: true });
+  await writeFile(path.join(SHOTS, 'robot-sheet.pdf'), pdf);
+  const pages = (pdf.toString('latin1').match(/\/Type\s*\/Page[^s]/g) || []).length;
+  assert.equal(pages, sections.length, 'a page per robot');
+  const [download] = await Promise.all([page.waitForEvent('download'), page.click('#sheet-csv')]);
+  const csv = await readFile(await download.path(), 'utf8');
+  assert.equal(csv.trim().split('\n').length - 1, tr.cell.welds.length, 'a CSV row per weld');
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('keyboard: the file input is reachable by Tab, ? shows the shortcuts, Space presses a focused button', async () => {
+  const { page, errors } = await openNaive();
+  if (mode === 'static') {
+    let reached = false;
+    await page.focus('body');
+    for (let i = 0; i < 12 && !reached; i++) {
+      await page.keyboard.press('Tab');
+      reached = await page.evaluate(() => document.activeElement?.id === 'trace-file');
+    }
+    assert.ok(reached, 'Tab reaches the Open… file input');
+    await page.evaluate(() => document.activeElement.blur());
+  }
+  await page.keyboard.press('?');
+  assert.equal(await page.locator('#help-overlay').isVisible(), true);
+  await page.keyboard.press('Escape');
+  assert.equal(await page.locator('#help-overlay').isVisible(), false);
+  await page.evaluate(() => window.weldpathViewer.setTime(0));
+  await page.focus('#next-deadlock');
+  await page.keyboard.press(' ');
+  await frames(page);
+  const t = await page.evaluate(() => window.weldpathViewer.currentTime());
+  const first = Math.min(...naive.deadlocks.map((d) => d.time));
+  assert.ok(Math.abs(t - first) < 0.01, `Space pressed "Next deadlock" (t = ${t})`);
+  assert.equal(await page.evaluate(() => window.weldpathViewer.isPlaying()), false, 'and did not start playback');
+  await page.keyboard.press('End');
+  assert.equal(await page.evaluate(() => window.weldpathViewer.currentTime()), naive.summary.makespan);
+  await page.keyboard.press('Home');
+  assert.equal(await page.evaluate(() => window.weldpathViewer.currentTime()), 0);
+  await page.keyboard.press('w');
+  const firstWait = Math.min(...naive.motions.filter((m) => m.wait_before > 0).map((m) => m.start - m.wait_before));
+  assert.ok(Math.abs((await page.evaluate(() => window.weldpathViewer.currentTime())) - firstWait) < 0.01, 'w: next wait');
+  assert.match(await page.locator('#status-line').innerText(), /wait at/);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('file mode warns about a broken trace: truncated motions, unknown region, summary mismatch', async () => {
+  const { page, errors } = await open(`${base}/viewer#/file`);
+  const broken = structuredClone(naive);
+  broken.motions = broken.motions.slice(0, Math.floor(broken.motions.length / 2));
+  broken.occupancy[0].region = 'B999';
+  const s = await page.evaluate((t) => window.weldpathViewer.loadTrace(t), broken);
+  assert.ok(s.warnings.some((w) => /no weld motion/.test(w)), s.warnings.join(' | '));
+  assert.ok(s.warnings.some((w) => /B999/.test(w)));
+  assert.ok(s.warnings.some((w) => /makespan/.test(w)));
+  assert.ok((await page.locator('#trace-warnings li').count()) >= 3);
+  const old = { ...naive, version: 1 };
+  const err = await page.evaluate((t) => {
+    try {
+      window.weldpathViewer.loadTrace(t);
+      return null;
+    } catch (e) {
+      return String(e.message);
+    }
+  }, old);
+  assert.match(err, /version 1 trace/);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test(
+  'compare: the result against its baseline on one clock, both makespans and their difference from POST /v1/simulate/compare',
+  { skip: STATIC && 'server mode only (the mock has no simulator)' },
+  async () => {
+    const result = await http(`/v1/jobs/${encodeURIComponent(jobId)}/result`);
+    const { page, errors } = await open(`${base}/viewer#/jobs/${encodeURIComponent(jobId)}/compare`);
+    await waitFor(page, () => window.weldpathViewer.compareState()?.comparison?.source === 'server', null, 30_000);
+    const st = await page.evaluate(() => window.weldpathViewer.compareState());
+    assert.deepEqual(st.makespans, [result.baseline.makespan, result.makespan]);
+    const [a, b] = st.comparison.summaries;
+    assert.equal(a.makespan, result.baseline.makespan);
+    assert.equal(b.makespan, result.makespan);
+    assert.ok(Math.abs(st.comparison.differences.makespan - (result.makespan - result.baseline.makespan)) < 1e-9);
+    const row = await page.locator('#compare-figures tr[data-figure=makespan]').innerText();
+    for (const v of [a.makespan, b.makespan]) assert.ok(row.includes(v.toFixed(1)), `${row} shows ${v.toFixed(1)}`);
+    assert.ok(row.includes(Math.abs(b.makespan - a.makespan).toFixed(1)), `${row} shows the difference`);
+    // One clock: seeking moves both plans.
+    await page.evaluate(() => {
+      const s = document.getElementById('compare-slider');
+      s.value = '900';
+      s.dispatchEvent(new Event('input', { bubbles: true }));
+    });
+    await frames(page);
+    const after = await page.evaluate(() => window.weldpathViewer.compareState());
+    assert.deepEqual(after.times, [900, 900]);
+    await page.screenshot({ path: path.join(SHOTS, 'compare.png') });
+    // Frame time of the compare page (both plans drawn per frame) at 1366×768: a benchmark figure.
+    await page.evaluate(() => {
+      document.getElementById('compare-speed').value = '200';
+      document.getElementById('compare-speed').dispatchEvent(new Event('change'));
+      document.getElementById('compare-play').click();
+    });
+    await page.waitForTimeout(5000);
+    const times = await page.evaluate(() => {
+      document.getElementById('compare-play').click();
+      return window.weldpathViewer.frameTimes();
+    });
+    const sorted = [...times].sort((x, y) => x - y);
+    const p95 = sorted[Math.max(0, Math.ceil(0.95 * sorted.length) - 1)];
+    const p50 = sorted[Math.max(0, Math.ceil(0.5 * sorted.length) - 1)];
+    const report = { page: 'compare', p95_ms: p95, p50_ms: p50, frames: sorted.length, viewport: VIEWPORT, speed: 200 };
+    await writeFile(path.join(SHOTS, 'compare-frame-times.json'), `${JSON.stringify(report, null, 2)}\n`);
+    console.log(`# compare frame times: p95 ${p95.toFixed(2)} ms, p50 ${p50.toFixed(2)} ms over ${sorted.length} frames`);
+    assert.ok(sorted.length >= 100, `enough frames (${sorted.length})`);
+    assert.deepEqual(errors, []);
+    await page.close();
+
+    // File mode: the same two traces from two files.
+    const f = await open(`${base}/viewer#/file/compare`);
+    const fst = await f.page.evaluate(([x, y]) => window.weldpathViewer.loadCompare(x, y), [naive, trace]);
+    assert.deepEqual(fst.makespans, [naive.summary.makespan, trace.summary.makespan]);
+    assert.equal(fst.comparison.source, 'traces');
+    assert.ok(Math.abs(fst.comparison.differences.makespan - (trace.summary.makespan - naive.summary.makespan)) < 1e-9);
+    assert.deepEqual(f.errors, []);
+    await f.page.close();
+  },
+);
+
+test(
+  'standalone file: weldpath viewer --out opens through file:// and plays a trace file',
+  { skip: !process.env.WELDPATH_STANDALONE && 'set WELDPATH_STANDALONE to the file `weldpath viewer --out` wrote' },
+  async () => {
+    const file = path.resolve(process.env.WELDPATH_STANDALONE);
+    const tracePath = path.join(SHOTS, 'standalone-input.trace.json');
+    await writeFile(tracePath, JSON.stringify(naive));
+    const page = await context.newPage();
+    const errors = [];
+    page.on('console', (m) => m.type() === 'error' && errors.push(`console: ${m.text()}`));
+    page.on('pageerror', (e) => errors.push(`pageerror: ${e.message}`));
+    const requests = [];
+    page.on('request', (r) => requests.push(r.url()));
+    await page.goto(`file://${file}`);
+    await page.waitForFunction(() => Boolean(window.weldpathViewer));
+    assert.equal(await page.evaluate(() => location.hash), '#/file', 'file mode only');
+    await page.setInputFiles('#trace-file', tracePath);
+    await waitFor(page, () => window.weldpathViewer.tableDrawn());
+    const summary = await page.evaluate(() => window.weldpathViewer.traceSummary());
+    assert.equal(summary.waits, 34);
+    assert.equal(summary.deadlocks, 3);
+    await page.click('#next-deadlock');
+    assert.ok((await page.evaluate(() => window.weldpathViewer.currentTime())) > 0);
+    assert.deepEqual(
+      requests.filter((u) => !u.startsWith('file:') && !u.startsWith('data:')),
+      [],
+      'no request leaves the file',
+    );
+    await page.screenshot({ path: path.join(SHOTS, 'standalone.png') });
+    assert.deepEqual(errors, []);
+    await page.close();
+  },
+);

@@ -24,6 +24,7 @@ import { TOKEN_KEY } from './constants.js';
  * @property {Page | null} page the page on screen
  * @property {any} jobView the job page's chart state, for the hooks
  * @property {number[]} frameTimes draw times of the last animation frames, ms
+ * @property {boolean} standalone the page is the self-contained file (`weldpath viewer --out`): no server
  * @property {unknown} fileTrace the trace last opened in file mode, for its robot sheet
  * @property {unknown} compareTrace the second trace of a file-mode comparison
  */
@@ -37,6 +38,7 @@ export const appState = {
   page: null,
   jobView: null,
   frameTimes: [],
+  standalone: document.documentElement.hasAttribute('data-standalone'),
   fileTrace: null,
   compareTrace: null,
 };

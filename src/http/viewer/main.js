@@ -14,5 +14,7 @@ $('#auth-button')?.addEventListener('click', () => {
     () => {},
   );
 });
+if (appState.standalone)
+  for (const a of document.querySelectorAll('a[data-nav=jobs], a.docs')) a.setAttribute('hidden', '');
 window.addEventListener('hashchange', route);
 route();

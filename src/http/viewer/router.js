@@ -21,6 +21,8 @@ export function route() {
   }
   const app = $('#app');
   fill(app);
+  // The self-contained file has no server: file mode only.
+  if (appState.standalone && !/^#\/file(\/|$)/.test(location.hash)) history.replaceState(null, '', '#/file');
   const hash = location.hash.replace(/^#/, '').split('?')[0] || '/jobs';
   const parts = hash
     .split('/')
