@@ -173,8 +173,12 @@ mod tests {
         ] {
             assert!(v.get(key).is_some(), "missing {key}");
         }
-        // Count region entries independently by sampling each robot's position.
         let t = full(&layout, &plan);
+        // Shared welds name every robot that may do them, the assigned one among them.
+        let shared = t.cell.welds.iter().filter(|w| w.candidates.len() > 1).count();
+        assert_eq!(shared, 34, "trans-panel has 34 welds in boundary bands");
+        assert!(t.cell.welds.iter().all(|w| w.robot.as_ref().is_some_and(|r| w.candidates.contains(r))));
+        // Count region entries independently by sampling each robot's position.
         assert!(!t.occupancy.is_empty());
         for (ri, region) in t.boundary_regions.iter().enumerate() {
             let b = region.bounds.unwrap();

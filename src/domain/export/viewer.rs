@@ -12,8 +12,8 @@ use crate::domain::trace::Trace;
 
 /// Identifies the format in the file.
 pub const FORMAT: &str = "weldpath-trace";
-/// The format's version. 2 added the analysis: `events`, `gaps`,
-/// `overlaps`, `slack` and `robots`.
+/// The format's version. 2 added the analysis (`events`, `gaps`,
+/// `overlaps`, `slack`, `robots`) and each weld's `candidates`.
 pub const VERSION: u32 = 2;
 
 /// The table's extent.
@@ -72,6 +72,9 @@ pub struct WeldView {
     pub length: f64,
     /// The robot the plan gives it to.
     pub robot: Option<String>,
+    /// Every robot that may do it (it lies in their reach and is not pinned
+    /// elsewhere); more than one for a shared weld in a boundary band.
+    pub candidates: Vec<String>,
 }
 
 /// The cell as drawn.
@@ -161,6 +164,7 @@ impl CellView {
                     direction,
                     length,
                     robot: plan.robot_of(i).map(|r| layout.robots[r].id.clone()),
+                    candidates: w.candidates().iter().map(|&r| layout.robots[r].id.clone()).collect(),
                 }
             })
             .collect();

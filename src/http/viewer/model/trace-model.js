@@ -2,6 +2,22 @@
 import { EVENT_KINDS, TRACE_VERSION } from '../constants.js';
 import { arr, isNum, numOr, obj, pt } from '../util/num.js';
 
+/** Robot colours for reach frames and weld lines. */
+const ROBOT_PALETTE = [
+  '#4fc3f7',
+  '#aed581',
+  '#fff176',
+  '#ba68c8',
+  '#4db6ac',
+  '#f48fb1',
+  '#9fa8da',
+  '#dce775',
+  '#80cbc4',
+  '#bcaaa4',
+  '#81d4fa',
+  '#e6ee9c',
+];
+
 /**
  * Region colours: twelve distinct hues with no red, orange or magenta, which
  * mean deadlock, wait and overlap.
@@ -63,6 +79,7 @@ export function buildModel(input) {
     robots.push({
       id,
       idx: robots.length,
+      color: ROBOT_PALETTE[robots.length % ROBOT_PALETTE.length],
       home,
       reachMin: pt(src.reach_min, null),
       reachMax: pt(src.reach_max, null),
@@ -102,6 +119,8 @@ export function buildModel(input) {
         dx: d[0],
         dy: d[1],
         robot: w.robot,
+        shared: arr(w.candidates).length > 1,
+        candidates: arr(w.candidates).map(String),
       };
     });
   const weldIndex = new Map(welds.map((w, i) => [w.id, i]));

@@ -1,12 +1,13 @@
 // @ts-check
 import { appState } from '../app-state.js';
-import { BOTTLENECK_COLOR, DEADLOCK_COLOR, DEFAULT_SPEED, FRAME_SAMPLES, IDLE_COLOR, KIND_COLORS, OVERLAP_COLOR, SPEEDS, WAIT_COLOR, WELD_DONE_COLOR, WELD_TODO_COLOR } from '../constants.js';
+import { BOTTLENECK_COLOR, DEADLOCK_COLOR, DEFAULT_SPEED, FRAME_SAMPLES, IDLE_COLOR, KIND_COLORS, OVERLAP_COLOR, SPEEDS, WAIT_COLOR, WELD_DONE_COLOR } from '../constants.js';
 import { applyDeadlocks, frameColor, newState, robotStateAt, stateText } from '../model/robot-state.js';
+import { weldOrder } from '../model/plan.js';
 import { buildModel } from '../model/trace-model.js';
 import { el, fill } from '../util/dom.js';
 import { clamp, fmt, fmtClock, isNum, lowerBound, parseClock, upperBound } from '../util/num.js';
 import { EventList, sliderMarks } from './events.js';
-import { GanttView } from './gantt.js';
+import { GanttView, placeTip } from './gantt.js';
 import { helpOverlay } from './help.js';
 import { qualityBlock } from './quality.js';
 import { robotPanel } from './robot-panel.js';
@@ -131,7 +132,12 @@ export class Player {
     );
 
     this.tableCanvas = el('canvas', { id: 'table-canvas', 'aria-label': 'welding table' });
-    this.tableWrap = el('div', { class: 'pl-table' }, this.tableCanvas);
+    this.tableTip = el('div', { class: 'tooltip', id: 'table-tip', hidden: true });
+    this.tableWrap = el('div', { class: 'pl-table' }, this.tableCanvas, this.tableTip);
+    this.tableCanvas.addEventListener('pointermove', (e) => this.hoverWeld(e));
+    this.tableCanvas.addEventListener('pointerleave', () => {
+      this.tableTip.hidden = true;
+    });
     this.info = el('div', { class: 'pl-info' });
     this.statusBody = el('tbody');
     /** A checkbox that toggles one layer of the table drawing. */
@@ -159,7 +165,8 @@ export class Player {
       el('span', { class: 'chip' }, el('i', { style: { borderColor: WAIT_COLOR } }), 'wait'),
       el('span', { class: 'chip' }, el('i', { style: { borderColor: DEADLOCK_COLOR } }), 'deadlock'),
       el('span', { class: 'chip' }, el('i', { style: { borderColor: IDLE_COLOR } }), 'idle / parked'),
-      el('span', { class: 'chip' }, el('b', { style: { background: WELD_TODO_COLOR } }), 'weld to do'),
+      el('span', { class: 'chip' }, el('b', { class: 'robot-colours' }), 'weld to do, robot colour'),
+      el('span', { class: 'chip' }, el('b', { class: 'shared-mark' }), 'shared weld'),
       el('span', { class: 'chip' }, el('b', { style: { background: WELD_DONE_COLOR } }), 'welded'),
       el('span', { class: 'chip' }, el('b', { style: { background: OVERLAP_COLOR } }), 'two robots in a region'),
       el('span', { class: 'chip' }, el('i', { style: { borderColor: BOTTLENECK_COLOR } }), '★ bottleneck'),
@@ -316,6 +323,11 @@ export class Player {
     this.table.setModel(model);
     this.gantt.setModel(model, this.showGaps);
     this.events.setModel(model);
+    /** @type {Map<string, {robot: string, position: number, count: number, start: number, end: number}>} */
+    this.weldInfo = new Map();
+    for (const r of weldOrder(model))
+      for (const w of r.rows)
+        this.weldInfo.set(w.weld, { robot: r.robot, position: w.position, count: r.rows.length, start: w.start, end: w.end });
     sliderMarks(this.marks, model);
     fill(this.robotsTab, robotPanel(model));
     fill(
@@ -359,6 +371,31 @@ export class Player {
       bottleneck: m.figures.filter((f) => f.bottleneck).map((f) => f.id),
       warnings: m.warnings.slice(),
     };
+  }
+
+  /**
+   * The tooltip of the weld under the pointer: id, robot, times, place in the sequence.
+   *
+   * @param {PointerEvent} e
+   */
+  hoverWeld(e) {
+    const i = this.table.weldAt(e.offsetX, e.offsetY);
+    if (i == null) {
+      this.tableTip.hidden = true;
+      return;
+    }
+    const w = this.model.welds[i];
+    const info = this.weldInfo.get(w.id);
+    const lines = [
+      `weld ${w.id}${w.workpiece ? ` (${w.workpiece})` : ''}`,
+      info
+        ? `${info.robot}, weld ${info.position} of ${info.count}: ${fmtClock(info.start)}–${fmtClock(info.end)} (${fmt(info.start)}–${fmt(info.end)} s)`
+        : 'not welded in this trace',
+    ];
+    if (w.shared) lines.push(`shared: ${w.candidates.join(', ')} can reach it`);
+    this.tableTip.textContent = lines.join('\n');
+    this.tableTip.hidden = false;
+    placeTip(this.tableTip, e.clientX, e.clientY);
   }
 
   /**

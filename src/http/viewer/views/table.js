@@ -128,10 +128,11 @@ export class TableView {
     // Reach rectangles (faint, dashed).
     if (this.layers.reach) {
       c.setLineDash([4, 4]);
-      c.strokeStyle = 'rgba(255,255,255,0.16)';
       c.lineWidth = 1;
+      c.globalAlpha = 0.45;
       for (const r of m.robots) {
         if (!r.reachMin || !r.reachMax) continue;
+        c.strokeStyle = r.color;
         c.strokeRect(
           this.X(r.reachMin[0]) + 0.5,
           this.Y(r.reachMax[1]) + 0.5,
@@ -139,6 +140,7 @@ export class TableView {
           (r.reachMax[1] - r.reachMin[1]) * this.s,
         );
       }
+      c.globalAlpha = 1;
       c.setLineDash([]);
     }
     // Boundary regions (faint fill in the Gantt colour).
@@ -192,7 +194,25 @@ export class TableView {
       }
     }
     // Welds to do, with a direction arrow; home positions.
-    for (const w of m.welds) this.drawWeld(c, w, WELD_TODO_COLOR, 1.6);
+    // Welds to do in their robot's colour; shared (band) welds with a white diamond at the middle.
+    for (const w of m.welds) {
+      const ri = w.robot == null ? undefined : m.robotIndex.get(String(w.robot));
+      c.globalAlpha = 0.8;
+      this.drawWeld(c, w, ri == null ? WELD_TODO_COLOR : m.robots[ri].color, 1.6);
+      c.globalAlpha = 1;
+      if (w.shared) {
+        const x = this.X((w.sx + w.ex) / 2);
+        const y = this.Y((w.sy + w.ey) / 2);
+        c.fillStyle = '#ffffff';
+        c.beginPath();
+        c.moveTo(x, y - 3.5);
+        c.lineTo(x + 3.5, y);
+        c.lineTo(x, y + 3.5);
+        c.lineTo(x - 3.5, y);
+        c.closePath();
+        c.fill();
+      }
+    }
     c.fillStyle = 'rgba(255,255,255,0.35)';
     for (const r of m.robots) {
       c.beginPath();
@@ -423,4 +443,33 @@ export class TableView {
       c.fillText(l.text, x + 4, y + lh / 2 + 0.5);
     }
   }
+
+  /**
+   * The weld whose line passes within 6 px of the canvas point (x, y), or null.
+   *
+   * @param {number} x CSS px
+   * @param {number} y CSS px
+   * @returns {number | null} its index in the model's welds
+   */
+  weldAt(x, y) {
+    const m = this.model;
+    if (!m || !this.s) return null;
+    let best = null;
+    let bd = 36;
+    m.welds.forEach((w, i) => {
+      const ax = this.X(w.sx);
+      const ay = this.Y(w.sy);
+      const dx = this.X(w.ex) - ax;
+      const dy = this.Y(w.ey) - ay;
+      const l2 = dx * dx + dy * dy;
+      const f = l2 > 0 ? clamp(((x - ax) * dx + (y - ay) * dy) / l2, 0, 1) : 0;
+      const d = (ax + f * dx - x) ** 2 + (ay + f * dy - y) ** 2;
+      if (d < bd) {
+        bd = d;
+        best = i;
+      }
+    });
+    return best;
+  }
+
 }
