@@ -376,8 +376,25 @@ test(
     const points = await page.evaluate(() => window.weldpathViewer.paretoScreenPoints());
     const box = await page.locator('#pareto-canvas').boundingBox();
     assert.ok(box && points.length > 2, 'final front drawn');
+    // The named schedules are marked in the table; the primary play button opens the knee.
+    assert.equal(await page.locator('table.front tr[data-role="knee"]').getAttribute('data-schedule'), '2');
+    assert.equal(await page.locator('table.front tr[data-role="fastest"]').getAttribute('data-schedule'), '0');
+    assert.equal(await page.locator('table.front tr[data-role="most robust"]').getAttribute('data-schedule'), '5');
+    assert.match(await page.locator('#play-best').innerText(), /knee \(#2\)/);
+    assert.match(await page.locator('table.front th', { hasText: 'added wait' }).getAttribute('title'), /wait less/);
+    // Schedule 2 deadlocks in 18 % of the drift scenarios: playing it asks first. Declined, nothing happens.
+    page.once('dialog', (d) => d.dismiss());
+    await page.mouse.click(box.x + points[2].x, box.y + points[2].y);
+    await frames(page);
+    assert.doesNotMatch(await page.evaluate(() => location.hash), /schedules/);
+    let asked = '';
+    page.once('dialog', (d) => {
+      asked = d.message();
+      d.accept();
+    });
     await page.mouse.click(box.x + points[2].x, box.y + points[2].y);
     await waitFor(page, () => /\/schedules\/2\/play$/.test(location.hash), null, 5_000);
+    assert.match(asked, /18\.0 %/);
     await waitFor(page, () => window.weldpathViewer.tableDrawn(), null, 20_000);
     const gaps = await page.evaluate(() => window.weldpathViewer.ganttGaps());
     assert.equal(gaps.shown, true, 'gaps are shown for robust schedules');
@@ -745,3 +762,21 @@ test(
     await page.close();
   },
 );
+
+test('a wrong job id: the 404 is shown, the charts stop waiting and nothing can be downloaded', async () => {
+  const { page, errors } = await open(`${base}/viewer#/jobs/no-such-job/play`);
+  await waitFor(page, () => document.querySelector('.error-box') !== null);
+  assert.match(await page.locator('.error-box').first().innerText(), /404/);
+  for (const b of await page.locator('.page-head button').all()) assert.equal(await b.isDisabled(), true);
+  await page.evaluate(() => {
+    location.hash = '#/jobs/no-such-job';
+  });
+  await waitFor(page, () => document.querySelector('.chart.unavailable') !== null);
+  assert.equal(await page.evaluate(() => window.weldpathViewer.jobChart().generations), 0);
+  // The browser logs the 404 responses themselves; nothing else may be logged.
+  assert.deepEqual(
+    errors.filter((e) => !/status of 404/.test(e)),
+    [],
+  );
+  await page.close();
+});

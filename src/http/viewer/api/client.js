@@ -58,7 +58,17 @@ export async function api(path, { method = 'GET', body, headers = {}, raw = fals
     const payload = body == null ? undefined : typeof body === 'string' ? body : JSON.stringify(body);
     if (payload != null && !h.has('Content-Type')) h.set('Content-Type', 'application/json');
     if (!h.has('Accept')) h.set('Accept', 'application/json, application/problem+json');
-    const res = await fetch(path, { method, headers: h, body: payload, signal });
+    let res;
+    try {
+      res = await fetch(path, { method, headers: h, body: payload, signal });
+    } catch (err) {
+      if (err?.name === 'AbortError') throw err;
+      // fetch rejects only when no answer came at all.
+      throw new ApiError(0, {
+        title: 'The server cannot be reached',
+        detail: `No answer from ${location.host || 'the server'} (${err?.message ?? err}). Is weldpath serve running? The page retries by itself where it can.`,
+      });
+    }
     if (res.status === 401) {
       await askToken(appState.token ? 'The server rejected the token. Enter it again.' : null);
       continue;

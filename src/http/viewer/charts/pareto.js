@@ -9,7 +9,7 @@ import { fmt, isNum, obj, pct } from '../util/num.js';
  * generation's front (small, connected) and the final front (large,
  * numbered, clickable). Returns the screen positions of the final points.
  */
-export function drawPareto(canvas, w, h, genFront, finalFront, robustnessLabel, hover) {
+export function drawPareto(canvas, w, h, genFront, finalFront, robustnessLabel, hover, roles = new Map()) {
   const c = fitCanvas(canvas, w, h);
   const pts = [...genFront.map((p) => [p[0], p[1]]), ...finalFront.map((p) => [p.makespan, p.robustness])].filter(
     (p) => isNum(p[0]) && isNum(p[1]),
@@ -71,7 +71,16 @@ export function drawPareto(canvas, w, h, genFront, finalFront, robustnessLabel, 
     c.lineWidth = 1.5;
     c.stroke();
     c.fillStyle = '#ffe0b2';
-    c.fillText(String(p.index ?? i), x + 6, y - 3);
+    const role = roles.get(p.index ?? i);
+    c.fillText(role ? `${p.index ?? i} ${role}` : String(p.index ?? i), x + 6, y - 3);
+    if (role) {
+      // The named schedules: a ring around the point.
+      c.strokeStyle = '#ffffff';
+      c.lineWidth = 1.5;
+      c.beginPath();
+      c.arc(x, y, 9, 0, Math.PI * 2);
+      c.stroke();
+    }
   });
   c.textAlign = 'right';
   c.textBaseline = 'top';

@@ -6,10 +6,17 @@ import { drawConvergence, drawDeadlocks } from '../charts/convergence.js';
 import { drawHeatmap } from '../charts/heatmap.js';
 import { drawPareto, nearest, pointTitle } from '../charts/pareto.js';
 import { TERMINAL } from '../constants.js';
-import { el, fill } from '../util/dom.js';
+import { el, fill, fitCanvas } from '../util/dom.js';
+import { drawEmpty } from '../charts/axes.js';
 import { arr, clamp, fmt, fmtDate, int, isNum, lowerBound, obj, pct, shortId } from '../util/num.js';
 import { sleep } from '../util/sleep.js';
 import { badge, errorBox, pageHead } from '../views/widgets.js';
+
+/** Above this deadlock probability under drift, playing a schedule asks first. */
+const RISKY_DEADLOCK = 0.05;
+/** What a negative mean added wait means. */
+const ADDED_WAIT_HELP =
+  'mean over the drift scenarios of the total wait minus the nominal total wait; negative: drift let the robots wait less than they do nominally';
 
 /** The job page: live convergence over SSE, result summary, robust front. */
 export function jobPage(app, id) {
@@ -28,6 +35,7 @@ export function jobPage(app, id) {
     finalPoints: [],
     live: false,
     heat: null,
+    failed: false,
   };
   appState.jobView = st;
 
@@ -89,8 +97,52 @@ export function jobPage(app, id) {
   });
   paretoCanvas.addEventListener('click', (e) => {
     const hit = nearest(st.finalPoints, e.offsetX, e.offsetY);
-    if (hit) location.hash = `#/jobs/${enc}/schedules/${hit.point.index ?? st.pareto.indexOf(hit.point)}/play`;
+    if (hit) playSchedule(hit.point.index ?? st.pareto.indexOf(hit.point));
   });
+
+  /**
+   * The named schedules of a robust result: index → fastest, knee, most robust.
+   *
+   * @returns {Map<number, string>}
+   */
+  function roles() {
+    const out = new Map();
+    const r = obj(st.result);
+    for (const [k, label] of [
+      ['fastest', 'fastest'],
+      ['knee', 'knee'],
+      ['most_robust', 'most robust'],
+    ]) {
+      const id = isNum(r[k]?.schedule_id) ? r[k].schedule_id : isNum(r[k]) ? r[k] : null;
+      if (id != null) out.set(id, out.has(id) ? `${out.get(id)}, ${label}` : label);
+    }
+    return out;
+  }
+
+  /** A front point's P(deadlock) under drift, if known. */
+  function pDeadlock(n) {
+    const p = (st.pareto || []).find((x) => x.index === Number(n));
+    return p?.monte_carlo?.deadlock_probability;
+  }
+
+  /**
+   * Opens a front schedule's playback, asking first when it deadlocks in more
+   * than 5 % of the drift scenarios.
+   *
+   * @param {number | string} n
+   */
+  function playSchedule(n) {
+    const p = pDeadlock(n);
+    if (
+      isNum(p) &&
+      p > RISKY_DEADLOCK &&
+      !window.confirm(
+        `Schedule ${n} deadlocks in ${pct(p)} of the drift scenarios (more than ${pct(RISKY_DEADLOCK, 0)}). Play it anyway?`,
+      )
+    )
+      return;
+    location.hash = `#/jobs/${enc}/schedules/${n}/play`;
+  }
 
   app.append(
     el(
@@ -135,6 +187,33 @@ export function jobPage(app, id) {
     if (Array.isArray(r.front)) st.robust = true;
   }
 
+  /**
+   * The finished job's actions: the primary play (the knee of a robust front,
+   * never a schedule likely to deadlock; the best plan otherwise), the
+   * baseline, the comparison and the robot sheet.
+   */
+  function playButtons() {
+    const knee = roles().size ? [...roles()].find(([, r]) => r.includes('knee'))?.[0] : null;
+    const primary =
+      st.robust && knee != null
+        ? el(
+            'button',
+            { class: 'primary', id: 'play-best', type: 'button', onclick: () => playSchedule(knee) },
+            `▶ Play knee (#${knee})`,
+          )
+        : el(
+            'a',
+            { class: 'button primary', id: 'play-best', href: `#/jobs/${enc}/play` },
+            st.robust ? '▶ Play fastest' : '▶ Play best',
+          );
+    return [
+      primary,
+      el('a', { class: 'button', id: 'play-baseline', href: `#/jobs/${enc}/baseline/play` }, 'Play baseline'),
+      el('a', { class: 'button', id: 'compare-baseline', href: `#/jobs/${enc}/compare` }, 'Compare with baseline'),
+      el('a', { class: 'button', id: 'job-sheet', href: `#/jobs/${enc}/sheet` }, 'Robot sheet'),
+    ];
+  }
+
   /** Renders the job header: status, actions, parameters, live numbers. */
   function renderHead() {
     const j = st.job;
@@ -144,13 +223,7 @@ export function jobPage(app, id) {
     fill(
       actions,
       active ? el('button', { class: 'danger', id: 'cancel-job', onclick: cancel }, 'Cancel job') : null,
-      j.status === 'succeeded' || j.status === 'cancelled'
-        ? el(
-            'a',
-            { class: 'button primary', id: 'play-best', href: `#/jobs/${enc}/play` },
-            st.robust ? '▶ Play fastest' : '▶ Play best',
-          )
-        : null,
+      j.status === 'succeeded' || j.status === 'cancelled' ? playButtons() : null,
     );
     const p = obj(j.parameters);
     paramsEl.textContent = [
@@ -192,6 +265,16 @@ export function jobPage(app, id) {
 
   /** Draws the convergence, deadlock, heat map and Pareto charts. */
   function renderCharts() {
+    if (st.failed) {
+      for (const [canvas, card, h] of [
+        [convCanvas, convCard, 230],
+        [heatCanvas, heatCard, 278],
+      ])
+        drawEmpty(fitCanvas(canvas, Math.max(260, card.clientWidth - 24), h), Math.max(260, card.clientWidth - 24), h, 'No data: the job could not be loaded.');
+      dlCanvas.hidden = true;
+      heatLegend.hidden = true;
+      return;
+    }
     const cw = Math.max(260, convCard.clientWidth - 24);
     drawConvergence(convCanvas, st.records, cw, 230, logBox.checked);
     drawDeadlocks(dlCanvas, st.records, cw, 70);
@@ -221,7 +304,7 @@ export function jobPage(app, id) {
           ? 'slack s (higher = robust)'
           : 'robustness';
     const w = Math.max(300, paretoCard.clientWidth - 24);
-    st.finalPoints = drawPareto(paretoCanvas, w, 300, rec ? rec.front : [], st.pareto || [], label, st.hover);
+    st.finalPoints = drawPareto(paretoCanvas, w, 300, rec ? rec.front : [], st.pareto || [], label, st.hover, roles());
   }
 
   /** Shows the result summary (single- or multi-objective). */
@@ -314,6 +397,7 @@ export function jobPage(app, id) {
   function renderParetoTable() {
     const pts = st.pareto || [];
     if (!pts.length) return;
+    const named = roles();
     fill(
       paretoTable,
       el(
@@ -326,16 +410,17 @@ export function jobPage(app, id) {
             'tr',
             null,
             [
-              '#',
-              'makespan s',
-              'deadlocks',
-              'robustness',
-              'MC mean s',
-              'MC p95 s',
-              'added wait s',
-              'P(deadlock)',
-              '',
-            ].map((h) => el('th', null, h)),
+              ['#', null],
+              ['schedule', 'the fastest deadlock-free, the knee and the most robust schedule of the front'],
+              ['makespan s', null],
+              ['deadlocks', null],
+              ['robustness', null],
+              ['MC mean s', 'mean makespan over the drift scenarios'],
+              ['MC p95 s', '95th-percentile makespan over the drift scenarios'],
+              ['added wait s', ADDED_WAIT_HELP],
+              ['P(deadlock)', `share of drift scenarios with a deadlock; above ${pct(RISKY_DEADLOCK, 0)} playing asks first`],
+              ['', null],
+            ].map(([h, title]) => el('th', { title }, h)),
           ),
         ),
         el(
@@ -344,18 +429,33 @@ export function jobPage(app, id) {
           pts.map((p, i) => {
             const mc = obj(p.monte_carlo);
             const n = p.index ?? i;
+            const role = named.get(n);
+            const risky = isNum(mc.deadlock_probability) && mc.deadlock_probability > RISKY_DEADLOCK;
             return el(
               'tr',
-              null,
+              { class: role ? 'named' : '', 'data-schedule': n, 'data-role': role ?? null },
               el('td', null, String(n)),
+              el('td', null, role ? el('b', { class: 'role' }, role) : ''),
               el('td', { class: 'num' }, fmt(p.makespan)),
               el('td', { class: 'num' }, String(p.deadlocks ?? '—')),
               el('td', { class: 'num' }, fmt(p.robustness, 2)),
               el('td', { class: 'num' }, fmt(mc.mean_makespan)),
               el('td', { class: 'num' }, fmt(mc.p95_makespan)),
-              el('td', { class: 'num' }, fmt(mc.mean_added_wait)),
-              el('td', { class: 'num' }, pct(mc.deadlock_probability)),
-              el('td', null, el('a', { href: `#/jobs/${enc}/schedules/${n}/play` }, 'play')),
+              el(
+                'td',
+                { class: 'num', title: isNum(mc.mean_added_wait) && mc.mean_added_wait < 0 ? ADDED_WAIT_HELP : null },
+                fmt(mc.mean_added_wait),
+              ),
+              el('td', { class: `num ${risky ? 'risky' : ''}` }, pct(mc.deadlock_probability)),
+              el(
+                'td',
+                null,
+                el(
+                  'button',
+                  { type: 'button', class: 'link', 'data-play': n, onclick: () => playSchedule(n) },
+                  risky ? 'play ⚠' : 'play',
+                ),
+              ),
             );
           }),
         ),
@@ -428,6 +528,8 @@ export function jobPage(app, id) {
             }
             if (!st.live) {
               st.live = true;
+              // Connected again: the "interrupted" box of an earlier failure goes.
+              fill(msg);
             }
             if (ev.event === 'progress') {
               addRecord(data);
@@ -506,7 +608,13 @@ export function jobPage(app, id) {
     try {
       st.job = await api(`/v1/jobs/${enc}`, { signal });
     } catch (err) {
-      if (!disposed && err.name !== 'AbortError') fill(msg, errorBox(err, `Cannot load job ${id}`));
+      if (!disposed && err.name !== 'AbortError') {
+        fill(msg, errorBox(err, `Cannot load job ${id}`));
+        // Nothing is coming: the charts say so instead of waiting.
+        st.failed = true;
+        for (const card of [convCard, heatCard]) card.classList.add('unavailable');
+        schedule();
+      }
       return;
     }
     const p = obj(st.job.parameters);

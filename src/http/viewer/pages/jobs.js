@@ -177,7 +177,9 @@ export function jobsPage(app) {
         const p = obj(j.progress);
         const params = obj(j.parameters);
         const gens = numOr(params.generations, 0);
-        const frac = gens > 0 && isNum(p.generation) ? clamp(p.generation / gens, 0, 1) : null;
+        // A job stopped early by its time limit or stagnation is finished, not at 4 %.
+        const frac =
+          j.status === 'succeeded' ? 1 : gens > 0 && isNum(p.generation) ? clamp(p.generation / gens, 0, 1) : null;
         const active = j.status === 'queued' || j.status === 'running';
         const finished = j.status === 'succeeded' || j.status === 'cancelled';
         return el(
@@ -192,7 +194,7 @@ export function jobsPage(app) {
           ),
           el('td', null, params.objective || 'makespan'),
           el('td', null, fmtDate(j.created_at)),
-          el('td', null, progressCell(p, gens, frac)),
+          el('td', null, progressCell(p, j.status === 'succeeded' ? 0 : gens, frac, j.status)),
           el('td', { class: 'num' }, fmt(p.best_objective)),
           el('td', { class: 'num' }, fmt(p.best_makespan)),
           el('td', { class: 'num' }, isNum(p.best_deadlocks) ? String(p.best_deadlocks) : '—'),

@@ -142,7 +142,12 @@ export function playPage(app, id, schedule) {
           : null;
       player.setQuality(qualityOf(result, front, schedule));
     } catch (err) {
-      if (err.name !== 'AbortError') fill(msg, errorBox(err, 'Cannot load the trace'));
+      if (err.name !== 'AbortError') {
+        fill(msg, errorBox(err, 'Cannot load the trace'));
+        // Nothing to download or open.
+        for (const b of head.querySelectorAll('button')) /** @type {HTMLButtonElement} */ (b).disabled = true;
+        for (const a of head.querySelectorAll('#open-sheet, #open-compare')) a.remove();
+      }
     }
   })();
   return {

@@ -33,7 +33,7 @@ export function badge(status) {
 }
 
 /** Progress cell: generation count and a small bar. */
-export function progressCell(p, gens, frac) {
+export function progressCell(p, gens, frac, status = '') {
   if (!isNum(p.generation)) return el('span', { class: 'muted' }, '—');
   return el(
     'div',
@@ -41,7 +41,7 @@ export function progressCell(p, gens, frac) {
     el(
       'span',
       null,
-      `gen ${p.generation}${gens ? ` / ${gens}` : ''}${isNum(p.front_size) ? ` · front ${p.front_size}` : ''}`,
+      `${status === 'succeeded' ? 'finished · ' : status === 'cancelled' ? 'cancelled · ' : ''}gen ${p.generation}${gens ? ` / ${gens}` : ''}${isNum(p.front_size) ? ` · front ${p.front_size}` : ''}`,
     ),
     frac != null ? el('div', { class: 'bar' }, el('i', { style: { width: `${(frac * 100).toFixed(1)}%` } })) : null,
   );
