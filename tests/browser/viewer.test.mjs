@@ -398,6 +398,13 @@ test(
     await waitFor(page, () => window.weldpathViewer.tableDrawn(), null, 20_000);
     const gaps = await page.evaluate(() => window.weldpathViewer.ganttGaps());
     assert.equal(gaps.shown, true, 'gaps are shown for robust schedules');
+    // Per-region view: the region of the smallest gap is in focus, its gaps as bars.
+    assert.notEqual(gaps.focus, null);
+    const regionGaps = trace.gaps.filter((g) => g.region === trace.gaps.reduce((m, g2) => (g2.gap < m.gap ? g2 : m)).region);
+    assert.equal(gaps.bars, regionGaps.length, 'a bar per gap of the focused region');
+    const other = await page.locator('#gap-region option').nth(1).getAttribute('value');
+    await page.selectOption('#gap-region', other);
+    assert.equal((await page.evaluate(() => window.weldpathViewer.ganttGaps())).focus, Number(other));
     await slide(page, trace.summary.makespan * 0.3);
     await page.screenshot({ path: path.join(SHOTS, 'playback-robust.png') });
     assert.deepEqual(errors, []);

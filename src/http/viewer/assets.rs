@@ -62,6 +62,7 @@ pub static ASSETS: &[Asset] = assets![
     "util/sleep.js" => JS,
     "views/events.js" => JS,
     "views/gantt.js" => JS,
+    "views/gap-panel.js" => JS,
     "views/help.js" => JS,
     "views/player.js" => JS,
     "views/quality.js" => JS,

@@ -69,7 +69,13 @@ function hookLoadTrace(trace) {
   /** Gantt: number of gap connectors and the slack. */
   ganttGaps: () =>
     appState.player?.model
-      ? { shown: appState.player.showGaps, gaps: appState.player.model.gaps.length, slack: appState.player.model.slack }
+      ? {
+          shown: appState.player.showGaps,
+          gaps: appState.player.model.gaps.length,
+          slack: appState.player.model.slack,
+          focus: appState.player.gantt.focusRegion,
+          bars: document.querySelectorAll('#gap-bars .gap-row').length,
+        }
       : null,
   /** Job rows shown on the jobs page. */
   jobsListed: () => (appState.page?.rows ? appState.page.rows() : 0),

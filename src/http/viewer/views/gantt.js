@@ -30,6 +30,8 @@ export class GanttView {
     this.top = 20;
     this.rowH = 17;
     this.drag = null;
+    /** @type {number | null} the region whose gaps are drawn */
+    this.focusRegion = null;
     /** @type {(() => void) | null} called after a zoom or pan */
     this.onChange = null;
     canvas.addEventListener('wheel', (e) => this.onWheel(e), { passive: false });
@@ -220,9 +222,10 @@ export class GanttView {
       const placed = [];
       const sorted = [...m.gaps].sort((p, q) => (p === m.minGap ? -1 : q === m.minGap ? 1 : p.gap - q.gap));
       for (const g of sorted) {
+        // Only the region in focus: all regions at once are a tangle.
+        if (this.focusRegion != null && g.region !== this.focusRegion) continue;
         if (g.to < this.t0 || g.from > this.t1) continue;
         const isMin = g === m.minGap;
-        if (g.gap < 0 && !isMin) continue;
         const xa = this.X(g.from);
         const xb = this.X(g.to);
         const ya = top + g.earlier * rowH + rowH / 2;

@@ -8,6 +8,7 @@ import { el, fill } from '../util/dom.js';
 import { clamp, fmt, fmtClock, isNum, lowerBound, parseClock, upperBound } from '../util/num.js';
 import { EventList, sliderMarks } from './events.js';
 import { GanttView, placeTip } from './gantt.js';
+import { GapPanel } from './gap-panel.js';
 import { helpOverlay } from './help.js';
 import { qualityBlock } from './quality.js';
 import { robotPanel } from './robot-panel.js';
@@ -230,6 +231,14 @@ export class Player {
     this.ganttTip = el('div', { class: 'tooltip', hidden: true });
     this.ganttWrap = el('div', { class: 'gantt-wrap' }, this.ganttCanvas, this.ganttTip);
     this.regionLegend = el('div', { class: 'legend regions' });
+    this.gapPanel = new GapPanel(
+      (region) => {
+        this.gantt.focusRegion = region;
+        this.gantt.rebuild();
+        this.requestDraw();
+      },
+      (t) => this.setTime(t),
+    );
     this.slackText = el('span', { class: 'slack' });
     this.gapsBox = el('input', {
       type: 'checkbox',
@@ -301,7 +310,7 @@ export class Player {
       { class: 'player' },
       this.controls,
       el('div', { class: 'pl-main' }, this.tableWrap, this.side),
-      el('section', { class: 'pl-gantt' }, ganttHead, this.ganttWrap),
+      el('section', { class: 'pl-gantt' }, ganttHead, this.ganttWrap, this.gapPanel.root),
       this.placeholder,
       this.status,
       this.help,
@@ -323,6 +332,8 @@ export class Player {
     this.table.setModel(model);
     this.gantt.setModel(model, this.showGaps);
     this.events.setModel(model);
+    this.gapPanel.setModel(model);
+    this.gapPanel.root.hidden = !this.showGaps;
     /** @type {Map<string, {robot: string, position: number, count: number, start: number, end: number}>} */
     this.weldInfo = new Map();
     for (const r of weldOrder(model))
@@ -489,6 +500,7 @@ export class Player {
     this.showGaps = on;
     this.gapsBox.checked = on;
     this.gantt.showGaps = on;
+    this.gapPanel.root.hidden = !on;
     this.gantt.rebuild();
     this.requestDraw();
   }
