@@ -198,6 +198,11 @@ export function comparePage(app, spec) {
   async function load(traces) {
     traces.forEach((t, i) => players[i].load(t));
     slider.max = String(duration());
+    // One time axis for both Gantts.
+    for (const p of players) {
+      p.gantt.span = duration();
+      p.gantt.fit();
+    }
     comparison = comparisonOf(players[0].model.summary, players[1].model.summary);
     if (spec.job != null) {
       const job = await api(`/v1/jobs/${encodeURIComponent(spec.job)}`, { signal: ctl.signal });

@@ -30,6 +30,8 @@ export class GanttView {
     this.top = 20;
     this.rowH = 17;
     this.drag = null;
+    /** The time the chart can show, s: the run, or the longer of two compared runs. */
+    this.span = 1;
     /** @type {number | null} the region whose gaps are drawn */
     this.focusRegion = null;
     /** @type {(() => void) | null} called after a zoom or pan */
@@ -49,6 +51,7 @@ export class GanttView {
     this.showGaps = showGaps;
     this.t0 = 0;
     this.t1 = model.duration;
+    this.span = model.duration;
     this.rebuild();
   }
 
@@ -81,7 +84,7 @@ export class GanttView {
 
   /** Sets the visible window [t0, t1] (clamped) and redraws the bars. */
   setWindow(t0, t1) {
-    const d = this.model.duration;
+    const d = this.span;
     const span = clamp(t1 - t0, Math.max(d / 2000, 0.5), d * 1.02);
     t0 = clamp(t0, -d * 0.01, d * 1.01 - span);
     this.t0 = t0;
@@ -91,7 +94,7 @@ export class GanttView {
 
   /** Whole run in view. */
   fit() {
-    if (this.model) this.setWindow(0, this.model.duration);
+    if (this.model) this.setWindow(0, this.span);
   }
 
   /** Zooms by factor f around time `at` (default: the window centre). */
