@@ -381,6 +381,11 @@ test(
     assert.equal(await page.locator('table.front tr[data-role="fastest"]').getAttribute('data-schedule'), '0');
     assert.equal(await page.locator('table.front tr[data-role="most robust"]').getAttribute('data-schedule'), '5');
     assert.match(await page.locator('#play-best').innerText(), /knee \(#2\)/);
+    assert.equal(
+      await page.locator('table.front tr[data-schedule="5"] a.compare-link').getAttribute('href'),
+      `#/jobs/${server.jobs.robust}/compare/2/5`,
+      'two front schedules can be compared',
+    );
     assert.match(await page.locator('table.front th', { hasText: 'added wait' }).getAttribute('title'), /wait less/);
     // Schedule 2 deadlocks in 18 % of the drift scenarios: playing it asks first. Declined, nothing happens.
     page.once('dialog', (d) => d.dismiss());

@@ -5,7 +5,6 @@
 // layout the figures come from POST /v1/simulate/compare; otherwise from the
 // two traces' own summaries, in the same shape.
 import { api } from '../api/client.js';
-import { appState } from '../app-state.js';
 import { DEFAULT_SPEED, SPEEDS } from '../constants.js';
 import { planOf } from '../model/plan.js';
 import { el, fill } from '../util/dom.js';

@@ -398,6 +398,7 @@ export function jobPage(app, id) {
     const pts = st.pareto || [];
     if (!pts.length) return;
     const named = roles();
+    const kneeId = [...named].find(([, r]) => r.includes('knee'))?.[0] ?? null;
     fill(
       paretoTable,
       el(
@@ -455,6 +456,17 @@ export function jobPage(app, id) {
                   { type: 'button', class: 'link', 'data-play': n, onclick: () => playSchedule(n) },
                   risky ? 'play ⚠' : 'play',
                 ),
+                kneeId != null && kneeId !== n
+                  ? el(
+                      'a',
+                      {
+                        class: 'compare-link',
+                        href: `#/jobs/${enc}/compare/${kneeId}/${n}`,
+                        title: `schedule ${n} beside the knee (#${kneeId}) on one clock`,
+                      },
+                      ' vs knee',
+                    )
+                  : null,
               ),
             );
           }),

@@ -153,7 +153,8 @@ export class GanttView {
       c.lineTo(x, h - 4);
       c.stroke();
       c.fillStyle = '#7f8c99';
-      c.fillText(`${tickLabel(v, ticks)} s`, x, 3);
+      // h:mm:ss on long runs; seconds when zoomed in below a minute per tick.
+      c.fillText(ticks.length > 1 && ticks[1] - ticks[0] >= 60 ? fmtClock(v) : `${tickLabel(v, ticks)} s`, x, 3);
     }
     // Makespan marker.
     const xm = this.X(m.makespan);

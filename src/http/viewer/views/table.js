@@ -2,7 +2,7 @@
 import { BOTTLENECK_COLOR, DEADLOCK_COLOR, OVERLAP_COLOR, WAIT_COLOR, WELD_ACTIVE_COLOR, WELD_DONE_COLOR, WELD_TODO_COLOR } from '../constants.js';
 import { frameColor } from '../model/robot-state.js';
 import { fitCanvas } from '../util/dom.js';
-import { clamp, fmt, int, niceTicks, pt, tickLabel, upperBound } from '../util/num.js';
+import { clamp, fmtClock, int, niceTicks, tickLabel, upperBound } from '../util/num.js';
 
 /**
  * Draws the table to scale: a static layer (table, reach, regions,
@@ -387,7 +387,7 @@ export class TableView {
           x: bx,
           y: by,
           color: DEADLOCK_COLOR,
-          text: `DEADLOCK ${fmt(s.deadlock.time)} s · ${s.deadlock.partners.join(', ')}`,
+          text: `DEADLOCK ${fmtClock(s.deadlock.time)} · ${s.deadlock.partners.join(', ')}`,
         });
       else if (s.phase === 'wait')
         labels.push({
@@ -395,7 +395,7 @@ export class TableView {
           x: bx,
           y: by,
           color: WAIT_COLOR,
-          text: `wait ${fmt(s.wait.since)}–${fmt(s.wait.until)} s · ${s.wait.partners.join(', ')}`,
+          text: `wait ${fmtClock(s.wait.since)}–${fmtClock(s.wait.until)} · ${s.wait.partners.join(', ')}`,
         });
     }
     this.drawLabels(c, labels, boxes, sq / 2);
