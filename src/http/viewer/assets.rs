@@ -64,6 +64,7 @@ pub static ASSETS: &[Asset] = assets![
     "views/gantt.js" => JS,
     "views/gap-panel.js" => JS,
     "views/help.js" => JS,
+    "views/job-result.js" => JS,
     "views/player.js" => JS,
     "views/quality.js" => JS,
     "views/robot-panel.js" => JS,
