@@ -68,6 +68,7 @@ pub static ASSETS: &[Asset] = assets![
     "views/player.js" => JS,
     "views/quality.js" => JS,
     "views/robot-panel.js" => JS,
+    "views/side-panel.js" => JS,
     "views/table.js" => JS,
     "views/widgets.js" => JS,
 ];

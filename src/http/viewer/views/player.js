@@ -1,6 +1,6 @@
 // @ts-check
 import { appState } from '../app-state.js';
-import { BOTTLENECK_COLOR, DEADLOCK_COLOR, DEFAULT_SPEED, FRAME_SAMPLES, IDLE_COLOR, KIND_COLORS, OVERLAP_COLOR, SPEEDS, WAIT_COLOR, WELD_DONE_COLOR } from '../constants.js';
+import { DEFAULT_SPEED, FRAME_SAMPLES, SPEEDS } from '../constants.js';
 import { applyDeadlocks, frameColor, newState, robotStateAt, stateText } from '../model/robot-state.js';
 import { weldOrder } from '../model/plan.js';
 import { buildModel } from '../model/trace-model.js';
@@ -10,6 +10,7 @@ import { EventList, sliderMarks } from './events.js';
 import { GanttView, placeTip } from './gantt.js';
 import { GapPanel } from './gap-panel.js';
 import { helpOverlay } from './help.js';
+import { motionLegend, TabBar } from './side-panel.js';
 import { qualityBlock } from './quality.js';
 import { robotPanel } from './robot-panel.js';
 import { TableView } from './table.js';
@@ -157,21 +158,7 @@ export class Player {
         }),
         ` ${label}`,
       );
-    const legend = el(
-      'div',
-      { class: 'legend' },
-      Object.entries(KIND_COLORS).map(([k, c]) =>
-        el('span', { class: 'chip' }, el('i', { style: { borderColor: c } }), k),
-      ),
-      el('span', { class: 'chip' }, el('i', { style: { borderColor: WAIT_COLOR } }), 'wait'),
-      el('span', { class: 'chip' }, el('i', { style: { borderColor: DEADLOCK_COLOR } }), 'deadlock'),
-      el('span', { class: 'chip' }, el('i', { style: { borderColor: IDLE_COLOR } }), 'idle / parked'),
-      el('span', { class: 'chip' }, el('b', { class: 'robot-colours' }), 'weld to do, robot colour'),
-      el('span', { class: 'chip' }, el('b', { class: 'shared-mark' }), 'shared weld'),
-      el('span', { class: 'chip' }, el('b', { style: { background: WELD_DONE_COLOR } }), 'welded'),
-      el('span', { class: 'chip' }, el('b', { style: { background: OVERLAP_COLOR } }), 'two robots in a region'),
-      el('span', { class: 'chip' }, el('i', { style: { borderColor: BOTTLENECK_COLOR } }), '★ bottleneck'),
-    );
+    const legend = motionLegend();
     this.events = new EventList((t) => {
       this.setTime(t);
       this.announce(`at ${fmtClock(this.time)}`);
@@ -198,28 +185,15 @@ export class Player {
     );
     const eventsTab = el('div', { class: 'tab-body', id: 'tab-events', hidden: true }, this.events.root);
     this.tabs = { now, events: eventsTab, robots: this.robotsTab };
-    this.tabButtons = el(
-      'div',
-      { class: 'tabs', role: 'tablist' },
+    this.tabBar = new TabBar(
       [
         ['now', 'Now'],
         ['events', 'Events'],
         ['robots', 'Robots'],
-      ].map(([k, label]) =>
-        el(
-          'button',
-          {
-            type: 'button',
-            role: 'tab',
-            id: `tab-${k}-button`,
-            'data-tab': k,
-            'aria-selected': String(k === 'now'),
-            onclick: () => this.showTab(k),
-          },
-          label,
-        ),
-      ),
+      ],
+      (k) => this.showTab(k),
     );
+    this.tabButtons = this.tabBar.root;
     this.warningsEl = el('div', { class: 'trace-warnings', id: 'trace-warnings', role: 'status' });
     this.side = el('aside', { class: 'pl-side' }, this.info, this.tabButtons, now, eventsTab, this.robotsTab);
     this.side.title = 'Press ? for the keyboard shortcuts';
@@ -269,38 +243,22 @@ export class Player {
         }),
         ' follow',
       ),
-      el(
-        'button',
-        {
-          title: 'zoom in',
-          onclick: () => {
-            this.gantt.zoom(0.5, this.time);
-            this.requestDraw();
+      .../** @type {[string, string, () => void][]} */ ([
+        ['+', 'zoom in', () => this.gantt.zoom(0.5, this.time)],
+        ['−', 'zoom out', () => this.gantt.zoom(2, this.time)],
+        ['fit', 'whole run', () => this.gantt.fit()],
+      ]).map(([text, title, fn]) =>
+        el(
+          'button',
+          {
+            title,
+            onclick: () => {
+              fn();
+              this.requestDraw();
+            },
           },
-        },
-        '+',
-      ),
-      el(
-        'button',
-        {
-          title: 'zoom out',
-          onclick: () => {
-            this.gantt.zoom(2, this.time);
-            this.requestDraw();
-          },
-        },
-        '−',
-      ),
-      el(
-        'button',
-        {
-          title: 'whole run',
-          onclick: () => {
-            this.gantt.fit();
-            this.requestDraw();
-          },
-        },
-        'fit',
+          text,
+        ),
       ),
       this.regionLegend,
     );
@@ -416,8 +374,7 @@ export class Player {
    */
   showTab(key) {
     for (const [k, body] of Object.entries(this.tabs)) body.hidden = k !== key;
-    for (const b of this.tabButtons.querySelectorAll('button'))
-      b.setAttribute('aria-selected', String(b.getAttribute('data-tab') === key));
+    this.tabBar.select(key);
   }
 
   /**
