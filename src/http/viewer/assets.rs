@@ -103,19 +103,54 @@ pub fn asset(path: &str) -> Option<&'static Asset> {
     ASSETS.iter().find(|a| a.path == path)
 }
 
-/// The module specifiers a JS module imports: the quoted string after `from`
-/// or a bare `import` at the start of a line.
-pub fn imports(source: &str) -> Vec<&str> {
-    source
-        .lines()
-        .filter(|l| l.starts_with("import ") || (l.starts_with("export ") && l.contains(" from ")))
-        .filter_map(|l| {
-            let rest = l.rsplit_once(" from ").map_or_else(|| l.strip_prefix("import ").unwrap_or(l), |(_, r)| r);
-            let rest = rest.trim_start();
-            let quote = rest.chars().next().filter(|c| *c == '\'' || *c == '"')?;
-            rest[1..].split(quote).next()
-        })
-        .collect()
+/// One static import (or re-export) of a JS module.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Import<'a> {
+    /// The module specifier, without its quotes.
+    pub specifier: &'a str,
+    /// Where the specifier stands in the source, bytes, without its quotes.
+    pub at: std::ops::Range<usize>,
+}
+
+/// The quoted string at the start of `text` (after blanks), as its content
+/// and the content's offset in `text`.
+fn quoted(text: &str) -> Option<(&str, usize)> {
+    let start = text.len() - text.trim_start().len();
+    let quote = text[start..].chars().next().filter(|c| *c == '\'' || *c == '"')?;
+    let body = &text[start + 1..];
+    body.find(quote).map(|end| (&body[..end], start + 1))
+}
+
+/// The static imports of a JS module: every statement that starts a line with
+/// `import ` (`import x from '…';`, `import '…';`, over several lines too) or
+/// `export {` / `export *` (re-exports). An import statement whose specifier
+/// cannot be read is an error, so nothing escapes the asset checks.
+pub fn imports(source: &str) -> Result<Vec<Import<'_>>, String> {
+    let mut out = Vec::new();
+    let mut offset = 0;
+    for line in source.split_inclusive('\n') {
+        let start = offset;
+        offset += line.len();
+        let reexport = line.starts_with("export {") || line.starts_with("export *");
+        if !(line.starts_with("import ") || reexport) {
+            continue;
+        }
+        let end = source[start..]
+            .find(';')
+            .map(|e| start + e)
+            .ok_or_else(|| format!("unterminated import at byte {start}"))?;
+        let statement = &source[start..end];
+        // `… from '…'`, else (a bare import) the string right after `import`.
+        let (text, base) = match statement.rfind(" from") {
+            Some(f) if quoted(&statement[f + 5..]).is_some() => (&statement[f + 5..], start + f + 5),
+            _ if !reexport => (&statement["import".len()..], start + "import".len()),
+            _ => return Err(format!("cannot read the re-export at byte {start}")),
+        };
+        let (specifier, at) =
+            quoted(text).ok_or_else(|| format!("cannot read the import at byte {start}: {statement}"))?;
+        out.push(Import { specifier, at: base + at..base + at + specifier.len() });
+    }
+    Ok(out)
 }
 
 /// Resolves a relative specifier (`./x.js`, `../a/b.js`) against the asset
@@ -174,7 +209,8 @@ mod tests {
                 continue;
             }
             let a = asset(&path).unwrap_or_else(|| panic!("{path} is imported but not in the table"));
-            for spec in imports(a.text()) {
+            for import in imports(a.text()).unwrap_or_else(|e| panic!("{path}: {e}")) {
+                let spec = import.specifier;
                 let target = resolve(&path, spec).unwrap_or_else(|| panic!("{path}: {spec} is not relative"));
                 todo.push(target);
             }
@@ -197,8 +233,13 @@ mod tests {
 
     #[test]
     fn imports_and_resolution() {
-        let src = "// @ts-check\nimport { a } from './x.js';\nimport './side.js';\nexport { b } from \"../y.js\";\n  import('no')\n";
-        assert_eq!(imports(src), vec!["./x.js", "./side.js", "../y.js"]);
+        let src = "// @ts-check\nimport { a } from './x.js';\nimport './side.js';\nexport { b } from \"../y.js\";\n  import('no');\nimport {\n  c,\n  d,\n} from '../z.js';\nexport function from() {}\n";
+        let found = imports(src).unwrap();
+        let specs: Vec<&str> = found.iter().map(|i| i.specifier).collect();
+        assert_eq!(specs, vec!["./x.js", "./side.js", "../y.js", "../z.js"]);
+        assert!(found.iter().all(|i| &src[i.at.clone()] == i.specifier));
+        assert!(imports("import { a } from x;\n").is_err(), "an unquoted specifier is an error");
+        assert!(imports("import {\n  a,\n").is_err(), "an unterminated import is an error");
         assert_eq!(resolve("pages/job.js", "../api/client.js").as_deref(), Some("api/client.js"));
         assert_eq!(resolve("main.js", "./util/dom.js").as_deref(), Some("util/dom.js"));
         assert_eq!(resolve("main.js", "../x.js"), None);

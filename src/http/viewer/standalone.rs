@@ -34,19 +34,14 @@ pub enum StandaloneError {
 
 /// A module's source with each relative import replaced by its `@weldpath/` name.
 fn rewrite(path: &'static str, source: &str) -> Result<String, StandaloneError> {
-    let mut out = String::with_capacity(source.len() + 256);
-    for line in source.split_inclusive('\n') {
-        let specs = imports(line);
-        let mut line = line.to_string();
-        for spec in specs {
-            let target = resolve(path, spec)
-                .filter(|t| asset(t).is_some())
-                .ok_or_else(|| StandaloneError::Import { module: path, specifier: spec.to_string() })?;
-            for q in ['\'', '"'] {
-                line = line.replace(&format!("{q}{spec}{q}"), &format!("{q}{PREFIX}{target}{q}"));
-            }
-        }
-        out.push_str(&line);
+    let found = imports(source).map_err(|e| StandaloneError::Import { module: path, specifier: e })?;
+    let mut out = source.to_string();
+    // From the end, so the earlier ranges stay valid.
+    for import in found.iter().rev() {
+        let target = resolve(path, import.specifier)
+            .filter(|t| asset(t).is_some())
+            .ok_or_else(|| StandaloneError::Import { module: path, specifier: import.specifier.to_string() })?;
+        out.replace_range(import.at.clone(), &format!("{PREFIX}{target}"));
     }
     Ok(out)
 }
@@ -96,11 +91,19 @@ mod tests {
         for (name, url) in imports {
             let b64 = url.as_str().unwrap().strip_prefix("data:text/javascript;base64,").unwrap();
             let source = String::from_utf8(STANDARD.decode(b64).unwrap()).unwrap();
-            for spec in super::imports(&source) {
+            for import in super::imports(&source).unwrap() {
+                let spec = import.specifier;
                 assert!(spec.starts_with(PREFIX), "{name} still imports {spec}");
                 assert!(imports.contains_key(spec), "{name} imports {spec}, which is not in the map");
             }
         }
+    }
+
+    #[test]
+    fn imports_over_several_lines_are_rewritten() {
+        let out =
+            rewrite("views/x.js", "import {\n  a,\n  b,\n} from '../constants.js';\nimport './gantt.js';\n").unwrap();
+        assert_eq!(out, "import {\n  a,\n  b,\n} from '@weldpath/constants.js';\nimport '@weldpath/views/gantt.js';\n");
     }
 
     #[test]
