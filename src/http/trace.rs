@@ -101,9 +101,10 @@ pub async fn job_trace(
 pub struct TraceFile {
     /// Always `weldpath-trace`.
     format: String,
-    /// Format version.
+    /// Format version: 2.
     version: u32,
-    /// Table, robots with reach, workpieces, welds in world coordinates.
+    /// Table, robots with reach, workpieces, welds in world coordinates with
+    /// their assigned robot and `candidates`.
     #[schema(value_type = Object)]
     cell: Value,
     /// `[{id, robots: [a, b], min, max}]`, numbered `B1, B2, …` by robot pair.
@@ -112,6 +113,20 @@ pub struct TraceFile {
     /// `[{region, robot, start, end}]`: while a robot's torch is inside a region.
     #[schema(value_type = Vec<Object>)]
     occupancy: Value,
+    /// `[{kind: wait|deadlock, time, robot, partners, duration, weld}]`, by time.
+    #[schema(value_type = Vec<Object>)]
+    events: Value,
+    /// `[{region, earlier, later, gap, from, to}]`: consecutive visits of different robots to a region.
+    #[schema(value_type = Vec<Object>)]
+    gaps: Value,
+    /// `[{region, robots: [a, b], start, end}]`: two robots in one region at once.
+    #[schema(value_type = Vec<Object>)]
+    overlaps: Value,
+    /// The smallest gap between different robots' visits to a region, s (the makespan when none is shared).
+    slack: f64,
+    /// `[{id, completion, work, wait, welds, bottleneck}]`, in layout order.
+    #[schema(value_type = Vec<Object>)]
+    robots: Value,
     /// The summary, as `weldpath simulate` prints it.
     #[schema(value_type = Object)]
     summary: Value,
