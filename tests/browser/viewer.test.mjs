@@ -534,8 +534,22 @@ async function openNaive() {
 test('the viewer is served under the strict CSP, every module with no-cache and an ETag', async () => {
   const res = await fetch(`${base}/viewer`);
   const csp = res.headers.get('content-security-policy');
-  // The static mock always sends the service's policy; the service sends it once the security middleware is in.
-  if (mode === 'static' || csp) assert.equal(csp, VIEWER_CSP);
+  // The static mock sends the strictest policy the viewer must work under (so every other test
+  // runs under it); the service, once its security middleware sends one, must allow no less than
+  // the viewer needs and no inline or foreign script.
+  if (mode === 'static') assert.equal(csp, VIEWER_CSP);
+  else if (csp) {
+    const directives = Object.fromEntries(
+      csp
+        .split(';')
+        .map((d) => d.trim().split(/\s+/))
+        .filter((d) => d[0])
+        .map(([k, ...v]) => [k, v]),
+    );
+    assert.deepEqual(directives['script-src'] ?? directives['default-src'], ["'self'"], `script-src in ${csp}`);
+    for (const src of ["'self'", 'data:', 'blob:']) assert.ok(directives['img-src']?.includes(src), `img-src ${src}`);
+    assert.ok((directives['connect-src'] ?? directives['default-src']).includes("'self'"), 'connect-src');
+  }
   const mod = await fetch(`${base}/viewer/views/events.js`);
   assert.equal(mod.status, 200);
   assert.match(mod.headers.get('content-type'), /^text\/javascript/);
