@@ -806,3 +806,20 @@ test('a wrong job id: the 404 is shown, the charts stop waiting and nothing can 
   );
   await page.close();
 });
+
+test('downloads: the plan the trace executes, and PNGs of the table and the Gantt at the current time', async () => {
+  const { page, errors } = await openNaive();
+  await page.evaluate(() => window.weldpathViewer.setTime(1225.2));
+  const [planDl] = await Promise.all([page.waitForEvent('download'), page.click('#download-plan')]);
+  const plan = JSON.parse(await readFile(await planDl.path(), 'utf8'));
+  const naivePlan = JSON.parse(await readFile(path.join(REPO, 'examples/trans-panel.plan.json'), 'utf8'));
+  assert.deepEqual(plan.sequences, naivePlan.sequences, 'the downloaded plan is the naive plan');
+  for (const id of ['#png-table', '#png-gantt']) {
+    const [dl] = await Promise.all([page.waitForEvent('download'), page.click(id)]);
+    const bytes = await readFile(await dl.path());
+    assert.deepEqual([...bytes.subarray(0, 8)], [137, 80, 78, 71, 13, 10, 26, 10], `${id} is a PNG`);
+    assert.match(dl.suggestedFilename(), /-1225s\.png$/);
+  }
+  assert.deepEqual(errors, []);
+  await page.close();
+});
