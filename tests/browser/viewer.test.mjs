@@ -823,3 +823,26 @@ test('downloads: the plan the trace executes, and PNGs of the table and the Gant
   assert.deepEqual(errors, []);
   await page.close();
 });
+
+test(
+  'static mode: a server that went away is named as such, not as "Failed to fetch"',
+  { skip: !STATIC && 'static mode only' },
+  async () => {
+    const gone = await startStaticServer({
+      dir: path.resolve(process.env.WELDPATH_STATIC_DIR),
+      tracePath: path.resolve(process.env.WELDPATH_SAMPLE_TRACE || path.join(REPO, 'target/browser/trans-panel.trace.json')),
+    });
+    const page = await context.newPage();
+    const errors = [];
+    page.on('console', (m) => m.type() === 'error' && !/ERR_CONNECTION_REFUSED/.test(m.text()) && errors.push(m.text()));
+    page.on('pageerror', (e) => errors.push(e.message));
+    await page.goto(`${gone.url}/viewer#/jobs`);
+    await waitFor(page, () => window.weldpathViewer.jobsListed() > 0, null, 10_000);
+    await gone.close();
+    // The list polls every 2 s.
+    await waitFor(page, () => /cannot be reached/.test(document.querySelector('.list-msg')?.textContent ?? ''), null, 10_000);
+    assert.doesNotMatch(await page.locator('.list-msg strong').innerText(), /Failed to fetch/);
+    assert.deepEqual(errors, []);
+    await page.close();
+  },
+);
