@@ -2,12 +2,12 @@
 //! warm-start plan when the job was given one, else the naive plan of its
 //! layout (as the solver chose it). Regenerated deterministically, never stored.
 
-use axum::extract::{Path, State};
+use axum::extract::State;
 use axum::response::Response;
 
 use super::AppState;
 use super::error::{ApiError, Problem};
-use super::extract::ApiQuery;
+use super::extract::{ApiPath, ApiQuery};
 use super::trace::{TraceQuery, parse_format, trace_response};
 use crate::domain::layout::Layout;
 use crate::domain::naive::naive_plan;
@@ -29,13 +29,13 @@ use crate::domain::plan::Plan;
 )]
 pub async fn job_baseline_trace(
     State(state): State<AppState>,
-    Path(id): Path<String>,
+    ApiPath(id): ApiPath<String>,
     ApiQuery(query): ApiQuery<TraceQuery>,
 ) -> Result<Response, ApiError> {
     let format = parse_format(query.format.as_deref(), "format")?;
     let job = state.db.job(&id).await?.ok_or_else(|| ApiError::not_found("job", &id))?;
     let doc = state.db.job_layout(&id).await?.ok_or_else(|| ApiError::not_found("job", &id))?;
-    let layout = Layout::from_value(&doc).map_err(|e| ApiError::internal(&e))?;
+    let layout = Layout::from_value_within(&doc, &state.limits.layout).map_err(|e| ApiError::internal(&e))?;
     let warm = state.db.job_warm_start_plan(&id).await?.ok_or_else(|| ApiError::not_found("job", &id))?;
     let plan = match warm {
         Some(doc) => Plan::from_value(&layout, &doc).map_err(|e| ApiError::internal(&e))?,

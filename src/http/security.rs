@@ -18,21 +18,32 @@ use super::error::{ApiError, ProblemType};
 /// Longest request URI (path and query), bytes; longer ones get 414.
 pub const MAX_URI_BYTES: usize = 8 * 1024;
 
-/// The policy of the viewer's and the docs UI's pages: everything from this
-/// origin only, no plugins, no framing.
-pub const CONTENT_SECURITY_POLICY: &str = "default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; \
+/// The viewer's policy: everything from this origin only, no inline script
+/// or style, no plugins, no framing.
+pub const VIEWER_POLICY: &str = "default-src 'self'; script-src 'self'; style-src 'self'; img-src 'self' data: blob:; \
+     connect-src 'self'; object-src 'none'; base-uri 'none'; form-action 'self'; frame-ancestors 'none'";
+
+/// The docs UI's policy: as the viewer's, but Swagger UI sets inline styles
+/// and embeds its fonts and icons as `data:` URLs.
+pub const DOCS_POLICY: &str = "default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; \
      img-src 'self' data: blob:; connect-src 'self'; font-src 'self' data:; object-src 'none'; base-uri 'none'; \
      form-action 'self'; frame-ancestors 'none'";
 
-/// Whether a path is a page or asset of the viewer or the docs UI.
-fn is_ui(path: &str) -> bool {
-    path == "/viewer" || path.starts_with("/viewer/") || path == "/docs" || path.starts_with("/docs/")
+/// The policy of a path: the viewer's pages and assets, the docs UI's, or none.
+fn policy(path: &str) -> Option<&'static str> {
+    if path == "/viewer" || path.starts_with("/viewer/") {
+        Some(VIEWER_POLICY)
+    } else if path == "/docs" || path.starts_with("/docs/") {
+        Some(DOCS_POLICY)
+    } else {
+        None
+    }
 }
 
 /// Middleware: refuses overlong URIs, then sets the security headers and
 /// turns bare error responses into problem+json.
 pub async fn harden(request: Request, next: Next) -> Response {
-    let ui = is_ui(request.uri().path());
+    let policy = policy(request.uri().path());
     let uri_len = request.uri().path_and_query().map_or(0, |p| p.as_str().len());
     let mut response = if uri_len > MAX_URI_BYTES {
         ApiError::new(ProblemType::UriTooLong, format!("the URI is {uri_len} bytes; the limit is {MAX_URI_BYTES}"))
@@ -45,8 +56,8 @@ pub async fn harden(request: Request, next: Next) -> Response {
     }
     let headers = response.headers_mut();
     headers.insert(header::X_CONTENT_TYPE_OPTIONS, HeaderValue::from_static("nosniff"));
-    if ui {
-        headers.insert(header::CONTENT_SECURITY_POLICY, HeaderValue::from_static(CONTENT_SECURITY_POLICY));
+    if let Some(policy) = policy {
+        headers.insert(header::CONTENT_SECURITY_POLICY, HeaderValue::from_static(policy));
         headers.insert(header::X_FRAME_OPTIONS, HeaderValue::from_static("DENY"));
     }
     response
@@ -102,6 +113,9 @@ mod tests {
         assert_eq!(r.headers()[header::CONTENT_TYPE], "application/problem+json");
         let r = bare_error_problem(StatusCode::IM_A_TEAPOT);
         assert_eq!(r.status(), StatusCode::IM_A_TEAPOT);
-        assert!(is_ui("/docs/x") && is_ui("/viewer") && !is_ui("/v1/jobs") && !is_ui("/docsx"));
+        assert_eq!(policy("/docs/x"), Some(DOCS_POLICY));
+        assert_eq!(policy("/viewer"), Some(VIEWER_POLICY));
+        assert_eq!(policy("/v1/jobs"), None);
+        assert_eq!(policy("/docsx"), None);
     }
 }

@@ -29,12 +29,14 @@ pub struct TraceEvent {
     /// What happened.
     pub kind: EventKind,
     /// When it began, s: the first blocked start of a wait, the time of a deadlock.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub time: f64,
     /// The robot that waited or was let through.
     pub robot: String,
     /// The robots it waited for, or the others in the deadlock.
     pub partners: Vec<String>,
     /// How long, s: the wait, or the overridden motion of a deadlock.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub duration: f64,
     /// The weld of the motion concerned, if any.
     pub weld: Option<String>,
@@ -48,8 +50,10 @@ pub struct RegionOverlap {
     /// The two robots, the one that entered first first.
     pub robots: [String; 2],
     /// When both are inside, s.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub start: f64,
     /// When one has left, s.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub end: f64,
 }
 
@@ -59,10 +63,13 @@ pub struct RobotFigures {
     /// The robot's id.
     pub id: String,
     /// When its last motion ends, s.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub completion: f64,
     /// Time in motion, s.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub work: f64,
     /// Time spent waiting for others, s.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub wait: f64,
     /// Welds in its sequence.
     pub welds: usize,
@@ -81,6 +88,7 @@ pub struct TraceAnalysis {
     pub overlaps: Vec<RegionOverlap>,
     /// The smallest gap between different robots' visits to a region (the
     /// robust search's `slack`); the makespan when no region is shared.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub slack: f64,
     /// Every robot in layout order.
     pub robots: Vec<RobotFigures>,

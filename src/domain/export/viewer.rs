@@ -20,8 +20,10 @@ pub const VERSION: u32 = 2;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TableView {
     /// Extent along x, mm.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub width: f64,
     /// Extent along y, mm.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub height: f64,
 }
 
@@ -48,6 +50,7 @@ pub struct WorkpieceView {
     /// Placement origin.
     pub origin: Vec2,
     /// Rotation, degrees counter-clockwise.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub rotation_deg: f64,
     /// Bounding box of its welds, lower-left corner.
     pub min: Vec2,
@@ -69,6 +72,7 @@ pub struct WeldView {
     /// Unit welding direction; (0, 0) for a spot weld.
     pub direction: Vec2,
     /// Length, mm.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub length: f64,
     /// The robot the plan gives it to.
     pub robot: Option<String>,
@@ -85,8 +89,10 @@ pub struct CellView {
     /// The table.
     pub table: TableView,
     /// δ1, mm.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub delta_along: f64,
     /// δ2, mm.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub delta_across: f64,
     /// Robots in layout order.
     pub robots: Vec<RobotView>,
