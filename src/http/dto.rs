@@ -589,6 +589,19 @@ pub struct SimulateRequest {
     pub lambda: Option<f64>,
 }
 
+/// `POST /v1/interlocks`: a layout (stored or inline) and a plan.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct InterlocksRequest {
+    /// A stored layout's id; give this or `layout`.
+    pub layout_id: Option<String>,
+    /// An inline layout document; give this or `layout_id`.
+    #[schema(value_type = Option<Object>)]
+    pub layout: Option<Value>,
+    /// The plan, `{"sequences": {"R1": ["W1", ...]}}`; its nominal simulation must be deadlock-free.
+    #[schema(value_type = Object)]
+    pub plan: Value,
+}
+
 /// `POST /v1/simulate/compare`: a layout (stored or inline) and two plans.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]

@@ -8,6 +8,7 @@ pub mod error;
 pub mod extract;
 pub mod health;
 pub mod idempotency;
+pub mod interlocks;
 pub mod jobs;
 pub mod layouts;
 pub mod metrics;
@@ -99,6 +100,9 @@ fn api_router() -> OpenApiRouter<AppState> {
         .routes(routes!(robust::job_pareto))
         .routes(routes!(robust::job_schedule))
         .routes(routes!(robust::job_schedule_trace))
+        .routes(routes!(interlocks::interlocks))
+        .routes(routes!(interlocks::job_interlocks))
+        .routes(routes!(interlocks::job_schedule_interlocks))
         .routes(routes!(simulate::simulate))
         .routes(routes!(simulate::compare))
         .routes(routes!(health::healthz))

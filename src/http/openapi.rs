@@ -27,6 +27,7 @@ When the service runs with `WELDPATH_API_TOKEN`, every route except `/healthz`, 
         (name = "progress", description = "Per-generation records, live events and results of jobs."),
         (name = "robust", description = "Robust jobs (`objective: robust`): the Pareto front of fast against robust schedules, each schedule and its trace."),
         (name = "simulate", description = "Synchronous evaluation of plans."),
+        (name = "interlocks", description = "Controller programs: the interlocks (an action dependency graph) that keep a plan's passing order under any drift, so it cannot deadlock and its regions never interfere."),
         (name = "operations", description = "Health, readiness and metrics."),
     )
 )]

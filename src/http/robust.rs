@@ -48,7 +48,7 @@ fn pareto_point(mut v: Value, n: u64) -> Result<ParetoPoint, ApiError> {
 }
 
 /// Schedule `n` of a finished robust job: the stored point with its plan.
-async fn stored_schedule(state: &AppState, id: &str, n: &str) -> Result<(JobRecord, u64, Value), ApiError> {
+pub async fn stored_schedule(state: &AppState, id: &str, n: &str) -> Result<(JobRecord, u64, Value), ApiError> {
     let (job, result) = finished_robust_job(state, id).await?;
     let size = result.get("front_size").and_then(Value::as_u64).unwrap_or(0);
     let out_of_range =

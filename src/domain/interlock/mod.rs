@@ -28,7 +28,7 @@ pub mod steps;
 pub use checker::{Violation, check};
 pub use executor::{ExecutionOutcome, Executor, StepRun};
 pub use graph::{DependencyGraph, InterlockError};
-pub use program::{Interlock, interlocks_csv};
+pub use program::{Interlock, ProgramFormat, interlocks_csv, render_program};
 
 #[cfg(test)]
 mod tests {

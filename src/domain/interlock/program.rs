@@ -26,8 +26,9 @@ use crate::domain::geometry::Vec2;
 use crate::domain::layout::Layout;
 use crate::domain::motion::MotionKind;
 
-use super::executor::{StepRun, reached_at};
-use super::graph::DependencyGraph;
+use super::executor::{Executor, StepRun, reached_at};
+use super::graph::{DependencyGraph, InterlockError};
+use crate::domain::plan::Plan;
 
 /// The `format` of the document.
 pub const FORMAT: &str = "weldpath-interlocks";
@@ -38,6 +39,7 @@ pub const CSV_HEADER: &str = "robot,step,kind,weld,waits_for_robot,waits_for_ste
 
 /// The controller program of one plan.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct Interlock {
     /// Always [`FORMAT`].
     pub format: String,
@@ -46,6 +48,7 @@ pub struct Interlock {
     /// The layout's name, if it has one.
     pub layout: Option<String>,
     /// The nominal simulation's makespan, s.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub nominal_makespan: f64,
     /// The number of `wait_for` entries.
     pub dependencies: usize,
@@ -57,6 +60,7 @@ pub struct Interlock {
 
 /// One robot's steps.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct RobotProgram {
     /// The robot's id.
     pub id: String,
@@ -66,20 +70,26 @@ pub struct RobotProgram {
 
 /// One step of a robot's program.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct ProgramStep {
     /// The 0-based index in the robot's list.
     pub step: usize,
-    /// The kind of motion.
+    /// The kind of motion: approach, descend, sense, weld, ascend, retreat, service or return.
+    #[cfg_attr(feature = "openapi", schema(value_type = String))]
     pub kind: MotionKind,
     /// The weld's id; null for `return`.
     pub weld: Option<String>,
     /// Position at the start, mm.
+    #[cfg_attr(feature = "openapi", schema(value_type = [f64; 2]))]
     pub from: Vec2,
     /// Position at the end, mm.
+    #[cfg_attr(feature = "openapi", schema(value_type = [f64; 2]))]
     pub to: Vec2,
     /// Nominal duration, s.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub duration: f64,
     /// Start in the nominal simulation, s.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub nominal_start: f64,
     /// The latches that must hold before the step starts.
     pub wait_for: Vec<WaitFor>,
@@ -88,13 +98,63 @@ pub struct ProgramStep {
 /// A latch: holds once `robot` has reached at least fraction `progress` of
 /// its step `step`, or any later step.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct WaitFor {
     /// The robot waited for.
     pub robot: String,
     /// The step of that robot, indexing its list.
     pub step: usize,
     /// The fraction of that step, in [0, 1].
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub progress: f64,
+}
+
+/// The file format of a program.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ProgramFormat {
+    /// The versioned `weldpath-interlocks` document.
+    #[default]
+    Json,
+    /// One row per interlock, for people.
+    Csv,
+}
+
+impl ProgramFormat {
+    /// The MIME type of the format.
+    pub fn content_type(self) -> &'static str {
+        match self {
+            ProgramFormat::Json => "application/json",
+            ProgramFormat::Csv => "text/csv; charset=utf-8",
+        }
+    }
+}
+
+impl std::str::FromStr for ProgramFormat {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "json" => Ok(ProgramFormat::Json),
+            "csv" => Ok(ProgramFormat::Csv),
+            other => Err(format!("unknown program format {other:?}: expected json or csv")),
+        }
+    }
+}
+
+/// The program of `plan` on `layout` in `format`: builds the dependency
+/// graph (a plan whose nominal simulation deadlocks is
+/// [`InterlockError::Deadlock`], naming the first deadlock) and renders it.
+pub fn render_program(layout: &Layout, plan: &Plan, format: ProgramFormat) -> Result<String, InterlockError> {
+    let graph = DependencyGraph::for_plan(layout, plan)?;
+    match format {
+        ProgramFormat::Json => serde_json::to_string(&Interlock::new(layout, &graph))
+            .map_err(|e| InterlockError::Inconsistent(format!("cannot serialise the program: {e}"))),
+        ProgramFormat::Csv => {
+            let mut executor = Executor::new();
+            executor.run(&graph, &mut |_, _| 1.0)?;
+            Ok(interlocks_csv(layout, &graph, executor.runs()))
+        }
+    }
 }
 
 impl Interlock {
