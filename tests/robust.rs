@@ -154,3 +154,27 @@ fn a_generation_interrupted_by_the_stop_flag_is_discarded() {
     assert_eq!(s.state(), &before);
     assert_eq!(s.step().unwrap().generation, 1);
 }
+
+#[test]
+fn the_interlocked_measure_scores_drifted_makespans_of_deadlock_free_plans() {
+    use weldpath::domain::interlock::monte_carlo::interlocked_figures;
+    use weldpath::domain::interlock::{DependencyGraph, Executor};
+    use weldpath::domain::robust::monte_carlo::Perturbation;
+    let layout = example();
+    let p = params(Robustness::Interlocked, 12, 4, 1);
+    let r = solve(&layout, p.clone());
+    assert!(!r.front.is_empty());
+    let free: Vec<_> = r.front.iter().filter(|f| f.deadlocks == 0).collect();
+    assert!(!free.is_empty(), "the memetic search finds deadlock-free plans on trans-panel");
+    let drift = Perturbation { distribution: p.robust.distribution, amount: p.robust.perturbation };
+    for point in free {
+        // The measure is exactly the interlocked p95 over the search's scenarios.
+        let graph = DependencyGraph::for_plan(&layout, &point.plan).unwrap();
+        let f =
+            interlocked_figures(&mut Executor::new(), &graph, drift, p.seed, 0, p.robust.mc_samples, &mut |_, _| {})
+                .unwrap();
+        assert_eq!(point.robustness, f.figures.p95_makespan);
+        assert_eq!(f.figures.deadlock_probability, 0.0);
+        assert!(point.robustness >= point.makespan * 0.9 && point.robustness <= point.makespan * 1.2);
+    }
+}

@@ -97,6 +97,8 @@ pub enum RobustnessName {
     Slack,
     /// p95 makespan + λ × deadlock probability under perturbed durations (minimised).
     MonteCarlo,
+    /// p95 makespan of interlocked execution under perturbed durations (minimised); never deadlocks.
+    Interlocked,
 }
 
 /// How motion durations are perturbed.
@@ -126,7 +128,7 @@ macro_rules! mirror {
 }
 
 mirror!(ObjectiveName, Objective, Makespan, Robust);
-mirror!(RobustnessName, Robustness, Slack, MonteCarlo);
+mirror!(RobustnessName, Robustness, Slack, MonteCarlo, Interlocked);
 mirror!(DistributionName, Distribution, Uniform, Normal);
 
 /// Optimizer parameters as submitted; every one is optional.
@@ -156,7 +158,7 @@ pub struct JobParameters {
     pub threads: Option<usize>,
     /// `makespan` (default): the best plan; `robust`: the Pareto front of J against robustness.
     pub objective: Option<ObjectiveName>,
-    /// Robust jobs: the second objective, `slack` (default) or `monte_carlo`.
+    /// Robust jobs: the second objective, `slack` (default), `monte_carlo` or `interlocked`.
     pub robustness: Option<RobustnessName>,
     /// Robust jobs: Monte Carlo scenarios per individual during the search, in [1, 100000] (default 30).
     pub mc_samples: Option<usize>,

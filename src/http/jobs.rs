@@ -39,7 +39,7 @@ pub fn work(p: &Parameters) -> (u128, &'static str) {
         (Objective::Robust, Robustness::Slack) => {
             (searched + finals, "population × generations + archive_size × final_samples")
         }
-        (Objective::Robust, Robustness::MonteCarlo) => (
+        (Objective::Robust, Robustness::MonteCarlo | Robustness::Interlocked) => (
             searched * (p.robust.mc_samples as u128 + 2) + finals,
             "population × generations × (mc_samples + 2) + archive_size × final_samples",
         ),

@@ -45,6 +45,10 @@ pub enum Robustness {
     Slack,
     /// The 95th-percentile makespan plus λ × deadlock probability under perturbed durations (minimised).
     MonteCarlo,
+    /// The 95th-percentile makespan of interlocked execution under perturbed durations (minimised):
+    /// the plan run with its interlocks, so it cannot deadlock whatever the drift. A plan whose
+    /// nominal simulation deadlocks has no interlocks; it scores J + λ.
+    Interlocked,
 }
 
 /// How motion durations are perturbed.
@@ -75,7 +79,10 @@ impl std::str::FromStr for Robustness {
         match s {
             "slack" => Ok(Robustness::Slack),
             "monte_carlo" => Ok(Robustness::MonteCarlo),
-            other => Err(format!("unknown robustness {other:?}: expected \"slack\" or \"monte_carlo\"")),
+            "interlocked" => Ok(Robustness::Interlocked),
+            other => {
+                Err(format!("unknown robustness {other:?}: expected \"slack\", \"monte_carlo\" or \"interlocked\""))
+            }
         }
     }
 }

@@ -13,6 +13,7 @@ impl Robustness {
         match self {
             Robustness::Slack => "slack",
             Robustness::MonteCarlo => "monte_carlo",
+            Robustness::Interlocked => "interlocked",
         }
     }
 }

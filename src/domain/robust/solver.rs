@@ -13,6 +13,8 @@ use std::time::Instant;
 use super::monte_carlo::{MonteCarloFigures, Perturbation, monte_carlo};
 use super::pareto::{Archive, Point, crowding_distances, hypervolume, non_dominated_fronts};
 use super::slack::SlackMeter;
+use crate::domain::interlock::monte_carlo::interlocked_figures;
+use crate::domain::interlock::{DependencyGraph, Executor, InterlockError};
 use crate::domain::layout::{Layout, WeldIndex};
 use crate::domain::naive::naive_plan;
 use crate::domain::optimizer::bound::lower_bound;
@@ -65,7 +67,7 @@ impl RobustMember {
     pub fn point(&self, measure: Robustness) -> Point {
         match measure {
             Robustness::Slack => [self.objective, -self.robustness],
-            Robustness::MonteCarlo => [self.objective, self.robustness],
+            Robustness::MonteCarlo | Robustness::Interlocked => [self.objective, self.robustness],
         }
     }
 
@@ -216,6 +218,15 @@ struct Workspace<'a> {
     sim: Simulator<'a>,
     slack: SlackMeter<'a>,
     ls: LocalSearch<'a>,
+    executor: Executor,
+}
+
+/// A dependency graph that cannot be built for a deadlock-free plan is an internal inconsistency.
+fn interlock_error(e: InterlockError) -> SolverError {
+    match e {
+        InterlockError::Simulation(e) => SolverError::Simulation(e),
+        other => SolverError::BadState(format!("cannot build the interlocks: {other}")),
+    }
 }
 
 /// Shared read-only inputs of a generation.
@@ -234,6 +245,7 @@ impl Context<'_> {
             sim: Simulator::new(self.layout, self.params.lambda),
             slack: SlackMeter::new(self.layout),
             ls: LocalSearch::new(self.layout, self.proxy),
+            executor: Executor::new(),
         }
     }
 
@@ -254,6 +266,26 @@ impl Context<'_> {
                 let (out, f) =
                     monte_carlo(&mut ws.sim, &plan, self.perturbation(), self.params.seed, 0, samples, self.stop)?;
                 (out, f.objective(lambda), samples as u64 + 1)
+            }
+            Robustness::Interlocked => {
+                let out = ws.sim.evaluate(&plan)?;
+                if out.deadlocks > 0 {
+                    // No interlocks exist for a plan that deadlocks nominally.
+                    (out, out.objective + lambda, 1)
+                } else {
+                    let graph = DependencyGraph::build(&mut ws.sim, &plan).map_err(interlock_error)?;
+                    let samples = self.params.robust.mc_samples;
+                    let f = interlocked_figures(
+                        &mut ws.executor,
+                        &graph,
+                        self.perturbation(),
+                        self.params.seed,
+                        0,
+                        samples,
+                        &mut |_, _| {},
+                    )?;
+                    (out, f.figures.p95_makespan, samples as u64 + 2)
+                }
             }
         };
         let m = RobustMember {
@@ -677,7 +709,7 @@ impl<'l> RobustSolver<'l> {
         let fastest = front.iter().position(|p| p.deadlocks == 0).unwrap_or(0);
         let loss = |p: &FrontPoint| match measure {
             Robustness::Slack => -p.robustness,
-            Robustness::MonteCarlo => p.robustness,
+            Robustness::MonteCarlo | Robustness::Interlocked => p.robustness,
         };
         // N_D = 0 is the real constraint: the knee and the most robust point are
         // chosen among the deadlock-free schedules whenever there are any.
