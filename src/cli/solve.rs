@@ -81,14 +81,14 @@ pub struct SolveArgs {
     pub distribution: Option<Distribution>,
 }
 
-/// A seed for runs that did not give one. Only the CLI and the service pick
-/// seeds; the domain always receives one.
-pub fn random_seed() -> u64 {
+/// 64 random bits for a drawn seed, for runs that did not give one. Only the
+/// CLI and the service draw them; the domain turns them into a seed.
+pub fn entropy() -> u64 {
     use std::hash::{BuildHasher, Hasher};
     let mut h = std::collections::hash_map::RandomState::new().build_hasher();
     h.write_u128(std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos()));
     h.write_u32(std::process::id());
-    h.finish() >> 11 // 53 bits: exact in a JSON number
+    h.finish()
 }
 
 /// A flag that the first Ctrl-C (or SIGTERM) sets, so the run stops at the
@@ -181,7 +181,7 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
         distribution: args.distribution,
         archive_size: None,
     };
-    let params = request.resolve(random_seed(), available_cores()).map_err(|errors| {
+    let params = request.resolve(entropy(), available_cores()).map_err(|errors| {
         CliError::Invalid(errors.iter().map(|e| format!("--{}: {}", flag_name(e.name), e.message)).collect())
     })?;
     let layout = read_layout(&args.layout)?;

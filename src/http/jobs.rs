@@ -14,36 +14,15 @@ use super::idempotency;
 use super::layouts::request_layout;
 use super::pagination::{Page, PageQuery, page};
 use crate::db::jobs::{CancelOutcome, JobRecord, NewJob, Submitted};
-use crate::domain::optimizer::params::{Objective, ParameterRequest, Parameters, Robustness};
+use crate::domain::optimizer::params::ParameterRequest;
 use crate::domain::plan::Plan;
 
 /// Seconds a client should wait when the queue is full.
 const RETRY_AFTER_S: u32 = 5;
 
-/// A seed from the operating system's generator, 53 bits so it is exact in JSON.
-fn random_seed() -> u64 {
-    uuid::Uuid::new_v4().as_u64_pair().0 >> 11
-}
-
-/// The work a job may take, in simulations, checked against
-/// [`Limits::max_work`](super::Limits::max_work), and how it is counted:
-/// population × generations for makespan jobs and robust `slack` jobs (one
-/// simulation per individual); robust `monte_carlo` jobs multiply by the
-/// mc_samples + 2 simulations of each individual. Robust jobs add
-/// archive_size × final_samples for the final front's Monte Carlo figures.
-pub fn work(p: &Parameters) -> (u128, &'static str) {
-    let searched = (p.population as u128) * u128::from(p.generations);
-    let finals = (p.robust.archive_size as u128) * (p.robust.final_samples as u128);
-    match (p.objective, p.robust.robustness) {
-        (Objective::Makespan, _) => (searched, "population × generations"),
-        (Objective::Robust, Robustness::Slack) => {
-            (searched + finals, "population × generations + archive_size × final_samples")
-        }
-        (Objective::Robust, Robustness::MonteCarlo | Robustness::Interlocked) => (
-            searched * (p.robust.mc_samples as u128 + 2) + finals,
-            "population × generations × (mc_samples + 2) + archive_size × final_samples",
-        ),
-    }
+/// 64 random bits from the operating system's generator, for a drawn seed.
+fn entropy() -> u64 {
+    uuid::Uuid::new_v4().as_u64_pair().0
 }
 
 /// The job's answer with its `Location`.
@@ -93,7 +72,7 @@ pub async fn submit_job(
     let layout = request_layout(&state, request.layout_id.as_deref(), request.layout.as_ref()).await?;
     let mut wanted = ParameterRequest::from(&request.parameters);
     wanted.threads = wanted.threads.or(Some(1));
-    let params = wanted.resolve(random_seed(), 1).map_err(|errors| {
+    let params = wanted.resolve(entropy(), 1).map_err(|errors| {
         ApiError::validation(
             errors
                 .into_iter()
@@ -108,7 +87,7 @@ pub async fn submit_job(
             message: format!("must be at most the {} worker slots, got {}", state.pool.workers(), params.threads),
         });
     }
-    let (work, formula) = work(&params);
+    let (work, formula) = params.work();
     if work > u128::from(state.limits.max_work) {
         errors.push(FieldError {
             path: "/parameters".into(),

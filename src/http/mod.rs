@@ -47,7 +47,7 @@ pub struct Limits {
     pub layout: LayoutLimits,
     /// Largest work of a job in simulations: population × generations, for
     /// robust `monte_carlo` jobs × (mc_samples + 2), for robust jobs plus
-    /// archive_size × final_samples (see [`jobs::work`]).
+    /// archive_size × final_samples (see [`Parameters::work`](crate::domain::optimizer::params::Parameters::work)).
     pub max_work: u64,
     /// Most queued jobs; submissions beyond get 429.
     pub max_queued: u64,

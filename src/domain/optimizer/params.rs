@@ -242,9 +242,10 @@ pub const DEFAULT_STAGNATION: u64 = 200;
 
 impl ParameterRequest {
     /// Applies defaults and checks bounds, reporting every bad parameter.
-    /// `random_seed` is used when no seed is given; `default_threads` when no
-    /// thread count is.
-    pub fn resolve(&self, random_seed: u64, default_threads: usize) -> Result<Parameters, Vec<ParameterError>> {
+    /// When no seed is given, the seed is drawn from `entropy` (any 64 random
+    /// bits the caller got from the operating system) by [`seed_from_entropy`];
+    /// `default_threads` is used when no thread count is.
+    pub fn resolve(&self, entropy: u64, default_threads: usize) -> Result<Parameters, Vec<ParameterError>> {
         let mut errors = Vec::new();
         let population = self.population.unwrap_or(DEFAULT_POPULATION);
         if !(2..=10_000).contains(&population) {
@@ -308,7 +309,7 @@ impl ParameterRequest {
             stagnation_generations,
             target_objective: self.target_objective,
             lambda,
-            seed: self.seed.unwrap_or(random_seed),
+            seed: self.seed.unwrap_or_else(|| seed_from_entropy(entropy)),
             strategy,
             local_search: self.local_search.unwrap_or(true),
             threads,
@@ -318,7 +319,34 @@ impl ParameterRequest {
     }
 }
 
+/// A drawn seed keeps 53 of the 64 random bits, so it is exact in a JSON
+/// number (an `f64`) wherever the job's parameters are shown or stored.
+pub fn seed_from_entropy(entropy: u64) -> u64 {
+    entropy >> 11
+}
+
 impl Parameters {
+    /// The work the run may take, in simulations, and how it is counted:
+    /// population × generations for makespan runs and robust `slack` runs (one
+    /// simulation per individual); robust `monte_carlo` and `interlocked` runs
+    /// multiply by the mc_samples + 2 evaluations of each individual. Robust
+    /// runs add archive_size × final_samples for the final front's Monte Carlo
+    /// figures. The service refuses jobs above its `--max-work`.
+    pub fn work(&self) -> (u128, &'static str) {
+        let searched = (self.population as u128) * u128::from(self.generations);
+        let finals = (self.robust.archive_size as u128) * (self.robust.final_samples as u128);
+        match (self.objective, self.robust.robustness) {
+            (Objective::Makespan, _) => (searched, "population × generations"),
+            (Objective::Robust, Robustness::Slack) => {
+                (searched + finals, "population × generations + archive_size × final_samples")
+            }
+            (Objective::Robust, Robustness::MonteCarlo | Robustness::Interlocked) => (
+                searched * (self.robust.mc_samples as u128 + 2) + finals,
+                "population × generations × (mc_samples + 2) + archive_size × final_samples",
+            ),
+        }
+    }
+
     /// Whether heuristic seeding runs.
     pub fn seeding(&self) -> bool {
         self.strategy == Strategy::Memetic
@@ -335,8 +363,37 @@ mod tests {
     use super::*;
 
     #[test]
+    fn drawn_seeds_are_exact_in_json_and_work_counts_every_simulation() {
+        let p = ParameterRequest::default().resolve(u64::MAX, 1).unwrap();
+        assert_eq!(p.seed, (1 << 53) - 1);
+        assert_eq!(p.seed as f64 as u64, p.seed);
+        assert_eq!(
+            ParameterRequest { seed: Some(u64::MAX), ..Default::default() }.resolve(0, 1).unwrap().seed,
+            u64::MAX
+        );
+        let robust = |robustness| {
+            ParameterRequest {
+                population: Some(10),
+                generations: Some(20),
+                objective: Some(Objective::Robust),
+                robustness: Some(robustness),
+                mc_samples: Some(30),
+                final_samples: Some(500),
+                archive_size: Some(100),
+                ..Default::default()
+            }
+            .resolve(0, 1)
+            .unwrap()
+        };
+        assert_eq!(p.work().0, 100 * 1000);
+        assert_eq!(robust(Robustness::Slack).work().0, 200 + 100 * 500);
+        assert_eq!(robust(Robustness::MonteCarlo).work().0, 200 * 32 + 100 * 500);
+        assert_eq!(robust(Robustness::Interlocked).work().0, 200 * 32 + 100 * 500);
+    }
+
+    #[test]
     fn defaults_match_the_documented_table() {
-        let p = ParameterRequest::default().resolve(42, 2).unwrap();
+        let p = ParameterRequest::default().resolve(42 << 11, 2).unwrap();
         assert_eq!(p.population, 100);
         assert_eq!(p.generations, 1000);
         assert_eq!(p.time_limit_s, None);
