@@ -406,6 +406,23 @@ impl<'l> Simulator<'l> {
     /// Simulates `plan` and records every executed motion and deadlock.
     pub fn trace(&mut self, plan: &Plan) -> Result<Trace, SimulationError> {
         self.load(plan)?;
+        self.record_trace()
+    }
+
+    /// [`Simulator::trace`] with every motion's duration multiplied by
+    /// `factor(robot, motion)`, as in [`Simulator::evaluate_perturbed`].
+    pub fn trace_perturbed(
+        &mut self,
+        plan: &Plan,
+        factor: &mut dyn FnMut(RobotIndex, &Motion) -> f64,
+    ) -> Result<Trace, SimulationError> {
+        self.load(plan)?;
+        self.perturb(factor)?;
+        self.record_trace()
+    }
+
+    /// Runs the loaded motions, recording every motion and deadlock.
+    fn record_trace(&mut self) -> Result<Trace, SimulationError> {
         let mut rec = TraceRecorder::new(self.layout);
         self.run(&mut rec)?;
         Ok(Trace { summary: self.summary(), motions: rec.motions, deadlocks: rec.deadlocks })

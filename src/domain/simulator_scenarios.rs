@@ -278,3 +278,31 @@ fn lambda_scales_the_deadlock_penalty() {
     assert_eq!(Simulator::new(&layout, 0.0).evaluate(&p).unwrap().objective, 5.0);
     assert_eq!(Simulator::new(&layout, 10.0).evaluate(&p).unwrap().objective, 25.0);
 }
+
+#[test]
+fn a_perturbed_trace_has_the_summary_of_the_perturbed_evaluation() {
+    // The naive trans-panel plan under ±30 % drift: waits and deadlocks move,
+    // and the trace's summary and motions must follow the same simulation.
+    let dir = env!("CARGO_MANIFEST_DIR");
+    let read = |n: &str| std::fs::read_to_string(format!("{dir}/examples/{n}")).unwrap();
+    let layout = Layout::from_json_str(&read("trans-panel.json")).unwrap();
+    let plan = Plan::from_json_str(&layout, &read("trans-panel.plan.json")).unwrap();
+    let mut sim = Simulator::new(&layout, DEFAULT_LAMBDA);
+    let nominal = sim.trace(&plan).unwrap();
+    let factor = |r: RobotIndex, m: &Motion| {
+        1.0 + 0.3 * (((r * 7 + m.kind as usize * 3 + m.weld as usize) % 11) as f64 / 5.0 - 1.0)
+    };
+    let evaluated = sim.evaluate_perturbed(&plan, &mut |r, m| factor(r, m)).unwrap();
+    let summary = sim.summary();
+    let trace = sim.trace_perturbed(&plan, &mut |r, m| factor(r, m)).unwrap();
+    assert_eq!(trace.summary, summary);
+    assert_eq!(trace.summary.makespan, evaluated.makespan);
+    assert_eq!(trace.summary.deadlocks as usize, trace.deadlocks.len());
+    assert_ne!(trace.summary.makespan, nominal.summary.makespan);
+    let last = trace.motions.iter().map(|m| m.end).fold(0.0, f64::max);
+    assert_eq!(last, trace.summary.makespan);
+    assert!(matches!(
+        sim.trace_perturbed(&plan, &mut |_, _| f64::NAN),
+        Err(SimulationError::BadFactor(f)) if f.is_nan()
+    ));
+}

@@ -3,6 +3,7 @@
 
 pub mod auth;
 pub mod baseline;
+pub mod drift;
 pub mod dto;
 pub mod error;
 pub mod extract;
@@ -103,6 +104,9 @@ fn api_router() -> OpenApiRouter<AppState> {
         .routes(routes!(interlocks::interlocks))
         .routes(routes!(interlocks::job_interlocks))
         .routes(routes!(interlocks::job_schedule_interlocks))
+        .routes(routes!(drift::drift))
+        .routes(routes!(drift::job_drift))
+        .routes(routes!(drift::job_schedule_drift))
         .routes(routes!(simulate::simulate))
         .routes(routes!(simulate::compare))
         .routes(routes!(health::healthz))

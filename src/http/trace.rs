@@ -113,7 +113,12 @@ pub struct TraceFile {
     /// `[{region, robot, start, end}]`: while a robot's torch is inside a region.
     #[schema(value_type = Vec<Object>)]
     occupancy: Value,
-    /// `[{kind: wait|deadlock, time, robot, partners, duration, weld}]`, by time.
+    /// `free` (the simulator) or `interlocked` (a drift playback's interlocked execution).
+    execution: String,
+    /// The plan's interlocks in this execution's times, by waiting robot and step: a nominal
+    /// trace's program (none when the plan deadlocks nominally), none for a free-running drift scenario.
+    interlocks: Vec<crate::domain::export::interlocks::TraceInterlock>,
+    /// `[{kind: wait|deadlock|interlock_wait, time, robot, partners, duration, weld}]`, by time.
     #[schema(value_type = Vec<Object>)]
     events: Value,
     /// `[{region, earlier, later, gap, from, to}]`: consecutive visits of different robots to a region.

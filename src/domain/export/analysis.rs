@@ -21,6 +21,19 @@ pub enum EventKind {
     Wait,
     /// A cycle of waits, or a block by a parked robot, was overridden.
     Deadlock,
+    /// In interlocked execution, a robot waited before a step for an interlock to hold.
+    InterlockWait,
+}
+
+/// How the robots of a trace were run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Execution {
+    /// The simulator: first come, first served at every band.
+    #[default]
+    Free,
+    /// The interlocked executor: each step waits for its interlocks.
+    Interlocked,
 }
 
 /// One event, as the viewer's event list shows it.
@@ -33,7 +46,8 @@ pub struct TraceEvent {
     pub time: f64,
     /// The robot that waited or was let through.
     pub robot: String,
-    /// The robots it waited for, or the others in the deadlock.
+    /// The robots it waited for, the others in the deadlock, or the robot
+    /// whose interlock held it.
     pub partners: Vec<String>,
     /// How long, s: the wait, or the overridden motion of a deadlock.
     #[serde(serialize_with = "crate::domain::finite::number")]
@@ -95,13 +109,19 @@ pub struct TraceAnalysis {
 }
 
 impl TraceAnalysis {
-    /// Analyses `trace` of a plan on `layout`, whose occupancy intervals are given.
-    pub fn new(layout: &Layout, regions: &[BoundaryRegion], occupancy: &[Occupancy], trace: &Trace) -> TraceAnalysis {
+    /// Analyses `trace` of a plan on `layout`, run by `execution`, whose occupancy intervals are given.
+    pub fn new(
+        layout: &Layout,
+        regions: &[BoundaryRegion],
+        occupancy: &[Occupancy],
+        trace: &Trace,
+        execution: Execution,
+    ) -> TraceAnalysis {
         let intervals: Vec<Interval> =
             occupancy.iter().map(|o| (o.region_index, o.robot_index, o.start, o.end)).collect();
         let makespan = trace.summary.makespan;
         TraceAnalysis {
-            events: events(trace),
+            events: events(trace, execution),
             gaps: region_gaps(layout, regions, &intervals),
             overlaps: overlaps(layout, regions, &intervals),
             slack: slack_of(&intervals, makespan),
@@ -110,14 +130,19 @@ impl TraceAnalysis {
     }
 }
 
-/// The waits (motions with `wait_before > 0`) and deadlocks of a trace.
-fn events(trace: &Trace) -> Vec<TraceEvent> {
+/// The waits (motions with `wait_before > 0`) and deadlocks of a trace. In
+/// an interlocked execution every wait is an interlock wait.
+fn events(trace: &Trace, execution: Execution) -> Vec<TraceEvent> {
+    let wait = match execution {
+        Execution::Free => EventKind::Wait,
+        Execution::Interlocked => EventKind::InterlockWait,
+    };
     let mut out: Vec<TraceEvent> = trace
         .motions
         .iter()
         .filter(|m| m.wait_before > 0.0)
         .map(|m| TraceEvent {
-            kind: EventKind::Wait,
+            kind: wait,
             time: m.start - m.wait_before,
             robot: m.robot.clone(),
             partners: m.waited_for.clone(),
@@ -139,7 +164,7 @@ fn events(trace: &Trace) -> Vec<TraceEvent> {
     }
     let rank = |k: EventKind| match k {
         EventKind::Deadlock => 0,
-        EventKind::Wait => 1,
+        EventKind::Wait | EventKind::InterlockWait => 1,
     };
     out.sort_by(|a, b| a.time.total_cmp(&b.time).then(rank(a.kind).cmp(&rank(b.kind))));
     out
@@ -216,7 +241,7 @@ mod tests {
     fn analyse(layout: &Layout, trace: &Trace) -> TraceAnalysis {
         let regions = boundary_regions(layout);
         let occ = occupancy(layout, &regions, trace);
-        TraceAnalysis::new(layout, &regions, &occ, trace)
+        TraceAnalysis::new(layout, &regions, &occ, trace, Execution::Free)
     }
 
     #[test]

@@ -5,6 +5,8 @@
 pub mod analysis;
 pub mod chrome;
 pub mod csv;
+pub mod drift;
+pub mod interlocks;
 pub mod viewer;
 
 use serde::{Deserialize, Serialize};

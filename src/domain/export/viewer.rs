@@ -3,9 +3,11 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::analysis::TraceAnalysis;
+use super::analysis::{Execution, TraceAnalysis};
+use super::interlocks::{TraceInterlock, trace_interlocks};
 use crate::domain::boundary::{BoundaryRegion, Occupancy, boundary_regions, occupancy};
 use crate::domain::geometry::Vec2;
+use crate::domain::interlock::{DependencyGraph, Executor};
 use crate::domain::layout::Layout;
 use crate::domain::plan::Plan;
 use crate::domain::trace::Trace;
@@ -13,7 +15,8 @@ use crate::domain::trace::Trace;
 /// Identifies the format in the file.
 pub const FORMAT: &str = "weldpath-trace";
 /// The format's version. 2 added the analysis (`events`, `gaps`,
-/// `overlaps`, `slack`, `robots`) and each weld's `candidates`.
+/// `overlaps`, `slack`, `robots`), each weld's `candidates`, the
+/// `execution` and the `interlocks`.
 pub const VERSION: u32 = 2;
 
 /// The table's extent.
@@ -115,6 +118,13 @@ pub struct ViewerTrace {
     pub boundary_regions: Vec<BoundaryRegion>,
     /// Occupancy intervals per region and robot.
     pub occupancy: Vec<Occupancy>,
+    /// How the robots were run: free (the simulator) or interlocked.
+    pub execution: Execution,
+    /// The plan's interlocks in this execution's times, by waiting robot and
+    /// step: for a nominal trace its program's (none when the plan deadlocks
+    /// nominally), for an interlocked execution the executed ones, none for
+    /// a free-running execution under drift.
+    pub interlocks: Vec<TraceInterlock>,
     /// Events, region gaps and overlaps, slack, per-robot figures.
     #[serde(flatten)]
     pub analysis: TraceAnalysis,
@@ -187,19 +197,45 @@ impl CellView {
 }
 
 impl ViewerTrace {
-    /// The full trace of `plan` on `layout`, from its simulator trace.
+    /// The full trace of `plan` on `layout`, from its nominal simulator
+    /// trace, with the interlocks of its program when it has one.
     pub fn new(layout: &Layout, plan: &Plan, trace: Trace) -> ViewerTrace {
+        let interlocks = if trace.summary.deadlocks > 0 { Vec::new() } else { nominal_interlocks(layout, plan) };
+        ViewerTrace::of_execution(layout, plan, trace, Execution::Free, interlocks)
+    }
+
+    /// The full trace of one execution of `plan` on `layout`, with the interlocks in its times.
+    pub fn of_execution(
+        layout: &Layout,
+        plan: &Plan,
+        trace: Trace,
+        execution: Execution,
+        interlocks: Vec<TraceInterlock>,
+    ) -> ViewerTrace {
         let regions = boundary_regions(layout);
         let occupancy = occupancy(layout, &regions, &trace);
-        let analysis = TraceAnalysis::new(layout, &regions, &occupancy, &trace);
+        let analysis = TraceAnalysis::new(layout, &regions, &occupancy, &trace, execution);
         ViewerTrace {
             format: FORMAT.to_string(),
             version: VERSION,
             cell: CellView::new(layout, plan),
             boundary_regions: regions,
             occupancy,
+            execution,
+            interlocks,
             analysis,
             trace,
         }
+    }
+}
+
+/// The interlocks of `plan`'s program at nominal durations, whose replay
+/// gives the simulator's start times; none when the plan has no program.
+fn nominal_interlocks(layout: &Layout, plan: &Plan) -> Vec<TraceInterlock> {
+    let Ok(graph) = DependencyGraph::for_plan(layout, plan) else { return Vec::new() };
+    let mut executor = Executor::new();
+    match executor.run(&graph, &mut |_, _| 1.0) {
+        Ok(out) if !out.stuck => trace_interlocks(layout, &graph, executor.runs()),
+        _ => Vec::new(),
     }
 }

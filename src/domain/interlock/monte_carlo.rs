@@ -18,6 +18,7 @@ use super::graph::DependencyGraph;
 
 /// The Monte Carlo figures of one way of executing a plan, with the median.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct ExecutionFigures {
     /// Mean, p95, added wait and deadlock probability. For interlocked
     /// execution, `nominal_makespan` and the added wait are against its own
@@ -26,6 +27,7 @@ pub struct ExecutionFigures {
     #[serde(flatten)]
     pub figures: MonteCarloFigures,
     /// Median makespan (nearest rank), s.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub p50_makespan: f64,
 }
 

@@ -23,6 +23,7 @@ pub struct Perturbation {
 
 /// The Monte Carlo figures of one plan.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct MonteCarloFigures {
     /// Scenarios simulated.
     pub samples: usize,
