@@ -12,6 +12,8 @@
 //           serves the viewer directory and a mock /v1 API itself.
 //
 // Other environment: SCREENSHOT_DIR (default ../../target/browser),
+// WELDPATH_BEST_TRACE (static mode: the trace of a deadlock-free plan, with its
+// interlocks; server mode posts examples/trans-panel.best.plan.json instead),
 // WELDPATH_API_TOKEN (server with auth), WELDPATH_FRAME_TRACE (trace file for
 // the frame-time run; default the job's trace), FRAME_P95_LIMIT_MS (unset: frame times are only
 // recorded and reported, since speed is a benchmark figure, not a test assertion),
@@ -844,5 +846,139 @@ test(
     assert.doesNotMatch(await page.locator('.list-msg strong').innerText(), /Failed to fetch/);
     assert.deepEqual(errors, []);
     await page.close();
+  },
+);
+
+/** The trace of the deadlock-free best trans-panel plan, with its interlocks; null when there is none. */
+async function bestTrace() {
+  if (mode === 'server') {
+    const layout = JSON.parse(await readFile(path.join(REPO, 'examples/trans-panel.json'), 'utf8'));
+    const plan = JSON.parse(await readFile(path.join(REPO, 'examples/trans-panel.best.plan.json'), 'utf8'));
+    return http('/v1/simulate?trace=json', { method: 'POST', body: { layout, plan } });
+  }
+  const file = process.env.WELDPATH_BEST_TRACE;
+  return file ? JSON.parse(await readFile(path.resolve(file), 'utf8')) : null;
+}
+
+test('interlocks: the robot in focus gets arrows from the releasing step to the waiting step, in the Gantt and on the table', async (t) => {
+  const best = await bestTrace();
+  if (!best) return t.skip('set WELDPATH_BEST_TRACE in static mode');
+  assert.equal(best.execution, 'free');
+  assert.ok(best.interlocks.length > 0, 'the deadlock-free plan carries its program');
+  const { page, errors } = await open(mode === 'static' ? `${base}/index.html#/file` : `${base}/viewer#/file`);
+  const summary = await page.evaluate((tr) => window.weldpathViewer.loadTrace(tr), best);
+  assert.equal(summary.interlocks, best.interlocks.length);
+  await waitFor(page, () => window.weldpathViewer.tableDrawn());
+  // The bottleneck is in focus first; every interlock it waits for or releases is an arrow.
+  const first = await page.evaluate(() => window.weldpathViewer.interlockArrows());
+  const bottleneck = best.robots.find((r) => r.bottleneck).id;
+  assert.equal(first.focus, bottleneck);
+  const touching = (id) => best.interlocks.filter((l) => l.robot === id || l.wait_for.robot === id).length;
+  assert.equal(first.gantt, touching(bottleneck));
+  // The robot that waits for the most interlocks.
+  const counts = {};
+  for (const l of best.interlocks) counts[l.robot] = (counts[l.robot] ?? 0) + 1;
+  const busy = Object.entries(counts).sort((a, b) => b[1] - a[1])[0][0];
+  await page.selectOption('#interlock-robot', { label: `${busy} (${counts[busy]})` });
+  await frames(page);
+  const chosen = await page.evaluate(() => window.weldpathViewer.interlockArrows());
+  assert.equal(chosen.focus, busy);
+  assert.equal(chosen.gantt, touching(busy));
+  // On the table: the arrows of the robot's next step with interlocks, just before it starts.
+  const starts = [...new Set(best.interlocks.filter((l) => l.robot === busy).map((l) => l.start))].sort((a, b) => a - b);
+  let shown = null;
+  for (const start of starts) {
+    await slide(page, Math.max(0, start - 0.5));
+    const a = await page.evaluate(() => window.weldpathViewer.interlockArrows());
+    const expected = best.interlocks.filter((l) => l.robot === busy && l.start === start).length;
+    assert.ok(a.table <= expected, `at most one arrow per interlock of the step (${a.table} > ${expected})`);
+    if (a.table > 0) {
+      shown = { start, arrows: a.table };
+      break;
+    }
+  }
+  assert.ok(shown, `the table shows ${busy}'s interlocks before one of its steps`);
+  await page.screenshot({ path: path.join(SHOTS, 'viewer-interlocks.png') });
+  // None in focus: no arrows.
+  await page.selectOption('#interlock-robot', '');
+  await frames(page);
+  const none = await page.evaluate(() => window.weldpathViewer.interlockArrows());
+  assert.deepEqual([none.focus, none.gantt, none.table], [null, 0, 0]);
+  // The naive plan deadlocks nominally: no program, no choice of robot.
+  await page.evaluate((tr) => window.weldpathViewer.loadTrace(tr), naive);
+  assert.equal(await page.locator('#interlock-robot').isVisible(), false);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test(
+  'drift playback: one scenario free-running and interlocked on one clock, deadlocks and interlock waits marked',
+  { skip: STATIC && 'server mode only (the mock has no simulator)' },
+  async () => {
+    const layout = JSON.parse(await readFile(path.join(REPO, 'examples/trans-panel.json'), 'utf8'));
+    const plan = JSON.parse(await readFile(path.join(REPO, 'examples/trans-panel.best.plan.json'), 'utf8'));
+    // The first scenario at ±10 % in which the free-running cell deadlocks.
+    let doc = null;
+    for (let s = 0; s < 20 && !doc; s++) {
+      const d = await http(`/v1/drift?scenario=${s}&samples=500`, { method: 'POST', body: { layout, plan } });
+      if (d.free.summary.deadlocks > 0) doc = d;
+    }
+    assert.ok(doc, 'a scenario with a free-running deadlock');
+    const { page, errors } = await open(`${base}/viewer#/file/drift`);
+    const st = await page.evaluate((d) => window.weldpathViewer.loadDrift(d), doc);
+    assert.deepEqual(st.drift.executions, ['free', 'interlocked']);
+    assert.deepEqual(st.makespans, [doc.free.summary.makespan, doc.interlocked.summary.makespan]);
+    const kinds = (tr) => {
+      const c = {};
+      for (const e of tr.events) c[e.kind] = (c[e.kind] ?? 0) + 1;
+      return c;
+    };
+    assert.deepEqual(st.drift.events, [kinds(doc.free), kinds(doc.interlocked)]);
+    assert.ok(st.drift.events[0].deadlock > 0 && !st.drift.events[1].deadlock, 'only the free-running side deadlocks');
+    assert.ok(st.drift.events[1].interlock_wait > 0, 'the interlocked side lists its interlock waits');
+    assert.equal(st.drift.interlocks[1], doc.interlocked.interlocks.length);
+    // The figures: this scenario and the Monte Carlo p95 and P(deadlock) of both executions.
+    const p95 = await page.locator('[data-drift=p95-interlocked]').innerText();
+    assert.ok(p95.includes(doc.figures.interlocked.p95_makespan.toFixed(1)), p95);
+    assert.equal(await page.locator('[data-drift=p-deadlock-interlocked]').innerText(), '0.0 %');
+    assert.equal(await page.locator('[data-drift=deadlocks-free]').innerText(), String(doc.free.summary.deadlocks));
+    // B's event list has an interlock-wait filter with the count.
+    const filter = await page.locator('.compare-col[data-side=b] [data-filter=interlock_wait]').innerText();
+    assert.equal(filter, `interlock waits ${kinds(doc.interlocked).interlock_wait}`);
+    // One clock: seeking to the first deadlock moves both sides there.
+    const dl = doc.free.events.find((e) => e.kind === 'deadlock');
+    await page.evaluate((v) => {
+      const s = document.getElementById('compare-slider');
+      s.value = String(v);
+      s.dispatchEvent(new Event('input', { bubbles: true }));
+    }, dl.time);
+    await frames(page);
+    const after = await page.evaluate(() => window.weldpathViewer.compareState());
+    assert.deepEqual(after.times, [dl.time, dl.time]);
+    await page.screenshot({ path: path.join(SHOTS, 'viewer-drift.png') });
+    assert.deepEqual(errors, []);
+    await page.close();
+
+    // From the job: its best plan's scenario 2, or the reason it has none.
+    const res = await fetch(`${base}/v1/jobs/${encodeURIComponent(jobId)}/drift?scenario=2&samples=50`, {
+      headers: TOKEN ? { Authorization: `Bearer ${TOKEN}` } : {},
+    });
+    const j = await open(`${base}/viewer#/jobs/${encodeURIComponent(jobId)}/drift?scenario=2&samples=50`);
+    if (res.ok) {
+      const body = await res.json();
+      await waitFor(j.page, () => window.weldpathViewer.compareState()?.drift != null);
+      const js = await j.page.evaluate(() => window.weldpathViewer.compareState());
+      assert.equal(js.drift.scenario, 2);
+      assert.deepEqual(js.makespans, [body.free.summary.makespan, body.interlocked.summary.makespan]);
+      // "Next scenario" plays scenario 3.
+      await j.page.click('#drift-next');
+      await waitFor(j.page, () => window.weldpathViewer.compareState()?.drift?.scenario === 3);
+    } else {
+      assert.equal(res.status, 409);
+      await j.page.locator('.error-box, .err, [role=alert]').first().waitFor({ timeout: 30_000 });
+      const text = await j.page.locator('#app').innerText();
+      assert.ok(text.includes('deadlock'), `the page says why there is no drift playback: ${text.slice(0, 300)}`);
+    }
+    await j.page.close();
   },
 );

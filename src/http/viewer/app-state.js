@@ -12,6 +12,7 @@ import { TOKEN_KEY } from './constants.js';
  * @property {() => number} [rows] job rows listed
  * @property {(trace: unknown) => any} [load] loads a trace (file mode)
  * @property {(a: unknown, b: unknown) => Promise<any>} [loadPair] loads two traces (compare page)
+ * @property {(doc: unknown) => Promise<any>} [loadDrift] loads a drift document (drift page)
  * @property {() => any} [state] the compare page's state
  */
 

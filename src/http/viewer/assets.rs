@@ -51,6 +51,7 @@ pub static ASSETS: &[Asset] = assets![
     "model/robot-state.js" => JS,
     "model/trace-model.js" => JS,
     "pages/compare.js" => JS,
+    "pages/drift.js" => JS,
     "pages/file.js" => JS,
     "pages/job.js" => JS,
     "pages/jobs.js" => JS,

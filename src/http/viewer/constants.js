@@ -41,10 +41,12 @@ export const TOKEN_KEY = 'weldpath.apiToken';
 /** The version of the weldpath-trace format the viewer reads. */
 export const TRACE_VERSION = 2;
 /**
- * The event kinds of a trace's `events` list the viewer shows. Interlock
- * waits of the drift playback will be one more kind.
+ * The event kinds of a trace's `events` list the viewer shows: waits and
+ * deadlocks of the simulator, interlock waits of an interlocked execution.
  */
-export const EVENT_KINDS = ['wait', 'deadlock'];
+export const EVENT_KINDS = ['wait', 'deadlock', 'interlock_wait'];
+/** Colour of interlock arrows and interlock waits: not the wait orange nor the deadlock red. */
+export const INTERLOCK_COLOR = '#18ffff';
 /** Colour of two robots in one region at once: not the deadlock red. */
 export const OVERLAP_COLOR = '#e040fb';
 /** Colour of the bottleneck robot's marks. */

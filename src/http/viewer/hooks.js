@@ -104,7 +104,15 @@ function hookLoadTrace(trace) {
     }
     return appState.page.loadPair(a, b);
   },
-  /** The compare page's state: shared time, both makespans, both players' times, the comparison. */
+  /** Loads a drift document into the file-mode drift page; resolves to its state. */
+  loadDrift: async (doc) => {
+    if (location.hash !== '#/file/drift') {
+      history.pushState(null, '', '#/file/drift');
+      route();
+    }
+    return appState.page.loadDrift(doc);
+  },
+  /** The compare page's state: shared time, both makespans, both players' times, the comparison, the drift playback. */
   compareState: () => (appState.page?.state ? appState.page.state() : null),
   /** The event list of the loaded trace: kind, time, robot, partners, duration. */
   events: () =>
@@ -123,6 +131,16 @@ function hookLoadTrace(trace) {
       robot: s.getAttribute('data-robot'),
       welds: s.querySelectorAll('tbody tr').length,
     })),
+  /** The interlock arrows: the robot in focus, the trace's interlocks, arrows in the Gantt and on the table. */
+  interlockArrows: () => appState.player?.interlockArrows() ?? null,
+  /** Puts a robot's interlocks in focus by id (null: none). */
+  focusInterlocks: (id) => {
+    const p = appState.player;
+    if (!p?.model) return null;
+    const i = id == null ? null : p.model.robotIndex.get(String(id));
+    p.setInterlockFocus(i ?? null);
+    return p.interlockArrows();
+  },
   /** The current route (hash). */
   route: () => location.hash,
 };

@@ -56,7 +56,9 @@ export function route() {
  * The page of a route, or null for an unknown one. Job routes:
  * `/jobs/{id}[/schedules/{n} | /baseline]/(play|sheet)`, `/jobs/{id}/compare`
  * (baseline against the best plan), `/jobs/{id}/compare/{a}/{b}` (front
- * schedules, or `baseline` / `best`); file mode: `/file`, `/file/sheet`, `/file/compare`.
+ * schedules, or `baseline` / `best`), `/jobs/{id}[/schedules/{n}]/drift?scenario=…` (a
+ * drift scenario free-running and interlocked); file mode: `/file`, `/file/sheet`,
+ * `/file/compare`, `/file/drift`.
  *
  * @param {HTMLElement} app
  * @param {string[]} parts
@@ -68,6 +70,7 @@ function pageFor(app, parts) {
     if (id == null) return filePage(app);
     if (id === 'sheet' && !rest.length) return sheetPage(app, { job: null, schedule: null });
     if (id === 'compare' && !rest.length) return comparePage(app, { job: null, a: null, b: null });
+    if (id === 'drift' && !rest.length) return comparePage(app, { job: null, a: null, b: null, drift: { schedule: null } });
     return null;
   }
   if (top !== 'jobs') return null;
@@ -87,6 +90,7 @@ function pageFor(app, parts) {
   }
   if (schedule === undefined) return null;
   if (view === 'play') return playPage(app, id, schedule);
+  if (view === 'drift' && schedule !== 'baseline') return comparePage(app, { job: id, a: null, b: null, drift: { schedule } });
   if (view === 'sheet') return sheetPage(app, { job: id, schedule });
   return null;
 }

@@ -299,7 +299,12 @@ export function buildModel(input) {
   events.forEach((e, i) => {
     e.index = i;
   });
-  const waits = events.filter((e) => e.kind === 'wait');
+  const interlocks = interlocksOf(trace, robotIndex, warnings);
+  // An interlock wait names the latch that held it.
+  for (const e of events)
+    if (e.kind === 'interlock_wait')
+      e.latch = interlocks.find((l) => l.held && l.robot === e.robot && Math.abs(l.start - e.end) <= 1e-6) ?? null;
+  const waits = events.filter((e) => e.kind === 'wait' || e.kind === 'interlock_wait');
   const deadlocks = events.filter((e) => e.kind === 'deadlock');
   for (const d of deadlocks) maxEnd = Math.max(maxEnd, d.time);
 
@@ -353,6 +358,8 @@ export function buildModel(input) {
     eventTimes: events.map((e) => e.time),
     deadlocks,
     deadlockTimes: deadlocks.map((d) => d.time),
+    execution: trace.execution === 'interlocked' ? 'interlocked' : 'free',
+    interlocks,
     makespan,
     duration,
     summary,
@@ -412,4 +419,50 @@ function robotFigures(trace, robotIndex) {
       welds: numOr(f.welds),
       bottleneck: f.bottleneck === true,
     }));
+}
+
+/**
+ * @typedef {object} TraceInterlock
+ * @property {number} robot the waiting robot's index
+ * @property {number} step its step: the index in its motions
+ * @property {number} from the releasing robot's index
+ * @property {number} fromStep the releasing robot's step
+ * @property {number} progress the latch's fraction of that step
+ * @property {number} released when the latch held, s
+ * @property {number} start when the waiting step started, s
+ * @property {boolean} held the latch held the step back
+ */
+
+/**
+ * The trace's interlocks, each an arrow from the releasing step to the waiting step.
+ *
+ * @param {any} trace
+ * @param {Map<string, number>} robotIndex
+ * @param {string[]} warnings
+ * @returns {TraceInterlock[]}
+ */
+function interlocksOf(trace, robotIndex, warnings) {
+  /** @type {TraceInterlock[]} */
+  const out = [];
+  let unknown = 0;
+  for (const l of arr(trace.interlocks)) {
+    const robot = robotIndex.get(String(l?.robot));
+    const from = robotIndex.get(String(l?.wait_for?.robot));
+    if (robot == null || from == null || !isNum(l.released) || !isNum(l.start)) {
+      unknown++;
+      continue;
+    }
+    out.push({
+      robot,
+      step: numOr(l.step, 0),
+      from,
+      fromStep: numOr(l.wait_for.step, 0),
+      progress: numOr(l.wait_for.progress, 0),
+      released: l.released,
+      start: l.start,
+      held: l.held === true,
+    });
+  }
+  if (unknown) warnings.push(`${unknown} interlocks name an unknown robot or lack their times; they are not drawn.`);
+  return out;
 }

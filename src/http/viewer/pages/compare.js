@@ -11,6 +11,7 @@ import { el, fill } from '../util/dom.js';
 import { clamp, fmt, fmtClock, isNum, shortId } from '../util/num.js';
 import { Player, recordFrame } from '../views/player.js';
 import { errorBox } from '../views/widgets.js';
+import { driftControls, driftFigures, driftParams, driftPath, driftQuery, readDrift } from './drift.js';
 import { sourceName, sourceRoute, tracePath } from './source.js';
 
 /**
@@ -81,13 +82,19 @@ function figuresTable(cmp, names) {
 }
 
 /**
- * The compare page.
+ * The compare page; with `drift`, the drift playback: one scenario of a
+ * plan free-running (A) and interlocked (B).
  *
  * @param {HTMLElement} app
- * @param {{job: string | null, a: string | null, b: string | null}} spec for a job, a and
- *   b are schedules ('baseline', a front number, or null for the best plan)
+ * @param {{job: string | null, a: string | null, b: string | null, drift?: {schedule: string | null}}} spec
+ *   for a job, a and b are schedules ('baseline', a front number, or null for
+ *   the best plan); for a drift playback, the schedule played (null: the best plan)
  */
 export function comparePage(app, spec) {
+  const drift = spec.drift ?? null;
+  const params = driftParams(location.hash);
+  /** @type {any} the drift document shown */
+  let driftDoc = null;
   const ctl = new AbortController();
   const msg = el('div');
   const figures = el('div', { class: 'compare-head' }, el('p', { class: 'muted' }, 'Loading both plans…'));
@@ -96,7 +103,7 @@ export function comparePage(app, spec) {
     { job: spec.job, schedule: spec.b },
   ];
   const names = /** @type {[string, string]} */ (
-    spec.job == null ? ['file A', 'file B'] : [sourceName(sources[0]), sourceName(sources[1])]
+    drift ? ['free-running', 'interlocked'] : spec.job == null ? ['file A', 'file B'] : [sourceName(sources[0]), sourceName(sources[1])]
   );
   let time = 0;
   let playing = false;
@@ -119,7 +126,16 @@ export function comparePage(app, spec) {
   const cols = names.map((n, i) =>
     el('section', { class: 'compare-col', 'data-side': i ? 'b' : 'a' }, el('h3', null, `${i ? 'B' : 'A'}: ${n}`)),
   );
-  const fileInputs = spec.job == null ? ['a', 'b'].map((k) => el('input', { type: 'file', id: `compare-file-${k}`, accept: '.json,application/json' })) : [];
+  const fileInputs =
+    spec.job != null ? [] : (drift ? ['drift'] : ['a', 'b']).map((k) => el('input', { type: 'file', id: `compare-file-${k}`, accept: '.json,application/json' }));
+  const driftSource = { job: spec.job, schedule: drift?.schedule ?? null };
+  const title = drift
+    ? spec.job == null
+      ? 'Drift playback file'
+      : `Job ${shortId(spec.job)} · ${sourceName(driftSource)} · drift scenario ${params.scenario}`
+    : spec.job == null
+      ? 'Compare two trace files'
+      : `Job ${shortId(spec.job)} · compare`;
   app.append(
     el(
       'div',
@@ -127,8 +143,8 @@ export function comparePage(app, spec) {
       el(
         'div',
         { class: 'page-head compact' },
-        el('h2', null, spec.job == null ? 'Compare two trace files' : `Job ${shortId(spec.job)} · compare`),
-        ...fileInputs.map((inp, i) => el('label', { class: 'button' }, `Open ${i ? 'B' : 'A'}…`, inp)),
+        el('h2', null, title),
+        ...fileInputs.map((inp, i) => el('label', { class: 'button' }, drift ? 'Open drift playback…' : `Open ${i ? 'B' : 'A'}…`, inp)),
         spec.job != null ? el('a', { class: 'button', href: `#/jobs/${encodeURIComponent(spec.job)}` }, '← job') : null,
         msg,
       ),
@@ -193,8 +209,13 @@ export function comparePage(app, spec) {
   };
   window.addEventListener('keydown', onKey);
 
-  /** Loads both traces and the figures. */
-  async function load(traces) {
+  /**
+   * Loads both traces and the figures: of the comparison, or of a drift document.
+   *
+   * @param {any[]} traces
+   * @param {any} [doc] the drift document the traces come from
+   */
+  async function load(traces, doc = null) {
     traces.forEach((t, i) => players[i].load(t));
     slider.max = String(duration());
     // One time axis for both Gantts.
@@ -203,6 +224,20 @@ export function comparePage(app, spec) {
       p.gantt.fit();
     }
     comparison = comparisonOf(players[0].model.summary, players[1].model.summary);
+    if (doc) {
+      driftDoc = doc;
+      const go = (p) => {
+        if (spec.job != null) location.hash = `${location.hash.split('?')[0]}?${driftQuery(p)}`;
+      };
+      fill(
+        figures,
+        driftFigures(doc),
+        spec.job != null ? driftControls(params, go) : null,
+        spec.job != null ? el('a', { class: 'button', href: sourceRoute(driftSource, 'play') }, 'nominal playback') : null,
+      );
+      seek(0);
+      return;
+    }
     if (spec.job != null) {
       const job = await api(`/v1/jobs/${encodeURIComponent(spec.job)}`, { signal: ctl.signal });
       if (job?.layout_id) {
@@ -219,7 +254,27 @@ export function comparePage(app, spec) {
     );
     seek(0);
   }
-  if (spec.job != null)
+  /** Loads a drift document (object or JSON text). */
+  const loadDrift = (input) => {
+    const doc = readDrift(input);
+    return load([doc.free, doc.interlocked], doc);
+  };
+  if (drift && spec.job != null)
+    api(driftPath(spec.job, drift.schedule, params), { signal: ctl.signal })
+      .then(loadDrift)
+      .catch((err) => {
+        if (err.name !== 'AbortError') {
+          fill(msg, errorBox(err, 'Cannot play the drift scenario'));
+          fill(figures, el('p', { class: 'muted' }, 'No drift playback.'));
+        }
+      });
+  else if (drift) {
+    fill(figures, el('p', { class: 'muted' }, 'Open a drift playback saved from GET /v1/jobs/{id}/drift or POST /v1/drift.'));
+    fileInputs[0].addEventListener('change', async () => {
+      const f = fileInputs[0].files?.[0];
+      if (f) loadDrift(await f.text()).catch((err) => fill(msg, errorBox(err, 'Cannot play the drift scenario')));
+    });
+  } else if (spec.job != null)
     Promise.all(sources.map((s) => api(tracePath(s), { signal: ctl.signal })))
       .then(load)
       .catch((err) => {
@@ -240,12 +295,27 @@ export function comparePage(app, spec) {
   const page = {
     /** Loads two traces in file mode (the test hook). */
     loadPair: (a, b) => load([a, b]).then(() => page.state()),
+    /** Loads a drift document in file mode (the test hook). */
+    loadDrift: (doc) => loadDrift(doc).then(() => page.state()),
     /** What the page shows, for the hooks. */
     state: () => ({
       time,
       makespans: players.map((p) => p.model?.makespan ?? null),
       times: players.map((p) => p.time),
       comparison,
+      drift: driftDoc
+        ? {
+            scenario: driftDoc.scenario,
+            executions: players.map((p) => p.model?.execution ?? null),
+            events: players.map((p) => {
+              const counts = {};
+              for (const e of p.model?.events ?? []) counts[e.kind] = (counts[e.kind] ?? 0) + 1;
+              return counts;
+            }),
+            interlocks: players.map((p) => p.model?.interlocks.length ?? 0),
+            figures: driftDoc.figures,
+          }
+        : null,
     }),
     /** Stops the loop, requests and listeners. */
     dispose() {

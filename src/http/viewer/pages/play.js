@@ -5,9 +5,10 @@
 import { api, downloadTrace } from '../api/client.js';
 import { planOf } from '../model/plan.js';
 import { el, fill, saveBlob } from '../util/dom.js';
-import { obj, shortId } from '../util/num.js';
+import { isNum, obj, shortId } from '../util/num.js';
 import { Player } from '../views/player.js';
 import { errorBox } from '../views/widgets.js';
+import { DRIFT_DEFAULTS, driftPath } from './drift.js';
 import { fileStem, sourceName, sourceRoute, tracePath } from './source.js';
 
 /**
@@ -123,6 +124,18 @@ export function playPage(app, id, schedule) {
       },
       'Compare with baseline',
     ),
+    schedule === 'baseline'
+      ? null
+      : el(
+          'a',
+          {
+            href: sourceRoute(source, 'drift'),
+            class: 'button',
+            id: 'open-drift',
+            title: 'one drift scenario, free-running and interlocked side by side',
+          },
+          'Drift playback',
+        ),
     msg,
   );
   wrap.prepend(head);
@@ -140,16 +153,45 @@ export function playPage(app, id, schedule) {
         robust && schedule != null && schedule !== 'baseline'
           ? ((await api(`/v1/jobs/${enc}/pareto`, { signal: ctl.signal }).catch(() => null))?.items ?? null)
           : null;
-      player.setQuality(qualityOf(result, front, schedule));
+      const quality = qualityOf(result, front, schedule);
+      if (isNum(quality.p95) && schedule !== 'baseline') quality.interlockedLoad = () => interlockedP95(quality, job);
+      player.setQuality(quality);
     } catch (err) {
       if (err.name !== 'AbortError') {
         fill(msg, errorBox(err, 'Cannot load the trace'));
         // Nothing to download or open.
         for (const b of head.querySelectorAll('button')) /** @type {HTMLButtonElement} */ (b).disabled = true;
-        for (const a of head.querySelectorAll('#open-sheet, #open-compare')) a.remove();
+        for (const a of head.querySelectorAll('#open-sheet, #open-compare, #open-drift')) a.remove();
       }
     }
   })();
+
+  /**
+   * Fills in the interlocked p95 beside the free-running p95: the drift route's Monte Carlo, with the job's drift.
+   *
+   * @param {import('../views/quality.js').Quality} quality
+   * @param {any} job
+   */
+  async function interlockedP95(quality, job) {
+    const p = obj(job?.parameters);
+    const params = {
+      ...DRIFT_DEFAULTS,
+      perturbation: isNum(p.perturbation) ? p.perturbation : DRIFT_DEFAULTS.perturbation,
+      distribution: p.distribution === 'normal' ? 'normal' : 'uniform',
+    };
+    player.setQuality({ ...quality, interlockedNote: 'computing…' });
+    try {
+      const doc = await api(driftPath(id, schedule, params), { signal: ctl.signal });
+      const f = doc.figures.interlocked;
+      player.setQuality({
+        ...quality,
+        interlockedP95: f.p95_makespan,
+        interlockedNote: `p95 makespan of interlocked execution (it never deadlocks) over ${f.samples} drift scenarios of seed ${doc.seed}, from GET …/drift`,
+      });
+    } catch (err) {
+      if (err.name !== 'AbortError') player.setQuality({ ...quality, interlockedNote: `no interlocks: ${err.message}` });
+    }
+  }
   return {
     player,
     /** Stops timers, streams and listeners of this page. */

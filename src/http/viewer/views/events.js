@@ -2,15 +2,16 @@
 // The event list beside the playback: every wait and deadlock of the trace
 // (the trace's own `events`), filterable by kind; clicking one seeks to it.
 // The time slider carries a mark per event.
-import { DEADLOCK_COLOR, WAIT_COLOR } from '../constants.js';
+import { DEADLOCK_COLOR, INTERLOCK_COLOR, WAIT_COLOR } from '../constants.js';
 import { el, fill } from '../util/dom.js';
 import { fmt, fmtClock, upperBound } from '../util/num.js';
 import { eventText } from './gantt.js';
 
-/** Display name and colour per event kind; a new kind (interlock waits) adds one line. */
+/** Display name and colour per event kind. */
 export const EVENT_STYLE = {
   wait: { label: 'wait', plural: 'waits', color: WAIT_COLOR },
   deadlock: { label: 'deadlock', plural: 'deadlocks', color: DEADLOCK_COLOR },
+  interlock_wait: { label: 'interlock', plural: 'interlock waits', color: INTERLOCK_COLOR },
 };
 
 /**

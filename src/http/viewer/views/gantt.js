@@ -1,5 +1,5 @@
 // @ts-check
-import { BOTTLENECK_COLOR, DEADLOCK_COLOR, OVERLAP_COLOR, WAIT_COLOR } from '../constants.js';
+import { BOTTLENECK_COLOR, DEADLOCK_COLOR, INTERLOCK_COLOR, OVERLAP_COLOR, WAIT_COLOR } from '../constants.js';
 import { fitCanvas } from '../util/dom.js';
 import { clamp, fmt, fmtClock, niceTicks, tickLabel } from '../util/num.js';
 
@@ -34,6 +34,10 @@ export class GanttView {
     this.span = 1;
     /** @type {number | null} the region whose gaps are drawn */
     this.focusRegion = null;
+    /** @type {number | null} the robot whose interlocks are drawn as arrows */
+    this.focusRobot = null;
+    /** Interlock arrows drawn in the last rebuild. */
+    this.arrowCount = 0;
     /** @type {(() => void) | null} called after a zoom or pan */
     this.onChange = null;
     canvas.addEventListener('wheel', (e) => this.onWheel(e), { passive: false });
@@ -116,6 +120,7 @@ export class GanttView {
     c.setTransform(dpr, 0, 0, dpr, 0, 0);
     const overlapHatch = c.createPattern(hatchTile(OVERLAP_COLOR, 'rgba(224,64,251,0.35)'), 'repeat');
     const waitHatch = c.createPattern(hatchTile(WAIT_COLOR, 'rgba(255,152,0,0.25)'), 'repeat');
+    const interlockHatch = c.createPattern(hatchTile(INTERLOCK_COLOR, 'rgba(24,255,255,0.2)'), 'repeat');
     const { L, R, top, rowH, w, h } = this;
     c.fillStyle = '#141a21';
     c.fillRect(0, 0, w, h);
@@ -199,9 +204,9 @@ export class GanttView {
       if (e.end < this.t0 || e.time > this.t1) continue;
       const y = top + e.robot * rowH + 1;
       const x0 = this.X(e.time);
-      if (e.kind === 'wait') {
+      if (e.kind === 'wait' || e.kind === 'interlock_wait') {
         // The lower half of the row, so the region bars above stay readable.
-        c.fillStyle = waitHatch;
+        c.fillStyle = e.kind === 'wait' ? waitHatch : interlockHatch;
         c.fillRect(x0, y + (rowH - 2) / 2, Math.max(2, this.X(e.end) - x0), (rowH - 2) / 2);
       } else {
         c.fillStyle = DEADLOCK_COLOR;
@@ -215,6 +220,7 @@ export class GanttView {
       marks++;
     }
     this.eventMarks = marks;
+    this.arrowCount = this.drawInterlocks(c);
     // Gaps between consecutive intervals of different robots on a region.
     if (this.showGaps) {
       // A thin connector from the end of the earlier bar to the start of the
@@ -260,6 +266,52 @@ export class GanttView {
     }
     c.restore();
     this.barCount = count;
+  }
+
+  /**
+   * The interlocks of the robot in focus as arrows from the releasing step
+   * (the other robot's row, when the latch held) to the waiting step (the
+   * focus robot's row, when it started): solid for the latch that held the
+   * step back, thin otherwise; the robot's own releases to others faint.
+   *
+   * @param {CanvasRenderingContext2D} c
+   * @returns {number} the arrows drawn
+   */
+  drawInterlocks(c) {
+    const m = this.model;
+    const f = this.focusRobot;
+    if (f == null || !m.interlocks.length) return 0;
+    const { top, rowH } = this;
+    let n = 0;
+    c.strokeStyle = INTERLOCK_COLOR;
+    c.fillStyle = INTERLOCK_COLOR;
+    for (const l of m.interlocks) {
+      if (l.robot !== f && l.from !== f) continue;
+      if (Math.max(l.released, l.start) < this.t0 || Math.min(l.released, l.start) > this.t1) continue;
+      const xa = this.X(l.released);
+      const ya = top + l.from * rowH + rowH / 2;
+      const xb = this.X(l.start);
+      const yb = top + l.robot * rowH + rowH / 2;
+      c.globalAlpha = l.robot === f ? 1 : 0.4;
+      c.lineWidth = l.held ? 1.8 : 1;
+      c.beginPath();
+      c.moveTo(xa, ya);
+      c.lineTo(xb, yb);
+      c.stroke();
+      // The head at the waiting step, pointing along the arrow.
+      const ang = Math.atan2(yb - ya, xb - xa);
+      c.beginPath();
+      c.moveTo(xb, yb);
+      c.lineTo(xb - 6 * Math.cos(ang - 0.45), yb - 6 * Math.sin(ang - 0.45));
+      c.lineTo(xb - 6 * Math.cos(ang + 0.45), yb - 6 * Math.sin(ang + 0.45));
+      c.fill();
+      c.beginPath();
+      c.arc(xa, ya, 1.8, 0, Math.PI * 2);
+      c.fill();
+      n++;
+    }
+    c.globalAlpha = 1;
+    return n;
   }
 
   /** Blits the bars and draws the current-time line; keeps the line in view when following. */
@@ -390,6 +442,11 @@ export function eventText(m, e) {
   const when = `${fmtClock(e.time)} (${fmt(e.time, 1)} s)`;
   if (e.kind === 'deadlock')
     return `deadlock at ${when}: ${who} let through past ${partners}, ${fmt(e.duration)} s${e.weld ? ` · weld ${e.weld}` : ''}`;
+  if (e.kind === 'interlock_wait') {
+    const l = e.latch;
+    const latch = l ? `${m.robots[l.from].id} step ${l.fromStep} at ${fmt(l.progress * 100, 1)} %` : partners;
+    return `${who} waits ${fmt(e.duration)} s for interlock ${latch} from ${when}${e.weld ? ` · before weld ${e.weld}` : ''}`;
+  }
   return `${who} waits ${fmt(e.duration)} s for ${partners} from ${when}${e.weld ? ` · before weld ${e.weld}` : ''}`;
 }
 

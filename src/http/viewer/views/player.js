@@ -220,11 +220,19 @@ export class Player {
       checked: this.showGaps,
       onchange: (e) => this.setShowGaps(e.target.checked),
     });
+    this.interlockSelect = el('select', {
+      id: 'interlock-robot',
+      title: 'the robot in focus: its interlocks as arrows from the releasing step to the waiting step',
+      'aria-label': 'robot whose interlocks are drawn',
+      onchange: (e) => this.setInterlockFocus(e.target.value === '' ? null : Number(e.target.value)),
+    });
+    this.interlockLabel = el('label', { hidden: true }, 'interlocks of ', this.interlockSelect);
     const ganttHead = el(
       'div',
       { class: 'gantt-head' },
       el('strong', null, 'Boundary regions'),
       this.slackText,
+      this.interlockLabel,
       el(
         'label',
         { title: 'gap between consecutive intervals of different robots on a region, s' },
@@ -315,10 +323,55 @@ export class Player {
         : null,
     );
     this.buildSide();
+    this.fillInterlockSelect();
     this.time = 0;
     this.layout();
     this.requestDraw();
     return this.summary();
+  }
+
+  /**
+   * The robot-in-focus choice: shown when the trace has interlocks, the
+   * bottleneck robot in focus at first.
+   */
+  fillInterlockSelect() {
+    const m = this.model;
+    const has = m.interlocks.length > 0;
+    this.interlockLabel.hidden = !has;
+    const first = has ? (m.figures.find((f) => f.bottleneck)?.robot ?? m.interlocks[0].robot) : null;
+    fill(
+      this.interlockSelect,
+      el('option', { value: '' }, 'none'),
+      m.robots.map((r, i) => {
+        const count = m.interlocks.filter((l) => l.robot === i).length;
+        return el('option', { value: String(i), selected: i === first }, `${r.id} (${count})`);
+      }),
+    );
+    this.setInterlockFocus(first);
+  }
+
+  /**
+   * Puts a robot's interlocks in focus (null: none).
+   *
+   * @param {number | null} robot
+   */
+  setInterlockFocus(robot) {
+    this.gantt.focusRobot = robot;
+    this.table.focusRobot = robot;
+    this.interlockSelect.value = robot == null ? '' : String(robot);
+    this.gantt.rebuild();
+    this.requestDraw();
+  }
+
+  /** The interlock arrows in view: the robot in focus and the arrows of the Gantt and the table. */
+  interlockArrows() {
+    const f = this.gantt.focusRobot;
+    return {
+      focus: f == null || !this.model ? null : this.model.robots[f].id,
+      interlocks: this.model ? this.model.interlocks.length : 0,
+      gantt: this.gantt.arrowCount,
+      table: this.table.arrowCount,
+    };
   }
 
   /** A short summary of the loaded trace (used by hooks and loadTrace). */
@@ -334,6 +387,8 @@ export class Player {
       regions: m.regions.length,
       waits: m.waits.length,
       deadlocks: m.deadlocks.length,
+      execution: m.execution,
+      interlocks: m.interlocks.length,
       makespan: m.makespan,
       duration: m.duration,
       events: m.events.length,

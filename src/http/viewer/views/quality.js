@@ -11,6 +11,9 @@ import { fmt, isNum, pct } from '../util/num.js';
  * @property {{source?: string, makespan?: number, objective?: number, deadlocks?: number}} [baseline]
  * @property {number} [p95] Monte Carlo p95 makespan, s
  * @property {number} [pDeadlock] Monte Carlo deadlock probability
+ * @property {number} [interlockedP95] p95 makespan of interlocked execution, s (from the drift route)
+ * @property {string} [interlockedNote] where the interlocked p95 comes from, or why there is none
+ * @property {() => void} [interlockedLoad] asks the server for the interlocked p95 (a Monte Carlo run)
  */
 
 /**
@@ -45,6 +48,24 @@ export function qualityBlock(model, q) {
   if (q && (isNum(q.p95) || isNum(q.pDeadlock))) {
     rows.push(kv('p95', 'p95 under drift', isNum(q.p95) ? `${fmt(q.p95)} s` : '—', 'Monte Carlo p95 makespan'));
     rows.push(kv('p-deadlock', 'P(deadlock)', pct(q.pDeadlock), 'share of drift scenarios with a deadlock'));
+    if (q.interlockedNote == null && q.interlockedLoad)
+      rows.push([
+        el('span', { title: 'p95 makespan when each step waits for its interlocks: it never deadlocks' }, 'interlocked p95'),
+        el(
+          'button',
+          { type: 'button', id: 'interlocked-p95', onclick: q.interlockedLoad, title: 'run 500 drift scenarios both ways (GET …/drift)' },
+          'compute',
+        ),
+      ]);
+    else if (q.interlockedNote != null)
+      rows.push(
+        kv(
+          'interlocked-p95',
+          'interlocked p95',
+          isNum(q.interlockedP95) ? `${fmt(q.interlockedP95)} s` : '—',
+          q.interlockedNote,
+        ),
+      );
   }
   return el('div', { class: 'kv quality', id: 'quality' }, rows.flat());
 }

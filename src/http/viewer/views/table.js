@@ -1,5 +1,5 @@
 // @ts-check
-import { BOTTLENECK_COLOR, DEADLOCK_COLOR, OVERLAP_COLOR, WAIT_COLOR, WELD_ACTIVE_COLOR, WELD_DONE_COLOR, WELD_TODO_COLOR } from '../constants.js';
+import { BOTTLENECK_COLOR, DEADLOCK_COLOR, INTERLOCK_COLOR, OVERLAP_COLOR, WAIT_COLOR, WELD_ACTIVE_COLOR, WELD_DONE_COLOR, WELD_TODO_COLOR } from '../constants.js';
 import { frameColor } from '../model/robot-state.js';
 import { fitCanvas } from '../util/dom.js';
 import { clamp, fmtClock, int, niceTicks, tickLabel, upperBound } from '../util/num.js';
@@ -24,6 +24,10 @@ export class TableView {
     this.layers = { reach: true, regions: true, labels: true };
     this.w = 0;
     this.h = 0;
+    /** @type {number | null} the robot whose interlocks are drawn as arrows */
+    this.focusRobot = null;
+    /** Interlock arrows drawn in the last frame. */
+    this.arrowCount = 0;
   }
 
   /** Sets the trace to draw; the layers are rebuilt on the next resize/draw. */
@@ -398,8 +402,58 @@ export class TableView {
           text: `wait ${fmtClock(s.wait.since)}–${fmtClock(s.wait.until)} · ${s.wait.partners.join(', ')}`,
         });
     }
+    this.arrowCount = this.drawInterlocks(c, t, boxes);
     this.drawLabels(c, labels, boxes, sq / 2);
     this.drawn = true;
+  }
+
+  /**
+   * The interlocks of the robot in focus for its next step to start (the
+   * one it waits before, or the step after its current one): an arrow from
+   * each releasing robot to it, dashed until the latch holds.
+   *
+   * @param {CanvasRenderingContext2D} c
+   * @param {number} t
+   * @param {Float32Array} boxes the robots' screen boxes of this frame
+   * @returns {number} the arrows drawn
+   */
+  drawInterlocks(c, t, boxes) {
+    const m = this.model;
+    const f = this.focusRobot;
+    if (f == null || !m.interlocks.length) return 0;
+    let next = Infinity;
+    for (const l of m.interlocks) if (l.robot === f && l.start >= t && l.start < next) next = l.start;
+    if (next === Infinity) return 0;
+    const centre = (ri) => [(boxes[ri * 4] + boxes[ri * 4 + 2]) / 2, (boxes[ri * 4 + 1] + boxes[ri * 4 + 3]) / 2];
+    const [xb, yb] = centre(f);
+    const h = this.sq / 2 + 3;
+    let n = 0;
+    c.strokeStyle = INTERLOCK_COLOR;
+    c.fillStyle = INTERLOCK_COLOR;
+    c.lineWidth = 2;
+    for (const l of m.interlocks) {
+      if (l.robot !== f || l.start !== next) continue;
+      const [xa, ya] = centre(l.from);
+      const len = Math.hypot(xb - xa, yb - ya);
+      if (len < 2 * h) continue;
+      const ux = (xb - xa) / len;
+      const uy = (yb - ya) / len;
+      const ex = xb - ux * h;
+      const ey = yb - uy * h;
+      c.setLineDash(t < l.released ? [5, 4] : []);
+      c.beginPath();
+      c.moveTo(xa + ux * h, ya + uy * h);
+      c.lineTo(ex, ey);
+      c.stroke();
+      c.setLineDash([]);
+      c.beginPath();
+      c.moveTo(ex, ey);
+      c.lineTo(ex - 8 * ux + 4 * uy, ey - 8 * uy - 4 * ux);
+      c.lineTo(ex - 8 * ux - 4 * uy, ey - 8 * uy + 4 * ux);
+      c.fill();
+      n++;
+    }
+    return n;
   }
 
   /**
