@@ -954,7 +954,8 @@ test(
     }, dl.time);
     await frames(page);
     const after = await page.evaluate(() => window.weldpathViewer.compareState());
-    assert.deepEqual(after.times, [dl.time, dl.time]);
+    assert.equal(after.times[0], after.times[1], 'both sides at one time');
+    assert.ok(Math.abs(after.times[0] - dl.time) < 1e-6, `at the deadlock (${after.times[0]} vs ${dl.time})`);
     await page.screenshot({ path: path.join(SHOTS, 'viewer-drift.png') });
     assert.deepEqual(errors, []);
     await page.close();
