@@ -5,6 +5,8 @@
 pub mod boundary;
 pub mod broad_phase;
 pub mod checkpoint;
+#[cfg(test)]
+pub(crate) mod examples;
 pub mod export;
 pub mod finite;
 pub mod geometry;

@@ -224,16 +224,10 @@ fn robots(layout: &Layout, trace: &Trace) -> Vec<RobotFigures> {
 mod tests {
     use super::*;
     use crate::domain::boundary::{boundary_regions, occupancy};
-    use crate::domain::plan::Plan;
     use crate::domain::simulator::{DEFAULT_LAMBDA, Simulator};
 
     fn naive() -> (Layout, Trace) {
-        let dir = env!("CARGO_MANIFEST_DIR");
-        let layout =
-            Layout::from_json_str(&std::fs::read_to_string(format!("{dir}/examples/trans-panel.json")).unwrap())
-                .unwrap();
-        let text = std::fs::read_to_string(format!("{dir}/examples/trans-panel.plan.json")).unwrap();
-        let plan = Plan::from_json_str(&layout, &text).unwrap();
+        let (layout, plan) = crate::domain::examples::example("trans-panel.json", "trans-panel.plan.json");
         let trace = Simulator::new(&layout, DEFAULT_LAMBDA).trace(&plan).unwrap();
         (layout, trace)
     }

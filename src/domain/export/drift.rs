@@ -206,11 +206,7 @@ mod tests {
     use crate::domain::export::analysis::EventKind;
 
     fn best() -> (Layout, Plan) {
-        let dir = env!("CARGO_MANIFEST_DIR");
-        let read = |n: &str| std::fs::read_to_string(format!("{dir}/examples/{n}")).unwrap();
-        let layout = Layout::from_json_str(&read("trans-panel.json")).unwrap();
-        let plan = Plan::from_json_str(&layout, &read("trans-panel.best.plan.json")).unwrap();
-        (layout, plan)
+        crate::domain::examples::example("trans-panel.json", "trans-panel.best.plan.json")
     }
 
     fn request(scenario: u64, amount: f64) -> DriftRequest {

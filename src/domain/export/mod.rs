@@ -86,13 +86,7 @@ mod tests {
     use std::collections::HashMap;
 
     fn example() -> (Layout, Plan) {
-        let dir = env!("CARGO_MANIFEST_DIR");
-        let layout =
-            Layout::from_json_str(&std::fs::read_to_string(format!("{dir}/examples/trans-panel.json")).unwrap())
-                .unwrap();
-        let text = std::fs::read_to_string(format!("{dir}/examples/trans-panel.plan.json")).unwrap();
-        let plan = Plan::from_json_str(&layout, &text).unwrap();
-        (layout, plan)
+        crate::domain::examples::example("trans-panel.json", "trans-panel.plan.json")
     }
 
     fn full(layout: &Layout, plan: &Plan) -> ViewerTrace {

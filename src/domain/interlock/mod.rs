@@ -39,13 +39,7 @@ mod tests {
     use crate::domain::robust::monte_carlo::{Perturbation, factor};
     use crate::domain::simulator::{DEFAULT_LAMBDA, Simulator};
 
-    fn example(layout: &str, plan: &str) -> (Layout, Plan) {
-        let dir = env!("CARGO_MANIFEST_DIR");
-        let read = |n: &str| std::fs::read_to_string(format!("{dir}/examples/{n}")).unwrap();
-        let layout = Layout::from_json_str(&read(layout)).unwrap();
-        let plan = Plan::from_json_str(&layout, &read(plan)).unwrap();
-        (layout, plan)
-    }
+    use crate::domain::examples::example;
 
     /// Every step of the interlocked replay at nominal durations starts
     /// within `tolerance` of the simulator and never later.

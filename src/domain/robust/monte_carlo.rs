@@ -197,16 +197,7 @@ mod tests {
     use serde_json::json;
 
     fn example() -> (Layout, Plan) {
-        let dir = env!("CARGO_MANIFEST_DIR");
-        let layout =
-            Layout::from_json_str(&std::fs::read_to_string(format!("{dir}/examples/trans-panel.json")).unwrap())
-                .unwrap();
-        let plan = Plan::from_json_str(
-            &layout,
-            &std::fs::read_to_string(format!("{dir}/examples/trans-panel.plan.json")).unwrap(),
-        )
-        .unwrap();
-        (layout, plan)
+        crate::domain::examples::example("trans-panel.json", "trans-panel.plan.json")
     }
 
     #[test]
