@@ -326,20 +326,24 @@ pub struct JobProgress {
     /// Generations completed.
     pub generation: u64,
     /// J of the best plan so far.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub best_objective: f64,
     /// Its makespan, s.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub best_makespan: f64,
     /// Its deadlocks.
     pub best_deadlocks: u32,
     /// Simulator evaluations so far.
     pub evaluations: u64,
     /// Wall time spent so far, s.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub elapsed_s: f64,
     /// Robust jobs only: points in the archive's Pareto front.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub front_size: Option<u32>,
     /// Robust jobs only: the front's hypervolume against the reference point fixed at generation 0.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(serialize_with = "crate::domain::finite::option")]
     pub hypervolume: Option<f64>,
 }
 
@@ -405,18 +409,23 @@ pub struct Generation {
     /// The generation number (0 is the initial population).
     pub generation: u64,
     /// Wall time since the start, s.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub elapsed_s: f64,
     /// Simulator evaluations so far.
     pub evaluations: u64,
     /// J of the best plan so far.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub best_objective: f64,
     /// Its makespan, s.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub best_makespan: f64,
     /// Its deadlocks.
     pub best_deadlocks: u32,
     /// Mean J of the population.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub mean_objective: f64,
     /// Worst J of the population.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub worst_objective: f64,
     /// Every individual's J in rank order (f32 precision); null when not kept
     /// (runs over 1000 generations keep it for 1000 evenly spaced ones).
@@ -431,6 +440,7 @@ pub struct Generation {
     pub front_size: Option<u32>,
     /// Robust jobs only: the front's hypervolume against the reference point fixed at generation 0.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(serialize_with = "crate::domain::finite::option")]
     pub hypervolume: Option<f64>,
 }
 
@@ -468,18 +478,23 @@ pub struct ProgressEvent {
     /// The generation number (also the event id).
     pub generation: u64,
     /// J of the best plan so far.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub best_objective: f64,
     /// Its makespan, s.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub best_makespan: f64,
     /// Its deadlocks.
     pub best_deadlocks: u32,
     /// Mean J of the population.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub mean_objective: f64,
     /// Worst J of the population.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub worst_objective: f64,
     /// Simulator evaluations so far.
     pub evaluations: u64,
     /// Wall time spent so far, s.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub elapsed_s: f64,
     /// Robust jobs only: the archive's Pareto front as `[J, robustness]`
     /// pairs sorted by J; absent when not kept for this generation (runs over
@@ -491,6 +506,7 @@ pub struct ProgressEvent {
     pub front_size: Option<u32>,
     /// Robust jobs only: the front's hypervolume against the reference point fixed at generation 0.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(serialize_with = "crate::domain::finite::option")]
     pub hypervolume: Option<f64>,
 }
 
@@ -637,12 +653,15 @@ pub struct RobotSummary {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct SimulationSummary {
     /// Max completion time over robots, s.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub makespan: f64,
     /// Number of deadlocks.
     pub deadlocks: u32,
     /// J = makespan + λ · deadlocks.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub objective: f64,
     /// Sum of wait times, s.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub total_wait: f64,
     /// Every robot, in layout order.
     pub robots: Vec<RobotSummary>,
