@@ -14,6 +14,7 @@ use crate::db::layouts::NewLayout;
 use crate::db::{Db, DbError, OpenOptions};
 use crate::domain::layout::Layout;
 use crate::domain::optimizer::params::ParameterRequest;
+use crate::http::live::LiveProgress;
 use crate::http::metrics::RequestMetrics;
 use crate::http::{AppState, Limits, new_id, router};
 use crate::jobs::{JobPool, PoolError};
@@ -90,6 +91,7 @@ impl Service {
             pool: pool.clone(),
             limits: Arc::new(config.limits.clone()),
             metrics: Arc::new(RequestMetrics::default()),
+            live: Arc::new(LiveProgress::default()),
             token: config.token.as_deref().map(Arc::from),
         };
         let (stop, mut stopped) = watch::channel(false);

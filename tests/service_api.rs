@@ -256,6 +256,64 @@ async fn events_stream_progress_then_status_and_replay_after_last_event_id() {
     app.stop().await;
 }
 
+/// A counter or gauge of `/metrics`.
+async fn metric(app: &app::TestApp, name: &str) -> u64 {
+    let text = app.get("/metrics").await.text().await.unwrap();
+    let line = text.lines().find(|l| l.split_whitespace().next() == Some(name)).unwrap_or_else(|| panic!("{name}"));
+    line.split_whitespace().nth(1).unwrap().parse().unwrap()
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn twenty_event_streams_of_one_job_share_one_database_reader() {
+    let app = spawn_app().await;
+    let layout_id = app.store_layout(&example_json("tiny-wait.json")).await;
+    let job = app
+        .submit(&json!({"layout_id": layout_id, "parameters": {"population": 6, "generations": 20000, "stagnation_generations": 100000, "seed": 2}}))
+        .await;
+    let id = job["id"].as_str().unwrap().to_string();
+    assert_eq!(metric(&app, "weldpath_event_readers_started_total").await, 0);
+    let started = Instant::now();
+    let mut responses = Vec::new();
+    for _ in 0..20 {
+        let r = app.get(&format!("/v1/jobs/{id}/events")).await;
+        assert_eq!(r.status(), StatusCode::OK);
+        responses.push(r);
+    }
+    // Every stream is open: one reader serves them all.
+    assert_eq!(metric(&app, "weldpath_event_readers_started_total").await, 1);
+    let clients: Vec<_> = responses.into_iter().map(|r| tokio::spawn(read_events(r))).collect();
+    let mut streams = Vec::new();
+    for client in clients {
+        streams.push(client.await.unwrap());
+    }
+    let seconds = started.elapsed().as_secs_f64();
+    assert_eq!(metric(&app, "weldpath_event_readers_started_total").await, 1, "one reader for the 20 streams");
+    assert_eq!(metric(&app, "weldpath_event_readers").await, 0, "the reader ends with the job");
+    // The reader makes two queries per 250 ms tick; 20 polling streams would make 40.
+    let reads = metric(&app, "weldpath_event_reads_total").await;
+    let ticks = (seconds / 0.25).floor() as u64 + 1;
+    assert!(reads <= 2 * ticks, "{reads} reads in {seconds:.2} s");
+    assert!(reads >= 2, "{reads}");
+
+    let (final_progress, final_status) = {
+        let (last, rest) = streams[0].split_last().unwrap();
+        (rest.last().unwrap().clone(), last.clone())
+    };
+    assert_eq!(final_progress.1, Some(20000));
+    assert_eq!(final_status.0, "status");
+    assert_eq!(final_status.2["status"], "succeeded");
+    for events in &streams {
+        let (last, progress) = events.split_last().expect("events");
+        assert_eq!(last, &final_status, "every stream ends with the same status event");
+        assert_eq!(progress.last(), Some(&final_progress), "every stream gets the final generation");
+        assert!(progress.iter().all(|(e, id, d)| e == "progress" && *id == d["generation"].as_u64()));
+        let ids: Vec<u64> = progress.iter().map(|(_, id, _)| id.unwrap()).collect();
+        assert!(ids.windows(2).all(|w| w[0] < w[1]), "increasing: {ids:?}");
+        assert!(ids.len() as f64 <= seconds * 4.0 + 3.0, "throttled: {} events in {seconds:.2} s", ids.len());
+    }
+    app.stop().await;
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn lists_are_paginated_newest_first() {
     let app = spawn_app().await;

@@ -83,6 +83,18 @@ pub async fn metrics(State(state): State<AppState>) -> Result<Response, ApiError
          # TYPE weldpath_worker_slots_busy gauge\nweldpath_worker_slots_busy {}",
         stats.busy_slots.load(std::sync::atomic::Ordering::Relaxed)
     );
+    let _ = writeln!(
+        out,
+        "# HELP weldpath_event_readers Tasks reading live progress for event streams, one per followed job.\n\
+         # TYPE weldpath_event_readers gauge\nweldpath_event_readers {}\n\
+         # HELP weldpath_event_readers_started_total Event-stream reader tasks started since start-up.\n\
+         # TYPE weldpath_event_readers_started_total counter\nweldpath_event_readers_started_total {}\n\
+         # HELP weldpath_event_reads_total Database queries of the event-stream readers since start-up.\n\
+         # TYPE weldpath_event_reads_total counter\nweldpath_event_reads_total {}",
+        state.live.readers(),
+        state.live.readers_started(),
+        state.live.reads()
+    );
     state.metrics.render(&mut out);
     Ok((StatusCode::OK, [(header::CONTENT_TYPE, "text/plain; version=0.0.4; charset=utf-8")], out).into_response())
 }

@@ -12,6 +12,7 @@ pub mod idempotency;
 pub mod interlocks;
 pub mod jobs;
 pub mod layouts;
+pub mod live;
 pub mod metrics;
 pub mod openapi;
 pub mod pagination;
@@ -34,6 +35,7 @@ use utoipa_axum::routes;
 use utoipa_swagger_ui::SwaggerUi;
 
 use self::error::{ApiError, ProblemType};
+use self::live::LiveProgress;
 use self::metrics::RequestMetrics;
 use crate::db::Db;
 use crate::domain::layout::LayoutLimits;
@@ -76,6 +78,8 @@ pub struct AppState {
     pub limits: Arc<Limits>,
     /// Request latencies.
     pub metrics: Arc<RequestMetrics>,
+    /// The shared readers of the live event streams.
+    pub live: Arc<LiveProgress>,
     /// The bearer token, when auth is on.
     pub token: Option<Arc<str>>,
 }

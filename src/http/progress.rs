@@ -2,7 +2,6 @@
 //! server-sent-event stream and the result.
 
 use std::convert::Infallible;
-use std::time::Duration;
 
 use axum::extract::State;
 use axum::http::HeaderMap;
@@ -10,22 +9,21 @@ use axum::response::sse::{Event, KeepAlive, Sse};
 use futures_util::Stream;
 use serde::Deserialize;
 use serde_json::Value;
-use tokio::sync::mpsc;
+use tokio::sync::{mpsc, watch};
 use tokio_stream::wrappers::ReceiverStream;
 use utoipa::IntoParams;
 
 use super::AppState;
-use super::dto::{AnyJobResult, Generation, GenerationPage, Job, ProgressEvent};
+use super::dto::{AnyJobResult, Generation, GenerationPage, ProgressEvent};
 use super::error::{ApiError, Problem};
 use super::extract::{ApiJson, ApiPath, ApiQuery};
+use super::live::{Snapshot, progress_event};
 use crate::db::jobs::JobStatus;
 
 /// Default and largest `limit` of `GET /v1/jobs/{id}/generations`.
 const DEFAULT_LIMIT: u32 = 100;
 /// See [`DEFAULT_LIMIT`].
 const MAX_LIMIT: u32 = 1000;
-/// Least time between two live progress events (at most 4 per second).
-const EVENT_INTERVAL: Duration = Duration::from_millis(250);
 /// Generations read per query when replaying.
 const REPLAY_CHUNK: u32 = 500;
 
@@ -66,12 +64,6 @@ pub async fn list_generations(
     Ok(ApiJson(GenerationPage { items: rows.into_iter().map(Generation::from).collect(), next_from }))
 }
 
-/// A `progress` event.
-fn progress_event(p: ProgressEvent) -> Event {
-    let id = p.generation.to_string();
-    Event::default().event("progress").id(id).json_data(p).unwrap_or_else(|_| Event::default().comment("skipped"))
-}
-
 /// Streams a job's progress as server-sent events.
 ///
 /// One `progress` event per generation (the event id is the generation
@@ -98,13 +90,24 @@ pub async fn job_events(
         return Err(ApiError::not_found("job", &id));
     }
     let last_id = headers.get("last-event-id").and_then(|v| v.to_str().ok()).and_then(|s| s.trim().parse::<u64>().ok());
+    // Subscribed before the replay, so nothing published meanwhile is missed.
+    let live = state.live.subscribe(&state.db, state.pool.shutdown_signal(), &id);
     let (tx, rx) = mpsc::channel::<Result<Event, Infallible>>(64);
-    tokio::spawn(stream_events(state, id, last_id, tx));
+    tokio::spawn(stream_events(state, id, last_id, live, tx));
     Ok(Sse::new(ReceiverStream::new(rx)).keep_alive(KeepAlive::default()))
 }
 
 /// Feeds one SSE stream until the job ends, the client leaves or the service stops.
-async fn stream_events(state: AppState, id: String, last_id: Option<u64>, tx: mpsc::Sender<Result<Event, Infallible>>) {
+///
+/// The stream follows the job's shared reader ([`LiveProgress`](super::live::LiveProgress));
+/// only the `Last-Event-ID` replay reads the database for this client alone.
+async fn stream_events(
+    state: AppState,
+    id: String,
+    last_id: Option<u64>,
+    mut live: watch::Receiver<Snapshot>,
+    tx: mpsc::Sender<Result<Event, Infallible>>,
+) {
     let mut shutdown = state.pool.shutdown_signal();
     let mut sent = last_id;
     if let Some(after) = last_id {
@@ -115,7 +118,7 @@ async fn stream_events(state: AppState, id: String, last_id: Option<u64>, tx: mp
             for row in rows {
                 from = row.generation + 1;
                 sent = Some(row.generation);
-                if tx.send(Ok(progress_event(row.into()))).await.is_err() {
+                if tx.send(Ok(progress_event(row))).await.is_err() {
                     return;
                 }
             }
@@ -125,25 +128,25 @@ async fn stream_events(state: AppState, id: String, last_id: Option<u64>, tx: mp
         }
     }
     loop {
-        // The status is read before the latest generation: once a job has
-        // finished, every generation row is already stored.
-        let Ok(Some(record)) = state.db.job(&id).await else { return };
-        if let Ok(Some(latest)) = state.db.latest_generation(&id).await
-            && sent.is_none_or(|s| latest.generation > s)
+        let snapshot = live.borrow_and_update().clone();
+        if let Some((generation, event)) = snapshot.latest
+            && sent.is_none_or(|s| generation > s)
         {
-            sent = Some(latest.generation);
-            if tx.send(Ok(progress_event(latest.into()))).await.is_err() {
+            sent = Some(generation);
+            if tx.send(Ok(event)).await.is_err() {
                 return;
             }
         }
-        if record.status.is_finished() {
-            let job = Job::from(record);
-            let event = Event::default().event("status").json_data(&job).unwrap_or_else(|_| Event::default());
-            let _ = tx.send(Ok(event)).await;
+        if let Some(status) = snapshot.finished {
+            let _ = tx.send(Ok(status)).await;
             return;
         }
         tokio::select! {
-            _ = tokio::time::sleep(EVENT_INTERVAL) => {}
+            changed = live.changed() => if changed.is_err() {
+                // The reader stopped without a final value (the job is gone,
+                // the database failed or the service stops).
+                return;
+            },
             _ = tx.closed() => return,
             _ = shutdown.changed() => return,
         }
