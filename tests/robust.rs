@@ -4,7 +4,7 @@
 use std::sync::atomic::AtomicBool;
 use weldpath::domain::layout::Layout;
 use weldpath::domain::optimizer::params::{Objective, ParameterRequest, Parameters, Robustness};
-use weldpath::domain::robust::pareto::dominates;
+use weldpath::domain::robust::pareto::{dominates, hypervolume};
 use weldpath::domain::robust::solver::{NoRobustObserver, RobustResult, RobustSolver, RobustState};
 
 fn example() -> Layout {
@@ -67,7 +67,13 @@ fn the_front_is_sorted_non_empty_and_non_dominated() {
     let record = s.step().unwrap();
     assert_eq!(record.generation, 1);
     assert!(!record.front.is_empty());
-    assert!(record.hypervolume >= 0.0);
+    // The hypervolume is the area the (J, -slack) front dominates up to the
+    // reference point (the initial population's worst corner), and the
+    // front improves on that corner.
+    let minimised: Vec<[f64; 2]> = record.front.iter().map(|&[j, slack]| [j, -slack]).collect();
+    let expected = hypervolume(&minimised, s.state().reference);
+    assert!(expected > 0.0, "front {:?}, reference {:?}", record.front, s.state().reference);
+    assert!((record.hypervolume - expected).abs() <= 1e-9 * expected, "{} != {expected}", record.hypervolume);
     let r = s.result(weldpath::domain::optimizer::solver::StopReason::Generations).unwrap();
     assert!(!r.front.is_empty());
     assert!(r.front.windows(2).all(|w| w[0].makespan <= w[1].makespan));
@@ -78,11 +84,10 @@ fn the_front_is_sorted_non_empty_and_non_dominated() {
         }
     }
     assert!(r.front.iter().enumerate().all(|(i, p)| p.index == i));
-    // The named points are deadlock-free whenever the front has such a point.
-    if r.front.iter().any(|p| p.deadlocks == 0) {
-        for i in [r.fastest, r.knee, r.most_robust] {
-            assert_eq!(r.front[i].deadlocks, 0, "point {i}");
-        }
+    // This front has deadlock-free points, so the named points are deadlock-free.
+    assert!(r.front.iter().any(|p| p.deadlocks == 0), "{:?}", r.front);
+    for i in [r.fastest, r.knee, r.most_robust] {
+        assert_eq!(r.front[i].deadlocks, 0, "point {i}");
     }
 }
 

@@ -14,6 +14,7 @@ use reqwest::StatusCode;
 use serde_json::{Value, json};
 use weldpath::domain::layout::Layout;
 use weldpath::domain::optimizer::params::{Objective, ParameterRequest, Robustness};
+use weldpath::domain::robust::pareto::hypervolume;
 use weldpath::domain::robust::report::robust_summary;
 use weldpath::domain::robust::solver::{NoRobustObserver, RobustSolver};
 use weldpath::http::Limits;
@@ -113,7 +114,6 @@ async fn a_robust_job_runs_end_to_end_through_the_api() {
         let front = data["front"].as_array().expect("a front in every progress event");
         assert!(!front.is_empty());
         assert_eq!(data["front_size"].as_u64(), Some(front.len() as u64));
-        assert!(data["hypervolume"].as_f64().unwrap() >= 0.0);
         assert!(front.iter().all(|p| p.as_array().map(Vec::len) == Some(2)));
     }
 
@@ -131,6 +131,22 @@ async fn a_robust_job_runs_end_to_end_through_the_api() {
         assert_eq!(result[key], reference[key], "{key}");
     }
     assert_eq!(result["mode"], "robust");
+    // Each event's hypervolume is the area its (J, -slack) front dominates up
+    // to the run's fixed reference point, and the front improves on it.
+    let corner = |k: usize| result["reference"][k].as_f64().unwrap();
+    let reference_point = [corner(0), corner(1)];
+    for (_, data) in progress {
+        let front: Vec<[f64; 2]> = data["front"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| [p[0].as_f64().unwrap(), -p[1].as_f64().unwrap()])
+            .collect();
+        let expected = hypervolume(&front, reference_point);
+        let got = data["hypervolume"].as_f64().unwrap();
+        assert!(expected > 0.0, "{data}");
+        assert!((got - expected).abs() <= 1e-9 * expected, "{got} != {expected}: {data}");
+    }
     assert_eq!(result["front_size"], pr["front_size"]);
     assert_eq!(result["hypervolume"], pr["hypervolume"]);
     assert_eq!(result["fastest"]["deadlocks"], json!(0));
