@@ -773,7 +773,10 @@ async fn no_input_gives_a_server_error() {
                 .send()
                 .await
                 .unwrap();
-            check(r, format!("{route} {}", &body[..body.len().min(40)])).await;
+            // None of these bodies is a valid request: each one is a 4xx problem.
+            let what = format!("{route} {}", &body[..body.len().min(40)]);
+            assert!(r.status().is_client_error(), "{what}: {}", r.status());
+            check(r, what).await;
         }
     }
     // Every value of a valid layout and plan replaced by junk of every type.
