@@ -315,6 +315,32 @@ async fn twenty_event_streams_of_one_job_share_one_database_reader() {
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_jobs_reader_ends_when_its_last_stream_leaves_and_restarts_for_the_next() {
+    let app = spawn_app().await;
+    let layout_id = app.store_layout(&example_json("tiny-wait.json")).await;
+    let id = app.submit(&long_job(&layout_id)).await["id"].as_str().unwrap().to_string();
+    let mut first = app.get(&format!("/v1/jobs/{id}/events")).await;
+    let second = app.get(&format!("/v1/jobs/{id}/events")).await;
+    assert!(first.chunk().await.unwrap().is_some(), "the stream carries progress");
+    assert_eq!(metric(&app, "weldpath_event_readers").await, 1);
+    drop((first, second));
+    let started = Instant::now();
+    while metric(&app, "weldpath_event_readers").await != 0 {
+        assert!(started.elapsed() < Duration::from_secs(10), "the reader outlived its streams");
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    let (_, job) = app.get_json(&format!("/v1/jobs/{id}")).await;
+    assert_eq!(job["status"], "running", "the reader left before the job ended: {job}");
+    let mut third = app.get(&format!("/v1/jobs/{id}/events")).await;
+    assert!(third.chunk().await.unwrap().is_some());
+    assert_eq!(metric(&app, "weldpath_event_readers").await, 1);
+    assert_eq!(metric(&app, "weldpath_event_readers_started_total").await, 2);
+    drop(third);
+    app.post(&format!("/v1/jobs/{id}/cancel"), &json!({})).await;
+    app.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn lists_are_paginated_newest_first() {
     let app = spawn_app().await;
     let mut layout = example_json("tiny-wait.json");
