@@ -156,3 +156,20 @@ fn every_trace_format_is_written() {
         weldpath(&["simulate", &example("tiny-wait.json"), &example("tiny-wait.plan.json"), "--trace-format", "xml"]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn a_reader_that_closes_the_pipe_early_ends_the_output_quietly() {
+    // `weldpath openapi | head -1`: the document is larger than a pipe's buffer,
+    // so writing it meets a closed pipe.
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_weldpath"))
+        .arg("openapi")
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+}

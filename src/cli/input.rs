@@ -45,6 +45,17 @@ pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<(), CliE
 /// Prints JSON on stdout, pretty-printed.
 pub fn print_json(value: &impl serde::Serialize) -> Result<(), CliError> {
     let text = serde_json::to_string_pretty(value).map_err(|e| CliError::Internal(e.to_string()))?;
-    println!("{text}");
-    Ok(())
+    write_stdout(&(text + "\n"))
+}
+
+/// Writes to stdout. A reader that closed the pipe early (`| head`) ends
+/// the output quietly instead of a panic; other failures are errors.
+pub fn write_stdout(text: &str) -> Result<(), CliError> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        Err(e) => Err(CliError::Internal(format!("cannot write to stdout: {e}"))),
+    }
 }

@@ -72,9 +72,6 @@ pub fn run(args: InterlocksArgs) -> Result<(), CliError> {
         Some(path) => {
             std::fs::write(path, text).map_err(|e| CliError::Internal(format!("cannot write {}: {e}", path.display())))
         }
-        None => {
-            print!("{text}");
-            Ok(())
-        }
+        None => super::input::write_stdout(&text),
     }
 }

@@ -109,9 +109,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Naive(args) => naive::run(args),
         Command::Serve(args) => serve::run(args),
         Command::Viewer(args) => viewer::run(args),
-        Command::Openapi => {
-            print!("{}", crate::http::openapi_json());
-            Ok(())
-        }
+        Command::Openapi => input::write_stdout(&crate::http::openapi_json()),
     }
 }
