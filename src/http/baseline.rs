@@ -8,8 +8,7 @@ use axum::response::Response;
 use super::AppState;
 use super::error::{ApiError, Problem};
 use super::extract::{ApiPath, ApiQuery};
-use super::trace::{TraceQuery, parse_format, trace_response};
-use crate::domain::layout::Layout;
+use super::trace::{TraceQuery, parse_format, stored_layout, trace_response};
 use crate::domain::naive::naive_plan;
 use crate::domain::plan::Plan;
 
@@ -34,8 +33,7 @@ pub async fn job_baseline_trace(
 ) -> Result<Response, ApiError> {
     let format = parse_format(query.format.as_deref(), "format")?;
     let job = state.db.job(&id).await?.ok_or_else(|| ApiError::not_found("job", &id))?;
-    let doc = state.db.job_layout(&id).await?.ok_or_else(|| ApiError::not_found("job", &id))?;
-    let layout = Layout::from_value_within(&doc, &state.limits.layout).map_err(|e| ApiError::internal(&e))?;
+    let layout = stored_layout(&state, &id).await?;
     let warm = state.db.job_warm_start_plan(&id).await?.ok_or_else(|| ApiError::not_found("job", &id))?;
     let plan = match warm {
         Some(doc) => Plan::from_value(&layout, &doc).map_err(|e| ApiError::internal(&e))?,

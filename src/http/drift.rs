@@ -15,7 +15,7 @@ use super::dto::InterlocksRequest;
 use super::error::{ApiError, Problem};
 use super::extract::{ApiJson, ApiPath, ApiQuery};
 use super::layouts::request_layout;
-use super::robust::stored_schedule;
+use super::robust::schedule_plan;
 use super::trace::{TraceFile, job_plan};
 use crate::domain::export::drift::{DriftError, DriftFigures, DriftRequest, drift_playback};
 use crate::domain::interlock::InterlockError;
@@ -184,9 +184,6 @@ pub async fn job_schedule_drift(
     ApiQuery(query): ApiQuery<DriftQuery>,
 ) -> Result<Response, ApiError> {
     let drift = query.request()?;
-    let (_, _, point) = stored_schedule(&state, &id, &n).await?;
-    let doc = state.db.job_layout(&id).await?.ok_or_else(|| ApiError::not_found("job", &id))?;
-    let layout = Layout::from_value_within(&doc, &state.limits.layout).map_err(|e| ApiError::internal(&e))?;
-    let plan = Plan::from_value(&layout, &point["plan"]).map_err(|e| ApiError::internal(&e))?;
+    let (_, layout, plan) = schedule_plan(&state, &id, &n).await?;
     drift_response(layout, plan, drift, stored_plan_deadlocks).await
 }

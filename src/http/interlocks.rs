@@ -15,7 +15,7 @@ use super::dto::InterlocksRequest;
 use super::error::{ApiError, Problem};
 use super::extract::{ApiJson, ApiPath, ApiQuery};
 use super::layouts::request_layout;
-use super::robust::stored_schedule;
+use super::robust::schedule_plan;
 use super::trace::job_plan;
 use crate::domain::interlock::{InterlockError, ProgramFormat, render_program};
 use crate::domain::layout::Layout;
@@ -127,9 +127,6 @@ pub async fn job_schedule_interlocks(
     ApiQuery(query): ApiQuery<ProgramQuery>,
 ) -> Result<Response, ApiError> {
     let format = query.format()?;
-    let (_, _, point) = stored_schedule(&state, &id, &n).await?;
-    let doc = state.db.job_layout(&id).await?.ok_or_else(|| ApiError::not_found("job", &id))?;
-    let layout = Layout::from_value_within(&doc, &state.limits.layout).map_err(|e| ApiError::internal(&e))?;
-    let plan = Plan::from_value(&layout, &point["plan"]).map_err(|e| ApiError::internal(&e))?;
+    let (_, layout, plan) = schedule_plan(&state, &id, &n).await?;
     program_response(layout, plan, format, stored_plan_deadlocks).await
 }

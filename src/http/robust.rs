@@ -11,7 +11,7 @@ use super::AppState;
 use super::dto::{ParetoFront, ParetoPoint, RobustnessName, Schedule};
 use super::error::{ApiError, Problem};
 use super::extract::{ApiJson, ApiPath, ApiQuery};
-use super::trace::{TraceQuery, parse_format, trace_response};
+use super::trace::{TraceQuery, parse_format, stored_layout, trace_response};
 use crate::db::jobs::{JobRecord, JobStatus};
 use crate::domain::layout::Layout;
 use crate::domain::optimizer::params::Objective;
@@ -45,6 +45,14 @@ fn pareto_point(mut v: Value, n: u64) -> Result<ParetoPoint, ApiError> {
         o.remove("plan");
     }
     serde_json::from_value(v).map_err(|e| ApiError::internal(&e))
+}
+
+/// Schedule `n` of a finished robust job: the job, its layout and the schedule's plan.
+pub async fn schedule_plan(state: &AppState, id: &str, n: &str) -> Result<(JobRecord, Layout, Plan), ApiError> {
+    let (job, _, point) = stored_schedule(state, id, n).await?;
+    let layout = stored_layout(state, id).await?;
+    let plan = Plan::from_value(&layout, &point["plan"]).map_err(|e| ApiError::internal(&e))?;
+    Ok((job, layout, plan))
 }
 
 /// Schedule `n` of a finished robust job: the stored point with its plan.
@@ -134,9 +142,6 @@ pub async fn job_schedule_trace(
     ApiQuery(query): ApiQuery<TraceQuery>,
 ) -> Result<Response, ApiError> {
     let format = parse_format(query.format.as_deref(), "format")?;
-    let (job, _, point) = stored_schedule(&state, &id, &n).await?;
-    let doc = state.db.job_layout(&id).await?.ok_or_else(|| ApiError::not_found("job", &id))?;
-    let layout = Layout::from_value_within(&doc, &state.limits.layout).map_err(|e| ApiError::internal(&e))?;
-    let plan = Plan::from_value(&layout, &point["plan"]).map_err(|e| ApiError::internal(&e))?;
+    let (job, layout, plan) = schedule_plan(&state, &id, &n).await?;
     trace_response(layout, plan, job.parameters.0.lambda, format).await
 }

@@ -61,9 +61,13 @@ pub async fn job_plan(state: &AppState, id: &str) -> Result<(Layout, Value, f64)
         JobStatus::Failed => ApiError::conflict("the job failed; it has no plan"),
         _ => ApiError::conflict("the job was cancelled before it started; it has no plan"),
     })?;
+    Ok((stored_layout(state, id).await?, result, job.parameters.lambda))
+}
+
+/// A job's own copy of its layout, read within the service's layout limits.
+pub async fn stored_layout(state: &AppState, id: &str) -> Result<Layout, ApiError> {
     let doc = state.db.job_layout(id).await?.ok_or_else(|| ApiError::not_found("job", id))?;
-    let layout = Layout::from_value_within(&doc, &state.limits.layout).map_err(|e| ApiError::internal(&e))?;
-    Ok((layout, result, job.parameters.lambda))
+    Layout::from_value_within(&doc, &state.limits.layout).map_err(|e| ApiError::internal(&e))
 }
 
 /// The trace of a finished job's best plan (for a robust job, its fastest
