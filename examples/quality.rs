@@ -355,7 +355,8 @@ fn run_weldpath(row: &Reference, nodes: &[[f64; 2]], options: &Options) -> Resul
     );
 
     // Weld index i is city node i + 2.
-    let tours: Vec<Vec<usize>> = result.plan.sequences.iter().map(|s| s.iter().map(|&w| w + 2).collect()).collect();
+    let plan = result.plan.plan(&layout).map_err(|e| format!("{name}: bad result plan: {e}"))?;
+    let tours: Vec<Vec<usize>> = plan.sequences.iter().map(|s| s.iter().map(|&w| w + 2).collect()).collect();
     let check = longest_tour(nodes, &tours).and_then(|longest| {
         let diff = (longest - result.makespan).abs();
         if result.deadlocks != 0 {

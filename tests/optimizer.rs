@@ -179,7 +179,7 @@ fn cancellation_stops_before_the_next_generation() {
     let reason = solver.run(&mut NoObserver, &AtomicBool::new(true)).unwrap();
     assert_eq!(reason, StopReason::Cancelled);
     assert_eq!(solver.state().generation, 0);
-    assert!(solver.result(reason).unwrap().plan.validate(&layout).is_ok());
+    assert!(solver.result(reason).unwrap().plan.plan(&layout).is_ok());
 }
 
 #[test]

@@ -83,12 +83,19 @@ fn the_front_is_sorted_non_empty_and_non_dominated() {
             assert!(i == j || !dominates(*a, *b), "{a:?} dominates {b:?}");
         }
     }
-    assert!(r.front.iter().enumerate().all(|(i, p)| p.index == i));
+    assert!(r.front.iter().enumerate().all(|(i, p)| p.schedule_id == i));
     // This front has deadlock-free points, so the named points are deadlock-free.
     assert!(r.front.iter().any(|p| p.deadlocks == 0), "{:?}", r.front);
-    for i in [r.fastest, r.knee, r.most_robust] {
-        assert_eq!(r.front[i].deadlocks, 0, "point {i}");
+    for pick in [&r.fastest, &r.knee, &r.most_robust] {
+        let pick = pick.as_ref().expect("a non-empty front has every named point");
+        assert_eq!(pick.point.deadlocks, 0, "point {}", pick.point.schedule_id);
+        assert_eq!(&pick.point, &r.front[pick.point.schedule_id]);
     }
+    // The fastest is the smallest deadlock-free makespan, and its plan is the result's.
+    let fastest = r.fastest.as_ref().unwrap();
+    let quickest = r.front.iter().filter(|p| p.deadlocks == 0).map(|p| p.makespan).fold(f64::INFINITY, f64::min);
+    assert_eq!(fastest.point.makespan, quickest);
+    assert_eq!(r.plan.as_ref(), Some(&fastest.plan));
 }
 
 #[test]
@@ -102,9 +109,10 @@ fn the_most_robust_schedule_is_more_robust_than_the_fastest() {
     p.robust.final_samples = 400;
     let r = solve(&layout, p);
     assert!(r.front.len() >= 2, "front of {}", r.front.len());
-    let fast = r.front[r.fastest].monte_carlo.as_ref().expect("every point is measured");
-    let robust = r.front[r.most_robust].monte_carlo.as_ref().expect("every point is measured");
-    assert_ne!(r.fastest, r.most_robust);
+    let (fastest, most_robust) = (r.fastest.as_ref().unwrap(), r.most_robust.as_ref().unwrap());
+    let fast = fastest.point.monte_carlo.as_ref().expect("every point is measured");
+    let robust = most_robust.point.monte_carlo.as_ref().expect("every point is measured");
+    assert_ne!(fastest.point.schedule_id, most_robust.point.schedule_id);
     assert!(robust.p95_makespan < fast.p95_makespan, "p95 {} vs {}", robust.p95_makespan, fast.p95_makespan);
     assert!(
         robust.deadlock_probability < fast.deadlock_probability,
@@ -167,14 +175,17 @@ fn the_interlocked_measure_scores_drifted_makespans_of_deadlock_free_plans() {
     use weldpath::domain::robust::monte_carlo::Perturbation;
     let layout = example();
     let p = params(Robustness::Interlocked, 12, 4, 1);
-    let r = solve(&layout, p.clone());
-    assert!(!r.front.is_empty());
-    let free: Vec<_> = r.front.iter().filter(|f| f.deadlocks == 0).collect();
+    let mut s = RobustSolver::new(&layout, p.clone(), None).unwrap();
+    s.complete(&mut NoRobustObserver, &AtomicBool::new(false)).unwrap();
+    let schedules = s.schedules();
+    assert!(!schedules.is_empty());
+    let free: Vec<_> = schedules.iter().filter(|f| f.point.deadlocks == 0).collect();
     assert!(!free.is_empty(), "the memetic search finds deadlock-free plans on trans-panel");
     let drift = Perturbation { distribution: p.robust.distribution, amount: p.robust.perturbation };
     for point in free {
         // The measure is exactly the interlocked p95 over the search's scenarios.
-        let graph = DependencyGraph::for_plan(&layout, &point.plan).unwrap();
+        let graph = DependencyGraph::for_plan(&layout, &point.plan.plan(&layout).unwrap()).unwrap();
+        let point = &point.point;
         let f =
             interlocked_figures(&mut Executor::new(), &graph, drift, p.seed, 0, p.robust.mc_samples, &mut |_, _| {})
                 .unwrap();

@@ -11,7 +11,6 @@ use reqwest::StatusCode;
 use serde_json::{Value, json};
 use weldpath::domain::layout::{Layout, LayoutLimits};
 use weldpath::domain::optimizer::params::ParameterRequest;
-use weldpath::domain::optimizer::report::result_details;
 use weldpath::domain::optimizer::solver::{NoObserver, Solver};
 use weldpath::domain::plan::Plan;
 use weldpath::domain::simulator::Simulator;
@@ -23,7 +22,7 @@ fn reference_result(layout: &Value, request: ParameterRequest) -> Value {
     let params = request.resolve(0, 1).unwrap();
     let mut solver = Solver::new(&layout, params, None).unwrap();
     let reason = solver.run(&mut NoObserver, &AtomicBool::new(false)).unwrap();
-    result_details(&layout, &solver.result(reason).unwrap()).unwrap()
+    serde_json::to_value(solver.result(reason).unwrap()).unwrap()
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

@@ -12,7 +12,6 @@ use sqlx::sqlite::SqliteConnectOptions;
 use sqlx::{ConnectOptions, Connection};
 use weldpath::domain::layout::Layout;
 use weldpath::domain::optimizer::params::ParameterRequest;
-use weldpath::domain::optimizer::report::result_details;
 use weldpath::domain::optimizer::solver::{NoObserver, Solver};
 
 mod app;
@@ -90,7 +89,7 @@ async fn a_killed_job_resumes_from_its_checkpoint_with_the_same_result() {
             .unwrap();
             let mut solver = Solver::new(&layout, params, None).unwrap();
             let reason = solver.run(&mut NoObserver, &AtomicBool::new(false)).unwrap();
-            result_details(&layout, &solver.result(reason).unwrap()).unwrap()
+            serde_json::to_value(solver.result(reason).unwrap()).unwrap()
         }
     });
 

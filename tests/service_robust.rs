@@ -15,7 +15,6 @@ use serde_json::{Value, json};
 use weldpath::domain::layout::Layout;
 use weldpath::domain::optimizer::params::{Objective, ParameterRequest, Robustness};
 use weldpath::domain::robust::pareto::hypervolume;
-use weldpath::domain::robust::report::robust_summary;
 use weldpath::domain::robust::solver::{NoRobustObserver, RobustSolver};
 use weldpath::http::Limits;
 use weldpath::service::{Config, Service};
@@ -36,7 +35,7 @@ fn reference_summary(layout: &Value, population: usize, generations: u64, seed: 
     .resolve(0, 1)
     .unwrap();
     let mut solver = RobustSolver::new(&layout, params, None).unwrap();
-    robust_summary(&layout, &solver.complete(&mut NoRobustObserver, &AtomicBool::new(false)).unwrap()).unwrap()
+    serde_json::to_value(solver.complete(&mut NoRobustObserver, &AtomicBool::new(false)).unwrap()).unwrap()
 }
 
 /// The keys of a robust summary that do not depend on wall time.

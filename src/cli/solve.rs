@@ -12,9 +12,7 @@ use std::time::{Duration, Instant};
 use super::CliError;
 use super::input::{print_json, read_layout, read_plan, write_json};
 use crate::domain::optimizer::params::{Distribution, Objective, ParameterRequest, Robustness, Strategy};
-use crate::domain::optimizer::report::{result_details, result_summary};
 use crate::domain::optimizer::solver::{GenerationRecord, Observer, Solver, SolverState};
-use crate::domain::robust::report::robust_summary;
 use crate::domain::robust::solver::{RobustObserver, RobustRecord, RobustSolver, RobustState};
 
 /// Arguments of `weldpath solve`.
@@ -231,10 +229,15 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
         generations = result.generations,
         "done"
     );
+    let mut details = serde_json::to_value(&result).map_err(|e| CliError::Internal(e.to_string()))?;
     if let Some(path) = &args.out {
-        write_json(path, &result_details(&layout, &result).map_err(|e| CliError::Internal(e.to_string()))?)?;
+        write_json(path, &details)?;
     }
-    print_json(&result_summary(&layout, &result).map_err(|e| CliError::Internal(e.to_string()))?)
+    // The printed summary leaves out the per-robot figures the file has.
+    if let Some(o) = details.as_object_mut() {
+        o.remove("robots");
+    }
+    print_json(&details)
 }
 
 /// The command-line flag for a parameter name.
@@ -287,7 +290,7 @@ fn run_robust(
     if let Some(bar) = &progress.bar {
         bar.finish_and_clear();
     }
-    let summary = robust_summary(layout, &result).map_err(|e| CliError::Internal(e.to_string()))?;
+    let summary = serde_json::to_value(&result).map_err(|e| CliError::Internal(e.to_string()))?;
     if let Some(path) = out {
         write_json(path, &summary)?;
     }

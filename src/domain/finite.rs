@@ -29,6 +29,19 @@ pub fn option<S: Serializer>(x: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
     }
 }
 
+/// Serialises a pair of finite `f64`s.
+pub fn pair<S: Serializer>(x: &[f64; 2], s: S) -> Result<S::Ok, S::Error> {
+    use serde::ser::SerializeTuple;
+    let mut t = s.serialize_tuple(2)?;
+    for v in x {
+        if !v.is_finite() {
+            return Err(S::Error::custom(format!("{v} is not a finite number")));
+        }
+        t.serialize_element(v)?;
+    }
+    t.end()
+}
+
 /// Checks that every named value is finite.
 pub fn check(fields: &[(&str, f64)]) -> Result<(), NonFinite> {
     match fields.iter().find(|(_, x)| !x.is_finite()) {

@@ -5,6 +5,7 @@
 pub mod boundary;
 pub mod broad_phase;
 pub mod checkpoint;
+pub mod comparison;
 #[cfg(test)]
 pub(crate) mod examples;
 pub mod export;

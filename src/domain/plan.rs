@@ -1,6 +1,7 @@
 //! A plan: each robot's weld order. Parsed and validated against a layout,
 //! and written back in the same JSON shape.
 
+use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
 use super::layout::{Layout, RobotIndex, WeldIndex};
@@ -105,9 +106,81 @@ impl Plan {
         Value::Object(top)
     }
 
+    /// The plan with robot and weld ids, as results carry it.
+    pub fn document(&self, layout: &Layout) -> PlanDocument {
+        let sequences = self
+            .sequences
+            .iter()
+            .enumerate()
+            .map(|(r, seq)| (layout.robots[r].id.clone(), seq.iter().map(|&w| layout.welds[w].id.clone()).collect()))
+            .collect();
+        PlanDocument { sequences: Sequences(sequences) }
+    }
+
     /// The robot that does weld `w`, if any.
     pub fn robot_of(&self, w: WeldIndex) -> Option<RobotIndex> {
         self.sequences.iter().position(|s| s.contains(&w))
+    }
+}
+
+/// A plan as it is written, `{"sequences": {robot id: [weld ids]}}`, robots in
+/// layout order: the form results carry, so they read without the layout.
+/// `PlanDocument::plan` turns it back into a validated plan.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct PlanDocument {
+    /// Each robot's weld ids in order, by robot id.
+    #[cfg_attr(feature = "openapi", schema(value_type = std::collections::BTreeMap<String, Vec<String>>))]
+    pub sequences: Sequences,
+}
+
+impl PlanDocument {
+    /// The document as a JSON value.
+    pub fn to_value(&self) -> Value {
+        let seqs = self
+            .sequences
+            .0
+            .iter()
+            .map(|(r, ws)| (r.clone(), Value::Array(ws.iter().cloned().map(Value::String).collect())))
+            .collect();
+        let mut top = Map::new();
+        top.insert("sequences".into(), Value::Object(seqs));
+        Value::Object(top)
+    }
+
+    /// The validated plan on `layout`.
+    pub fn plan(&self, layout: &Layout) -> Result<Plan, Problems> {
+        Plan::from_value(layout, &self.to_value())
+    }
+}
+
+/// Robot id → weld ids, in order, written as a JSON object.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct Sequences(pub Vec<(String, Vec<String>)>);
+
+impl Serialize for Sequences {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_map(self.0.iter().map(|(r, ws)| (r, ws)))
+    }
+}
+
+impl<'de> Deserialize<'de> for Sequences {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Sequences, D::Error> {
+        struct Visit;
+        impl<'de> serde::de::Visitor<'de> for Visit {
+            type Value = Sequences;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("an object mapping robot ids to lists of weld ids")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<Sequences, A::Error> {
+                let mut out = Vec::new();
+                while let Some(entry) = map.next_entry::<String, Vec<String>>()? {
+                    out.push(entry);
+                }
+                Ok(Sequences(out))
+            }
+        }
+        d.deserialize_map(Visit)
     }
 }
 
@@ -155,6 +228,12 @@ mod tests {
         let p = Plan::from_value(&l, &doc).unwrap();
         assert_eq!(p.sequences, vec![vec![0], vec![2, 1]]);
         assert_eq!(p.to_value(&l), doc);
+        let d = p.document(&l);
+        assert_eq!(serde_json::to_value(&d).unwrap(), doc);
+        assert_eq!(d.to_value(), doc);
+        let back: PlanDocument = serde_json::from_value(doc).unwrap();
+        assert_eq!(back, d);
+        assert_eq!(back.plan(&l).unwrap(), p);
     }
 
     #[test]

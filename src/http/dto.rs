@@ -9,7 +9,9 @@ use crate::db::generations::GenerationRow;
 use crate::db::jobs::{JobRecord, JobStatus, Progress};
 use crate::db::layouts::LayoutRecord;
 use crate::domain::optimizer::params::{Distribution, Objective, ParameterRequest, Parameters, Robustness, Strategy};
-use crate::domain::trace::Summary;
+use crate::domain::optimizer::report::SolveResult;
+use crate::domain::robust::report::RobustResult;
+use crate::domain::trace::{RobotSummary, Summary};
 
 /// A stored layout, without its document.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
@@ -528,68 +530,6 @@ impl From<GenerationRow> for ProgressEvent {
     }
 }
 
-/// Figures of the baseline plan a result is compared with.
-#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
-pub struct BaselineFigures {
-    /// `naive` or `warm_start`.
-    pub source: String,
-    /// Its J.
-    pub objective: f64,
-    /// Its makespan, s.
-    pub makespan: f64,
-    /// Its deadlocks.
-    pub deadlocks: u32,
-}
-
-/// A robot's figures in a result.
-#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
-pub struct RobotFigures {
-    /// Robot id.
-    pub id: String,
-    /// Completion time, s.
-    pub completion_time: f64,
-    /// Wait time, s.
-    pub wait_time: f64,
-    /// Number of welds.
-    pub welds: usize,
-    /// Travel distance apart from welding, mm.
-    pub travel_distance: f64,
-}
-
-/// A job's result: the same summary as `weldpath solve` prints, plus per-robot figures.
-#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
-pub struct JobResult {
-    /// J of the best plan.
-    pub objective: f64,
-    /// Its makespan, s.
-    pub makespan: f64,
-    /// Its deadlocks.
-    pub deadlocks: u32,
-    /// The makespan lower bound, s.
-    pub lower_bound: f64,
-    /// (makespan − bound) / bound; null when the bound is 0.
-    pub gap: Option<f64>,
-    /// The baseline's figures.
-    pub baseline: BaselineFigures,
-    /// 1 − makespan / baseline makespan; null when the baseline's is 0.
-    pub improvement: Option<f64>,
-    /// Generations completed.
-    pub generations: u64,
-    /// Simulator evaluations.
-    pub evaluations: u64,
-    /// Wall time, s.
-    pub elapsed_s: f64,
-    /// The seed.
-    pub seed: u64,
-    /// Why the run stopped: generations, time_limit, stagnation, target or cancelled.
-    pub stop_reason: String,
-    /// The best plan, `{"sequences": {"R1": ["W1", ...]}}`.
-    #[schema(value_type = Object)]
-    pub plan: Value,
-    /// Per-robot figures of the best plan.
-    pub robots: Vec<RobotFigures>,
-}
-
 /// `POST /v1/simulate`: a layout (stored or inline) and a plan.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
@@ -636,19 +576,6 @@ pub struct CompareRequest {
     pub lambda: Option<f64>,
 }
 
-/// A robot's figures in a simulation summary.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
-pub struct RobotSummary {
-    /// Robot id.
-    pub id: String,
-    /// When its last motion ends, s.
-    pub completion_time: f64,
-    /// Time spent waiting for others, s.
-    pub wait_time: f64,
-    /// Number of welds.
-    pub welds: usize,
-}
-
 /// The summary of one simulated plan, as `weldpath simulate` prints it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct SimulationSummary {
@@ -674,87 +601,8 @@ impl From<Summary> for SimulationSummary {
             deadlocks: s.deadlocks,
             objective: s.objective,
             total_wait: s.total_wait,
-            robots: s
-                .robots
-                .into_iter()
-                .map(|r| RobotSummary {
-                    id: r.id,
-                    completion_time: r.completion_time,
-                    wait_time: r.wait_time,
-                    welds: r.welds,
-                })
-                .collect(),
+            robots: s.robots,
         }
-    }
-}
-
-/// A robot's differences, b − a.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
-pub struct RobotDifference {
-    /// Robot id.
-    pub id: String,
-    /// Completion time difference, s.
-    pub completion_time: f64,
-    /// Wait time difference, s.
-    pub wait_time: f64,
-    /// Weld count difference.
-    pub welds: i64,
-}
-
-/// The differences b − a of two summaries.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
-pub struct SummaryDifference {
-    /// Makespan difference, s (negative: b is faster).
-    pub makespan: f64,
-    /// Deadlock count difference.
-    pub deadlocks: i64,
-    /// Objective difference.
-    pub objective: f64,
-    /// Total wait difference, s.
-    pub total_wait: f64,
-    /// Per robot, in layout order.
-    pub robots: Vec<RobotDifference>,
-    /// Which plan has the lower objective: `a`, `b` or `tie`.
-    pub better: String,
-}
-
-/// Two summaries and their differences.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
-pub struct Comparison {
-    /// The summaries of plans a and b.
-    pub summaries: Vec<SimulationSummary>,
-    /// b − a.
-    pub differences: SummaryDifference,
-}
-
-impl Comparison {
-    /// Compares two summaries of the same layout.
-    pub fn new(a: SimulationSummary, b: SimulationSummary) -> Comparison {
-        let robots = a
-            .robots
-            .iter()
-            .zip(&b.robots)
-            .map(|(ra, rb)| RobotDifference {
-                id: ra.id.clone(),
-                completion_time: rb.completion_time - ra.completion_time,
-                wait_time: rb.wait_time - ra.wait_time,
-                welds: rb.welds as i64 - ra.welds as i64,
-            })
-            .collect();
-        let better = match a.objective.total_cmp(&b.objective) {
-            std::cmp::Ordering::Less => "a",
-            std::cmp::Ordering::Greater => "b",
-            std::cmp::Ordering::Equal => "tie",
-        };
-        let differences = SummaryDifference {
-            makespan: b.makespan - a.makespan,
-            deadlocks: i64::from(b.deadlocks) - i64::from(a.deadlocks),
-            objective: b.objective - a.objective,
-            total_wait: b.total_wait - a.total_wait,
-            robots,
-            better: better.to_string(),
-        };
-        Comparison { summaries: vec![a, b], differences }
     }
 }
 
@@ -839,93 +687,13 @@ pub struct Schedule {
     pub plan: Value,
 }
 
-/// A front point in a robust result, with its plan.
-#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
-pub struct RobustPick {
-    /// Its number in the front (`/v1/jobs/{id}/schedules/{schedule_id}`).
-    pub schedule_id: u64,
-    /// Makespan, s.
-    pub makespan: f64,
-    /// Deadlocks.
-    pub deadlocks: u32,
-    /// J.
-    pub objective: f64,
-    /// Robustness in the job's measure.
-    pub robustness: f64,
-    /// Monte Carlo figures with `final_samples` scenarios. `null` only on a
-    /// job cancelled during its final Monte Carlo phase, for the points it
-    /// had not yet evaluated (points are evaluated in front order).
-    pub monte_carlo: Option<MonteCarlo>,
-    /// Its plan.
-    #[schema(value_type = Object)]
-    pub plan: Value,
-}
-
-/// A front point in a robust result, without its plan.
-#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
-pub struct RobustFrontPoint {
-    /// Its number in the front.
-    pub schedule_id: u64,
-    /// Makespan, s.
-    pub makespan: f64,
-    /// Deadlocks.
-    pub deadlocks: u32,
-    /// J.
-    pub objective: f64,
-    /// Robustness in the job's measure.
-    pub robustness: f64,
-    /// Monte Carlo figures with `final_samples` scenarios. `null` only on a
-    /// job cancelled during its final Monte Carlo phase, for the points it
-    /// had not yet evaluated (points are evaluated in front order).
-    pub monte_carlo: Option<MonteCarlo>,
-}
-
-/// A robust job's result: the same summary as `weldpath solve --objective robust` prints.
-#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
-pub struct RobustJobResult {
-    /// Always `robust`.
-    pub mode: String,
-    /// The robustness measure: `slack` or `monte_carlo`.
-    pub robustness: RobustnessName,
-    /// Points in the final front.
-    pub front_size: u64,
-    /// The front's hypervolume.
-    pub hypervolume: f64,
-    /// The hypervolume's reference point, (J, robustness loss).
-    pub reference: [f64; 2],
-    /// The fastest deadlock-free schedule (the fastest, if none is).
-    pub fastest: Option<RobustPick>,
-    /// The knee point of the front.
-    pub knee: Option<RobustPick>,
-    /// The most robust schedule.
-    pub most_robust: Option<RobustPick>,
-    /// The whole front, sorted by makespan, without plans (`/pareto` serves the same).
-    pub front: Vec<RobustFrontPoint>,
-    /// The baseline's figures.
-    pub baseline: BaselineFigures,
-    /// The makespan lower bound, s.
-    pub lower_bound: f64,
-    /// Generations completed.
-    pub generations: u64,
-    /// Simulations (a Monte Carlo scenario counts as one).
-    pub evaluations: u64,
-    /// Wall time, s.
-    pub elapsed_s: f64,
-    /// The seed.
-    pub seed: u64,
-    /// Why the run stopped: generations, time_limit, stagnation, target or cancelled.
-    pub stop_reason: String,
-    /// The fastest schedule's plan, so the result works as a plan file.
-    #[schema(value_type = Object)]
-    pub plan: Value,
-}
-
-/// `GET /v1/jobs/{id}/result`: a makespan job's result or a robust job's.
+/// `GET /v1/jobs/{id}/result`: a makespan job's result or a robust job's,
+/// both the domain's typed results as they are stored.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 #[serde(untagged)]
 pub enum AnyJobResult {
     /// `objective: makespan` (the default).
-    Makespan(Box<JobResult>),
+    Makespan(Box<SolveResult>),
     /// `objective: robust`: has `mode: "robust"`.
-    Robust(Box<RobustJobResult>),
+    Robust(Box<RobustResult>),
 }

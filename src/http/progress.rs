@@ -158,7 +158,7 @@ async fn stream_events(
     get, path = "/v1/jobs/{id}/result", tag = "progress",
     params(("id" = String, Path, description = "Job id.")),
     responses(
-        (status = 200, description = "The result (for a cancelled job, the best found before it stopped). A makespan job's is `JobResult`; a robust job's (`mode: robust`) is `RobustJobResult`: the fastest deadlock-free schedule, the knee point, the most robust schedule, the front's size and hypervolume, and `plan` = the fastest schedule's plan.", body = AnyJobResult),
+        (status = 200, description = "The result (for a cancelled job, the best found before it stopped). A makespan job's is `SolveResult`; a robust job's (`mode: robust`) is `RobustResult`: the fastest deadlock-free schedule (the lowest-J one if none is deadlock-free), the knee point, the most robust schedule, the front's size and hypervolume, and `plan` = the fastest schedule's plan.", body = AnyJobResult),
         (status = 404, description = "No such job.", body = Problem, content_type = "application/problem+json"),
         (status = 409, description = "The job has not finished, failed, or was cancelled before it started.", body = Problem, content_type = "application/problem+json"),
     )

@@ -5,10 +5,9 @@
 
 use axum::extract::State;
 use axum::response::Response;
-use serde_json::Value;
 
 use super::AppState;
-use super::dto::{ParetoFront, ParetoPoint, RobustnessName, Schedule};
+use super::dto::{ParetoFront, ParetoPoint, Schedule};
 use super::error::{ApiError, Problem};
 use super::extract::{ApiJson, ApiPath, ApiQuery};
 use super::trace::{TraceQuery, parse_format, stored_layout, trace_response};
@@ -16,9 +15,10 @@ use crate::db::jobs::{JobRecord, JobStatus};
 use crate::domain::layout::Layout;
 use crate::domain::optimizer::params::Objective;
 use crate::domain::plan::Plan;
+use crate::domain::robust::report::{FrontPoint, FrontSchedule, RobustResult};
 
-/// A finished robust job and its stored result summary.
-async fn finished_robust_job(state: &AppState, id: &str) -> Result<(JobRecord, Value), ApiError> {
+/// A finished robust job and its stored result.
+async fn finished_robust_job(state: &AppState, id: &str) -> Result<(JobRecord, RobustResult), ApiError> {
     let job = state.db.job(id).await?.ok_or_else(|| ApiError::not_found("job", id))?;
     if job.parameters.0.objective != Objective::Robust {
         return Err(ApiError::conflict(
@@ -35,35 +35,47 @@ async fn finished_robust_job(state: &AppState, id: &str) -> Result<(JobRecord, V
         JobStatus::Failed => ApiError::conflict("the job failed; it has no Pareto front"),
         _ => ApiError::conflict("the job was cancelled before it started; it has no Pareto front"),
     })?;
+    let result = serde_json::from_value(result).map_err(|e| ApiError::internal(&e))?;
     Ok((job, result))
 }
 
-/// A stored front point as the API shows it.
-fn pareto_point(mut v: Value, n: u64) -> Result<ParetoPoint, ApiError> {
-    if let Some(o) = v.as_object_mut() {
-        o.insert("index".into(), n.into());
-        o.remove("plan");
-    }
-    serde_json::from_value(v).map_err(|e| ApiError::internal(&e))
+/// A front point as the API shows it.
+fn pareto_point(p: FrontPoint) -> Result<ParetoPoint, ApiError> {
+    let monte_carlo = p
+        .monte_carlo
+        .map(|f| serde_json::to_value(f).and_then(serde_json::from_value))
+        .transpose()
+        .map_err(|e| ApiError::internal(&e))?;
+    let n = p.schedule_id as u64;
+    Ok(ParetoPoint {
+        schedule_id: n,
+        index: n,
+        makespan: p.makespan,
+        deadlocks: p.deadlocks,
+        objective: p.objective,
+        robustness: p.robustness,
+        monte_carlo,
+    })
 }
 
 /// Schedule `n` of a finished robust job: the job, its layout and the schedule's plan.
 pub async fn schedule_plan(state: &AppState, id: &str, n: &str) -> Result<(JobRecord, Layout, Plan), ApiError> {
-    let (job, _, point) = stored_schedule(state, id, n).await?;
+    let (job, schedule) = stored_schedule(state, id, n).await?;
     let layout = stored_layout(state, id).await?;
-    let plan = Plan::from_value(&layout, &point["plan"]).map_err(|e| ApiError::internal(&e))?;
+    let plan = schedule.plan.plan(&layout).map_err(|e| ApiError::internal(&e))?;
     Ok((job, layout, plan))
 }
 
 /// Schedule `n` of a finished robust job: the stored point with its plan.
-pub async fn stored_schedule(state: &AppState, id: &str, n: &str) -> Result<(JobRecord, u64, Value), ApiError> {
+pub async fn stored_schedule(state: &AppState, id: &str, n: &str) -> Result<(JobRecord, FrontSchedule), ApiError> {
     let (job, result) = finished_robust_job(state, id).await?;
-    let size = result.get("front_size").and_then(Value::as_u64).unwrap_or(0);
+    let size = result.front_size;
     let out_of_range =
         || ApiError::not_found("schedule", &format!("{n} (the front's schedules are 0 to {})", size.saturating_sub(1)));
     let k: u64 = n.parse().map_err(|_| out_of_range())?;
     let point = state.db.schedule(id, k).await?.ok_or_else(out_of_range)?;
-    Ok((job, k, point))
+    let schedule = serde_json::from_value(point).map_err(|e| ApiError::internal(&e))?;
+    Ok((job, schedule))
 }
 
 /// Lists a finished robust job's Pareto front.
@@ -81,21 +93,17 @@ pub async fn job_pareto(
     ApiPath(id): ApiPath<String>,
 ) -> Result<ApiJson<ParetoFront>, ApiError> {
     let (_, result) = finished_robust_job(&state, &id).await?;
-    let front = result.get("front").and_then(Value::as_array).cloned().unwrap_or_default();
-    let items = front.into_iter().enumerate().map(|(n, p)| pareto_point(p, n as u64)).collect::<Result<Vec<_>, _>>()?;
-    let pick = |key: &str| result.get(key).and_then(|p| p.get("schedule_id")).and_then(Value::as_u64);
-    let robustness: RobustnessName =
-        serde_json::from_value(result["robustness"].clone()).map_err(|e| ApiError::internal(&e))?;
-    let reference: [f64; 2] =
-        serde_json::from_value(result["reference"].clone()).map_err(|e| ApiError::internal(&e))?;
+    let pick = |s: &Option<FrontSchedule>| s.as_ref().map(|s| s.point.schedule_id as u64);
+    let (fastest, knee, most_robust) = (pick(&result.fastest), pick(&result.knee), pick(&result.most_robust));
+    let items = result.front.into_iter().map(pareto_point).collect::<Result<Vec<_>, _>>()?;
     Ok(ApiJson(ParetoFront {
         items,
-        hypervolume: result["hypervolume"].as_f64().unwrap_or(0.0),
-        reference,
-        robustness,
-        fastest: pick("fastest"),
-        knee: pick("knee"),
-        most_robust: pick("most_robust"),
+        hypervolume: result.hypervolume,
+        reference: result.reference,
+        robustness: result.robustness.into(),
+        fastest,
+        knee,
+        most_robust,
     }))
 }
 
@@ -114,9 +122,8 @@ pub async fn job_schedule(
     State(state): State<AppState>,
     ApiPath((id, n)): ApiPath<(String, String)>,
 ) -> Result<ApiJson<Schedule>, ApiError> {
-    let (_, k, mut point) = stored_schedule(&state, &id, &n).await?;
-    let plan = point.get_mut("plan").map(Value::take).unwrap_or(Value::Null);
-    Ok(ApiJson(Schedule { point: pareto_point(point, k)?, plan }))
+    let (_, schedule) = stored_schedule(&state, &id, &n).await?;
+    Ok(ApiJson(Schedule { plan: schedule.plan.to_value(), point: pareto_point(schedule.point)? }))
 }
 
 /// The trace of one schedule of a finished robust job's front.

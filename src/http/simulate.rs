@@ -5,14 +5,16 @@ use axum::response::{IntoResponse, Response};
 use serde_json::Value;
 
 use super::AppState;
-use super::dto::{CompareRequest, Comparison, SimulateRequest, SimulationSummary};
+use super::dto::{CompareRequest, SimulateRequest, SimulationSummary};
 use super::error::{ApiError, Problem};
 use super::extract::{ApiJson, ApiQuery};
 use super::layouts::request_layout;
 use super::trace::{TraceFile, parse_format, trace_response};
+use crate::domain::comparison::Comparison;
 use crate::domain::layout::Layout;
 use crate::domain::plan::Plan;
 use crate::domain::simulator::{DEFAULT_LAMBDA, Simulator};
+use crate::domain::trace::Summary;
 
 /// λ from a request, checked.
 fn lambda(value: Option<f64>) -> Result<f64, ApiError> {
@@ -21,17 +23,13 @@ fn lambda(value: Option<f64>) -> Result<f64, ApiError> {
 }
 
 /// Simulates plans on the blocking pool, away from the request threads.
-async fn summarize(layout: Layout, plans: Vec<Plan>, lambda: f64) -> Result<Vec<SimulationSummary>, ApiError> {
+async fn summarize(layout: Layout, plans: Vec<Plan>, lambda: f64) -> Result<Vec<Summary>, ApiError> {
     tokio::task::spawn_blocking(move || {
         let mut sim = Simulator::new(&layout, lambda);
         plans
             .iter()
             .enumerate()
-            .map(|(i, plan)| {
-                sim.summarize(plan)
-                    .map(SimulationSummary::from)
-                    .map_err(|e| ApiError::invalid(format!("/plans/{i}"), e.to_string()))
-            })
+            .map(|(i, plan)| sim.summarize(plan).map_err(|e| ApiError::invalid(format!("/plans/{i}"), e.to_string())))
             .collect::<Result<Vec<_>, _>>()
     })
     .await
@@ -80,7 +78,10 @@ pub async fn simulate(
         return trace_response(layout, p, lambda, format).await;
     }
     let mut summaries = summarize(layout, vec![p], lambda).await?;
-    summaries.pop().map(|s| ApiJson(s).into_response()).ok_or_else(|| ApiError::internal(&"no summary"))
+    summaries
+        .pop()
+        .map(|s| ApiJson(SimulationSummary::from(s)).into_response())
+        .ok_or_else(|| ApiError::internal(&"no summary"))
 }
 
 /// Simulates two plans and returns both summaries and their differences (b − a).

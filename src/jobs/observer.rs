@@ -116,20 +116,11 @@ impl Observer for JobObserver {
     }
 }
 
-/// The figures a robust generation row shows as its "best": the fastest
-/// deadlock-free schedule of the archive, or the lowest-J one when none is
-/// deadlock-free; as (makespan, deadlocks).
-pub fn robust_best(state: &RobustState) -> (f64, u32) {
-    let items = || state.archive.entries.iter().map(|e| &e.item);
-    let fastest = items().filter(|m| m.deadlocks == 0).min_by(|a, b| a.makespan.total_cmp(&b.makespan));
-    let best = fastest.or_else(|| items().min_by(|a, b| a.objective.total_cmp(&b.objective)));
-    best.map_or((f64::INFINITY, 0), |m| (m.makespan, m.deadlocks))
-}
-
 impl RobustObserver for JobObserver {
     fn on_generation(&mut self, r: &RobustRecord, state: &RobustState) {
         let keep = self.keeps(r.generation);
-        let (best_makespan, best_deadlocks) = robust_best(state);
+        // The row's "best" is the archive's best schedule.
+        let (best_makespan, best_deadlocks) = state.best().map_or((f64::INFINITY, 0), |m| (m.makespan, m.deadlocks));
         let row = GenerationRow {
             generation: r.generation,
             elapsed_s: r.elapsed_s,

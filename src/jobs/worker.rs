@@ -18,10 +18,8 @@ use crate::db::writes::WriteOp;
 use crate::domain::checkpoint::{Checkpoint, CheckpointRef};
 use crate::domain::layout::{Layout, LayoutLimits};
 use crate::domain::optimizer::params::{Objective, Parameters};
-use crate::domain::optimizer::report::result_details;
 use crate::domain::optimizer::solver::{Solver, SolverError, StopReason};
 use crate::domain::plan::Plan;
-use crate::domain::robust::report::{front_point, robust_summary};
 use crate::domain::robust::solver::RobustSolver;
 
 /// A claimed job handed to a worker, with the worker slots it holds.
@@ -167,7 +165,7 @@ trait JobSolver<'l>: Sized {
         Ok(())
     }
     /// The stored outcome after stopping for `reason`.
-    fn outcome(&self, layout: &Layout, reason: StopReason) -> Result<Outcome, SolverError>;
+    fn outcome(&self, _layout: &Layout, reason: StopReason) -> Result<Outcome, SolverError>;
 }
 
 impl<'l> JobSolver<'l> for Solver<'l> {
@@ -190,9 +188,9 @@ impl<'l> JobSolver<'l> for Solver<'l> {
     fn run_observed(&mut self, observer: &mut JobObserver, stop: &AtomicBool) -> Result<StopReason, SolverError> {
         self.run(observer, stop)
     }
-    fn outcome(&self, layout: &Layout, reason: StopReason) -> Result<Outcome, SolverError> {
+    fn outcome(&self, _layout: &Layout, reason: StopReason) -> Result<Outcome, SolverError> {
         let result = self.result(reason)?;
-        Ok((result.plan.to_value(layout), result_details(layout, &result)?, Vec::new()))
+        Ok((result.plan.to_value(), document(&result)?, Vec::new()))
     }
 }
 
@@ -220,13 +218,17 @@ impl<'l> JobSolver<'l> for RobustSolver<'l> {
         RobustSolver::finish(self, reason, observer, stop)
     }
     /// The robust summary is the result; every front point is stored as a schedule.
-    fn outcome(&self, layout: &Layout, reason: StopReason) -> Result<Outcome, SolverError> {
+    fn outcome(&self, _layout: &Layout, reason: StopReason) -> Result<Outcome, SolverError> {
         let result = self.result(reason)?;
-        let summary = robust_summary(layout, &result)?;
-        let plan = summary["plan"].clone();
-        let schedules = result.front.iter().map(|p| front_point(layout, p, true)).collect::<Result<_, _>>()?;
-        Ok((plan, summary, schedules))
+        let plan = result.plan.as_ref().map_or(Value::Null, |p| p.to_value());
+        let schedules = self.schedules().iter().map(document).collect::<Result<_, _>>()?;
+        Ok((plan, document(&result)?, schedules))
     }
+}
+
+/// A typed result as the JSON document that is stored and served.
+fn document<T: serde::Serialize>(x: &T) -> Result<Value, SolverError> {
+    serde_json::to_value(x).map_err(|e| SolverError::BadState(format!("cannot write the result: {e}")))
 }
 
 /// The solver of a job: resumed from its checkpoint when that holds a state

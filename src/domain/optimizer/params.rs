@@ -38,6 +38,7 @@ pub enum Objective {
 
 /// The robustness measure of a robust run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum Robustness {
     /// The smallest time gap between different robots on a boundary region (maximised).

@@ -1,66 +1,93 @@
-//! The JSON shape of a solve result, shared by the CLI and the service.
+//! The result of a makespan run: the typed document `weldpath solve` prints
+//! and the service stores and serves as it is.
 
-use serde_json::{Value, json};
+use serde::{Deserialize, Serialize};
 
-use super::solver::{BaselineSource, SolveResult};
+use super::solver::{Baseline, StopReason};
 use crate::domain::finite::{self, NonFinite};
-use crate::domain::layout::Layout;
+use crate::domain::plan::PlanDocument;
 
-impl BaselineSource {
-    /// The name used in JSON.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            BaselineSource::Naive => "naive",
-            BaselineSource::WarmStart => "warm_start",
-        }
-    }
+/// Per-robot figures of the final plan.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct RobotResult {
+    /// Robot id.
+    pub id: String,
+    /// Completion time, s.
+    #[serde(serialize_with = "finite::number")]
+    pub completion_time: f64,
+    /// Wait time, s.
+    #[serde(serialize_with = "finite::number")]
+    pub wait_time: f64,
+    /// Number of welds.
+    pub welds: usize,
+    /// Length of every xy move apart from welding (approach, retreat, return), mm.
+    #[serde(serialize_with = "finite::number")]
+    pub travel_distance: f64,
 }
 
-/// The summary of a run, as `weldpath solve` prints it; an error if a
-/// figure is not finite.
-pub fn result_summary(layout: &Layout, r: &SolveResult) -> Result<Value, NonFinite> {
-    finite::check(&[
-        ("objective", r.objective),
-        ("makespan", r.makespan),
-        ("lower_bound", r.lower_bound),
-        ("gap", r.gap.unwrap_or(0.0)),
-        ("baseline.objective", r.baseline.objective),
-        ("baseline.makespan", r.baseline.makespan),
-        ("improvement", r.improvement.unwrap_or(0.0)),
-        ("elapsed_s", r.elapsed_s),
-    ])?;
-    for robot in &r.robots {
+/// The outcome of a makespan run: the best plan and its figures against the
+/// baseline and the lower bound.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct SolveResult {
+    /// J of the best plan.
+    #[serde(serialize_with = "finite::number")]
+    pub objective: f64,
+    /// Its makespan, s.
+    #[serde(serialize_with = "finite::number")]
+    pub makespan: f64,
+    /// Its deadlocks.
+    pub deadlocks: u32,
+    /// The makespan lower bound, s.
+    #[serde(serialize_with = "finite::number")]
+    pub lower_bound: f64,
+    /// (makespan − bound) / bound; null when the bound is 0.
+    #[serde(serialize_with = "finite::option")]
+    pub gap: Option<f64>,
+    /// The baseline's figures.
+    pub baseline: Baseline,
+    /// 1 − makespan / baseline makespan; null when the baseline's is 0.
+    #[serde(serialize_with = "finite::option")]
+    pub improvement: Option<f64>,
+    /// Generations completed.
+    pub generations: u64,
+    /// Simulator evaluations.
+    pub evaluations: u64,
+    /// Wall time, s.
+    #[serde(serialize_with = "finite::number")]
+    pub elapsed_s: f64,
+    /// The seed.
+    pub seed: u64,
+    /// Why the run stopped.
+    pub stop_reason: StopReason,
+    /// The best plan.
+    pub plan: PlanDocument,
+    /// Per-robot figures of the best plan, in layout order.
+    pub robots: Vec<RobotResult>,
+}
+
+impl SolveResult {
+    /// An error naming the first figure that is not finite, so a result is
+    /// never written with a `null` where a number is promised.
+    pub fn check_finite(&self) -> Result<(), NonFinite> {
         finite::check(&[
-            ("robots.completion_time", robot.completion_time),
-            ("robots.wait_time", robot.wait_time),
-            ("robots.travel_distance", robot.travel_distance),
+            ("objective", self.objective),
+            ("makespan", self.makespan),
+            ("lower_bound", self.lower_bound),
+            ("gap", self.gap.unwrap_or(0.0)),
+            ("baseline.objective", self.baseline.objective),
+            ("baseline.makespan", self.baseline.makespan),
+            ("improvement", self.improvement.unwrap_or(0.0)),
+            ("elapsed_s", self.elapsed_s),
         ])?;
+        for robot in &self.robots {
+            finite::check(&[
+                ("robots.completion_time", robot.completion_time),
+                ("robots.wait_time", robot.wait_time),
+                ("robots.travel_distance", robot.travel_distance),
+            ])?;
+        }
+        Ok(())
     }
-    Ok(json!({
-        "objective": r.objective,
-        "makespan": r.makespan,
-        "deadlocks": r.deadlocks,
-        "lower_bound": r.lower_bound,
-        "gap": r.gap,
-        "baseline": {
-            "source": r.baseline.source.as_str(),
-            "objective": r.baseline.objective,
-            "makespan": r.baseline.makespan,
-            "deadlocks": r.baseline.deadlocks,
-        },
-        "improvement": r.improvement,
-        "generations": r.generations,
-        "evaluations": r.evaluations,
-        "elapsed_s": r.elapsed_s,
-        "seed": r.seed,
-        "stop_reason": r.stop_reason.as_str(),
-        "plan": r.plan.to_value(layout),
-    }))
-}
-
-/// The summary plus each robot's completion, wait, welds and travel distance.
-pub fn result_details(layout: &Layout, r: &SolveResult) -> Result<Value, NonFinite> {
-    let mut v = result_summary(layout, r)?;
-    v["robots"] = serde_json::to_value(&r.robots).unwrap_or(Value::Null);
-    Ok(v)
 }

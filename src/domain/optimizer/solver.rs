@@ -20,6 +20,7 @@ use super::local_search::LocalSearch;
 use super::operators::{GaRng, mutate, order_crossover, random_plan, shared_welds};
 use super::params::{Parameters, Strategy};
 use super::proxy::Proxy;
+pub use super::report::{RobotResult, SolveResult};
 use super::seeding::{greedy_balance, regret_insertion};
 use crate::domain::geometry::distance;
 use crate::domain::layout::{Layout, WeldIndex};
@@ -27,7 +28,6 @@ use crate::domain::motion::{MotionKind, build_motions};
 use crate::domain::naive::naive_plan;
 use crate::domain::plan::Plan;
 use crate::domain::simulator::{Outcome, SimulationError, Simulator};
-use crate::domain::trace::Summary;
 
 /// Version of the serialised state; bumped when its meaning changes.
 pub const STATE_VERSION: u32 = 1;
@@ -64,6 +64,7 @@ impl Member {
 
 /// Where the baseline came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum BaselineSource {
     /// The naive plan.
@@ -74,12 +75,15 @@ pub enum BaselineSource {
 
 /// The plan every result is compared with.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct Baseline {
     /// Where it came from.
     pub source: BaselineSource,
     /// Its J.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub objective: f64,
-    /// Its makespan.
+    /// Its makespan, s.
+    #[serde(serialize_with = "crate::domain::finite::number")]
     pub makespan: f64,
     /// Its deadlocks.
     pub deadlocks: u32,
@@ -87,6 +91,7 @@ pub struct Baseline {
 
 /// Why a run stopped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum StopReason {
     /// The generation limit was reached.
@@ -210,57 +215,6 @@ impl From<crate::domain::robust::monte_carlo::MonteCarloError> for SolverError {
             MonteCarloError::Interrupted => SolverError::Interrupted,
         }
     }
-}
-
-/// Per-robot figures of the final plan.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct RobotResult {
-    /// Robot id.
-    pub id: String,
-    /// Completion time, s.
-    pub completion_time: f64,
-    /// Wait time, s.
-    pub wait_time: f64,
-    /// Number of welds.
-    pub welds: usize,
-    /// Length of every xy move apart from welding (approach, retreat, return), mm.
-    pub travel_distance: f64,
-}
-
-/// The outcome of a run. The plan holds weld indices; callers render it
-/// with ids through [`Plan::to_value`].
-#[derive(Debug, Clone, PartialEq)]
-pub struct SolveResult {
-    /// J of the best plan.
-    pub objective: f64,
-    /// Its makespan.
-    pub makespan: f64,
-    /// Its deadlocks.
-    pub deadlocks: u32,
-    /// The makespan lower bound.
-    pub lower_bound: f64,
-    /// (makespan − bound) / bound, or null when the bound is 0.
-    pub gap: Option<f64>,
-    /// The baseline's figures.
-    pub baseline: Baseline,
-    /// 1 − makespan / baseline makespan, or null when the baseline's is 0.
-    pub improvement: Option<f64>,
-    /// Generations completed.
-    pub generations: u64,
-    /// Simulator evaluations.
-    pub evaluations: u64,
-    /// Wall time, s.
-    pub elapsed_s: f64,
-    /// The seed.
-    pub seed: u64,
-    /// Why the run stopped.
-    pub stop_reason: StopReason,
-    /// The best plan.
-    pub plan: Plan,
-    /// The best plan's full summary.
-    pub summary: Summary,
-    /// Per-robot figures of the best plan.
-    pub robots: Vec<RobotResult>,
 }
 
 /// Where a run stands, for deciding whether it should stop.
@@ -729,6 +683,7 @@ impl<'l> Solver<'l> {
         let plan = self.state.best.plan();
         let mut sim = Simulator::new(self.layout, self.state.parameters.lambda);
         let summary = sim.summarize(&plan)?;
+        let layout = self.layout;
         let mut motions = Vec::new();
         let robots = summary
             .robots
@@ -751,7 +706,7 @@ impl<'l> Solver<'l> {
             })
             .collect();
         let base = &self.state.baseline;
-        Ok(SolveResult {
+        let result = SolveResult {
             objective: summary.objective,
             makespan: summary.makespan,
             deadlocks: summary.deadlocks,
@@ -764,9 +719,10 @@ impl<'l> Solver<'l> {
             elapsed_s: self.elapsed(),
             seed: self.state.parameters.seed,
             stop_reason,
-            plan,
-            summary,
+            plan: plan.document(layout),
             robots,
-        })
+        };
+        result.check_finite()?;
+        Ok(result)
     }
 }

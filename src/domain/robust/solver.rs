@@ -12,6 +12,8 @@ use std::time::Instant;
 
 use super::monte_carlo::{MonteCarloFigures, Perturbation, monte_carlo};
 use super::pareto::{Archive, Point, crowding_distances, hypervolume, non_dominated_fronts};
+pub use super::report::{FrontPoint, FrontSchedule, RobustResult};
+use super::report::{ResultMode, best_index};
 use super::slack::SlackMeter;
 use crate::domain::interlock::monte_carlo::interlocked_figures;
 use crate::domain::interlock::{DependencyGraph, Executor, InterlockError};
@@ -111,6 +113,15 @@ pub struct RobustState {
     pub finals: Option<FinalPhase>,
 }
 
+impl RobustState {
+    /// The archive's best schedule (see [`best_index`]): the fastest
+    /// deadlock-free one, or the lowest-J one when none is deadlock-free.
+    pub fn best(&self) -> Option<&RobustMember> {
+        let items = || self.archive.entries.iter().map(|e| &e.item);
+        best_index(items().map(|m| (m.makespan, m.deadlocks, m.objective))).and_then(|i| items().nth(i))
+    }
+}
+
 /// The final phase of a robust run: the archive is frozen, and each point,
 /// by makespan, gets Monte Carlo figures with `final_samples` scenarios.
 /// It is checkpointed per point, so a shutdown resumes it where it was.
@@ -158,59 +169,6 @@ pub struct NoRobustObserver;
 
 impl RobustObserver for NoRobustObserver {
     fn on_generation(&mut self, _: &RobustRecord, _: &RobustState) {}
-}
-
-/// A point of the final front.
-#[derive(Debug, Clone, PartialEq)]
-pub struct FrontPoint {
-    /// Position in the front, sorted by makespan.
-    pub index: usize,
-    /// The schedule.
-    pub plan: Plan,
-    /// Its makespan.
-    pub makespan: f64,
-    /// Its deadlocks.
-    pub deadlocks: u32,
-    /// Its J.
-    pub objective: f64,
-    /// Its robustness in the run's measure.
-    pub robustness: f64,
-    /// Monte Carlo figures with `final_samples` scenarios; `None` for the
-    /// points a cancel left unevaluated.
-    pub monte_carlo: Option<MonteCarloFigures>,
-}
-
-/// The outcome of a robust run.
-#[derive(Debug, Clone, PartialEq)]
-pub struct RobustResult {
-    /// The measure used.
-    pub measure: Robustness,
-    /// The final front, sorted by makespan.
-    pub front: Vec<FrontPoint>,
-    /// Index of the fastest deadlock-free point (or the fastest, if none is).
-    pub fastest: usize,
-    /// Index of the knee point.
-    pub knee: usize,
-    /// Index of the most robust point.
-    pub most_robust: usize,
-    /// Hypervolume of the final front.
-    pub hypervolume: f64,
-    /// The reference point.
-    pub reference: Point,
-    /// The baseline.
-    pub baseline: Baseline,
-    /// The makespan lower bound.
-    pub lower_bound: f64,
-    /// Generations completed.
-    pub generations: u64,
-    /// Simulations.
-    pub evaluations: u64,
-    /// Wall time, s.
-    pub elapsed_s: f64,
-    /// The seed.
-    pub seed: u64,
-    /// Why it stopped.
-    pub stop_reason: StopReason,
 }
 
 /// Per-thread working memory.
@@ -686,27 +644,35 @@ impl<'l> RobustSolver<'l> {
         self.result(reason)
     }
 
+    /// The final front with its plans and the Monte Carlo figures the final
+    /// phase has measured so far, in front order: the stored schedules.
+    pub fn schedules(&self) -> Vec<FrontSchedule> {
+        let measured: &[MonteCarloFigures] = self.state.finals.as_ref().map_or(&[], |f| &f.figures);
+        self.front_members()
+            .into_iter()
+            .enumerate()
+            .map(|(index, m)| FrontSchedule {
+                point: FrontPoint {
+                    schedule_id: index,
+                    makespan: m.makespan,
+                    deadlocks: m.deadlocks,
+                    objective: m.objective,
+                    robustness: m.robustness,
+                    monte_carlo: measured.get(index).cloned(),
+                },
+                plan: m.plan().document(self.layout),
+            })
+            .collect()
+    }
+
     /// The final front with the Monte Carlo figures the final phase has
-    /// measured so far, its fastest, knee and most robust points.
+    /// measured so far, its best, knee and most robust points.
     pub fn result(&self, stop_reason: StopReason) -> Result<RobustResult, SolverError> {
         let params = &self.state.parameters;
         let measure = params.robust.robustness;
-        let measured: &[MonteCarloFigures] = self.state.finals.as_ref().map_or(&[], |f| &f.figures);
-        let front: Vec<FrontPoint> = self
-            .front_members()
-            .into_iter()
-            .enumerate()
-            .map(|(index, m)| FrontPoint {
-                index,
-                plan: m.plan(),
-                makespan: m.makespan,
-                deadlocks: m.deadlocks,
-                objective: m.objective,
-                robustness: m.robustness,
-                monte_carlo: measured.get(index).cloned(),
-            })
-            .collect();
-        let fastest = front.iter().position(|p| p.deadlocks == 0).unwrap_or(0);
+        let schedules = self.schedules();
+        let front: Vec<&FrontPoint> = schedules.iter().map(|s| &s.point).collect();
+        let fastest = best_index(front.iter().map(|p| (p.makespan, p.deadlocks, p.objective)));
         let loss = |p: &FrontPoint| match measure {
             Robustness::Slack => -p.robustness,
             Robustness::MonteCarlo | Robustness::Interlocked => p.robustness,
@@ -717,21 +683,23 @@ impl<'l> RobustSolver<'l> {
             let free: Vec<usize> = (0..front.len()).filter(|&i| front[i].deadlocks == 0).collect();
             if free.is_empty() { (0..front.len()).collect() } else { free }
         };
-        let most_robust =
-            eligible.iter().copied().min_by(|&a, &b| loss(&front[a]).total_cmp(&loss(&front[b]))).unwrap_or(0);
+        let most_robust = eligible.iter().copied().min_by(|&a, &b| loss(front[a]).total_cmp(&loss(front[b])));
         let knee = eligible
-            .get(knee_point(&eligible.iter().map(|&i| [front[i].objective, loss(&front[i])]).collect::<Vec<_>>()))
-            .copied()
-            .unwrap_or(0);
+            .get(knee_point(&eligible.iter().map(|&i| [front[i].objective, loss(front[i])]).collect::<Vec<_>>()))
+            .copied();
+        let pick = |i: Option<usize>| i.and_then(|i| schedules.get(i)).cloned();
         let hv = hypervolume(&self.state.archive.points(), self.state.reference);
-        Ok(RobustResult {
-            measure,
-            front,
-            fastest,
-            knee,
-            most_robust,
+        let result = RobustResult {
+            mode: ResultMode::Robust,
+            robustness: measure,
+            front_size: schedules.len(),
             hypervolume: hv,
             reference: self.state.reference,
+            fastest: pick(fastest),
+            knee: pick(knee),
+            most_robust: pick(most_robust),
+            plan: pick(fastest).map(|s| s.plan),
+            front: schedules.iter().map(|s| s.point.clone()).collect(),
             baseline: self.state.baseline.clone(),
             lower_bound: self.state.lower_bound,
             generations: self.state.generation,
@@ -739,7 +707,9 @@ impl<'l> RobustSolver<'l> {
             elapsed_s: self.elapsed(),
             seed: params.seed,
             stop_reason,
-        })
+        };
+        result.check_finite()?;
+        Ok(result)
     }
 }
 
