@@ -71,8 +71,8 @@ fn the_front_is_sorted_non_empty_and_non_dominated() {
     // reference point (the initial population's worst corner), and the
     // front improves on that corner.
     let minimised: Vec<[f64; 2]> = record.front.iter().map(|&[j, slack]| [j, -slack]).collect();
-    let expected = hypervolume(&minimised, s.state().reference);
-    assert!(expected > 0.0, "front {:?}, reference {:?}", record.front, s.state().reference);
+    let expected = hypervolume(&minimised, s.state().policy.reference);
+    assert!(expected > 0.0, "front {:?}, reference {:?}", record.front, s.state().policy.reference);
     assert!((record.hypervolume - expected).abs() <= 1e-9 * expected, "{} != {expected}", record.hypervolume);
     let r = s.result(weldpath::domain::optimizer::solver::StopReason::Generations).unwrap();
     assert!(!r.front.is_empty());
@@ -125,7 +125,7 @@ fn the_most_robust_schedule_is_more_robust_than_the_fastest() {
 /// Sets the stop flag once the final phase has measured its first batch.
 struct StopAfterFirstFinal<'a>(&'a AtomicBool);
 
-impl weldpath::domain::robust::solver::RobustObserver for StopAfterFirstFinal<'_> {
+impl weldpath::domain::robust::solver::Observer<weldpath::domain::robust::solver::Nsga2> for StopAfterFirstFinal<'_> {
     fn on_generation(&mut self, _: &weldpath::domain::robust::solver::RobustRecord, _: &RobustState) {}
     fn on_final_point(&mut self, _: &RobustState) {
         self.0.store(true, std::sync::atomic::Ordering::SeqCst);

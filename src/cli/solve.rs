@@ -11,9 +11,10 @@ use std::time::{Duration, Instant};
 
 use super::CliError;
 use super::input::{print_json, read_layout, read_plan, write_json};
+use crate::domain::optimizer::engine::Observer;
 use crate::domain::optimizer::params::{Distribution, Objective, ParameterRequest, Robustness, Strategy};
-use crate::domain::optimizer::solver::{GenerationRecord, Observer, Solver, SolverState};
-use crate::domain::robust::solver::{RobustObserver, RobustRecord, RobustSolver, RobustState};
+use crate::domain::optimizer::solver::{Elitism, GenerationRecord, Solver, SolverState};
+use crate::domain::robust::solver::{Nsga2, RobustRecord, RobustSolver, RobustState};
 
 /// Arguments of `weldpath solve`.
 #[derive(Debug, Args)]
@@ -98,7 +99,7 @@ pub fn cancel_on_interrupt() -> Arc<AtomicBool> {
         if handler.swap(true, Ordering::SeqCst) {
             std::process::exit(130);
         }
-        eprintln!("interrupted: stopping after this generation (press Ctrl-C again to quit now)");
+        eprintln!("interrupted: stopping, the generation under way is discarded (press Ctrl-C again to quit now)");
     });
     if let Err(e) = installed {
         tracing::warn!(error = %e, "cannot install the interrupt handler");
@@ -119,7 +120,7 @@ struct Progress {
     error: Option<std::io::Error>,
 }
 
-impl Observer for Progress {
+impl Observer<Elitism> for Progress {
     fn on_generation(&mut self, r: &GenerationRecord, _: &SolverState) {
         if let Some(bar) = &self.bar {
             bar.set_position(r.generation);
@@ -256,7 +257,7 @@ struct RobustProgress {
     last_log: Instant,
 }
 
-impl RobustObserver for RobustProgress {
+impl Observer<Nsga2> for RobustProgress {
     fn on_generation(&mut self, r: &RobustRecord, _: &RobustState) {
         if let Some(bar) = &self.bar {
             bar.set_position(r.generation);

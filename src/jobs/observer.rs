@@ -11,8 +11,9 @@ use super::writer::WriteSender;
 use crate::db::generations::GenerationRow;
 use crate::db::writes::WriteOp;
 use crate::domain::checkpoint::CheckpointRef;
-use crate::domain::optimizer::solver::{GenerationRecord, Observer, SolverState};
-use crate::domain::robust::solver::{RobustObserver, RobustRecord, RobustState};
+use crate::domain::optimizer::engine::Observer;
+use crate::domain::optimizer::solver::{Elitism, GenerationRecord, SolverState};
+use crate::domain::robust::solver::{Nsga2, RobustRecord, RobustState};
 
 /// Most generations of one run that keep their ranked values (and, for
 /// robust jobs, their front).
@@ -95,7 +96,7 @@ impl JobObserver {
     }
 }
 
-impl Observer for JobObserver {
+impl Observer<Elitism> for JobObserver {
     fn on_generation(&mut self, r: &GenerationRecord, state: &SolverState) {
         let ranked = self.keeps(r.generation).then(|| r.ranked.iter().map(|&v| v as f32).collect());
         let row = GenerationRow {
@@ -116,7 +117,7 @@ impl Observer for JobObserver {
     }
 }
 
-impl RobustObserver for JobObserver {
+impl Observer<Nsga2> for JobObserver {
     fn on_generation(&mut self, r: &RobustRecord, state: &RobustState) {
         let keep = self.keeps(r.generation);
         // The row's "best" is the archive's best schedule.

@@ -2,7 +2,7 @@
 //! channel and run the CPU-bound optimizer, never on the async runtime.
 
 use std::panic::AssertUnwindSafe;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::Ordering;
 use std::sync::mpsc::Receiver;
 use std::sync::{Arc, Mutex, PoisonError};
 use std::thread::JoinHandle;
@@ -15,12 +15,13 @@ use super::stats::Stats;
 use super::writer::WriteSender;
 use crate::db::jobs::{ClaimedJob, JobStatus};
 use crate::db::writes::WriteOp;
-use crate::domain::checkpoint::{Checkpoint, CheckpointRef};
+use crate::domain::checkpoint::Checkpoint;
 use crate::domain::layout::{Layout, LayoutLimits};
-use crate::domain::optimizer::params::{Objective, Parameters};
-use crate::domain::optimizer::solver::{Solver, SolverError, StopReason};
-use crate::domain::plan::Plan;
-use crate::domain::robust::solver::RobustSolver;
+use crate::domain::optimizer::engine::{Engine, Observer, Policy, SolverError, StopReason};
+use crate::domain::optimizer::params::Objective;
+use crate::domain::optimizer::solver::Elitism;
+use crate::domain::plan::{Plan, PlanDocument};
+use crate::domain::robust::solver::Nsga2;
 
 /// A claimed job handed to a worker, with the worker slots it holds.
 pub struct Assignment {
@@ -133,96 +134,8 @@ fn run_job(a: &Assignment, ctx: &WorkerContext) -> Result<WriteOp, String> {
         }
     };
     match a.job.parameters.0.objective {
-        Objective::Makespan => drive::<Solver<'_>>(a, ctx, &layout, warm),
-        Objective::Robust => drive::<RobustSolver<'_>>(a, ctx, &layout, warm),
-    }
-}
-
-/// The final figures of a run: the best plan, the stored result document,
-/// and (robust runs) every front schedule.
-type Outcome = (Value, Value, Vec<Value>);
-
-/// What a worker needs of a solver: start it or resume it from its
-/// checkpointed state, run it, and turn its end into what is stored.
-trait JobSolver<'l>: Sized {
-    /// Starts a fresh run.
-    fn start(layout: &'l Layout, params: Parameters, warm: Option<Plan>) -> Result<Self, SolverError>;
-    /// Resumes from a checkpoint, if it holds this solver's state.
-    fn resume(layout: &'l Layout, checkpoint: Checkpoint) -> Option<Result<Self, SolverError>>;
-    /// The current state as a checkpoint.
-    fn current(&self) -> CheckpointRef<'_>;
-    /// (generation limit, generations done, evaluations so far).
-    fn counters(&self) -> (u64, u64, u64);
-    /// Runs until a limit, the stop flag or a cancellation.
-    fn run_observed(&mut self, observer: &mut JobObserver, stop: &AtomicBool) -> Result<StopReason, SolverError>;
-    /// The work after the search, if any (the robust final phase).
-    fn finish(
-        &mut self,
-        _reason: StopReason,
-        _observer: &mut JobObserver,
-        _stop: &AtomicBool,
-    ) -> Result<(), SolverError> {
-        Ok(())
-    }
-    /// The stored outcome after stopping for `reason`.
-    fn outcome(&self, _layout: &Layout, reason: StopReason) -> Result<Outcome, SolverError>;
-}
-
-impl<'l> JobSolver<'l> for Solver<'l> {
-    fn start(layout: &'l Layout, params: Parameters, warm: Option<Plan>) -> Result<Self, SolverError> {
-        Solver::new(layout, params, warm)
-    }
-    fn resume(layout: &'l Layout, checkpoint: Checkpoint) -> Option<Result<Self, SolverError>> {
-        match checkpoint {
-            Checkpoint::Makespan(state) => Some(Solver::resume(layout, state)),
-            Checkpoint::Robust(_) => None,
-        }
-    }
-    fn current(&self) -> CheckpointRef<'_> {
-        CheckpointRef::Makespan(self.state())
-    }
-    fn counters(&self) -> (u64, u64, u64) {
-        let s = self.state();
-        (s.parameters.generations, s.generation, s.evaluations)
-    }
-    fn run_observed(&mut self, observer: &mut JobObserver, stop: &AtomicBool) -> Result<StopReason, SolverError> {
-        self.run(observer, stop)
-    }
-    fn outcome(&self, _layout: &Layout, reason: StopReason) -> Result<Outcome, SolverError> {
-        let result = self.result(reason)?;
-        Ok((result.plan.to_value(), document(&result)?, Vec::new()))
-    }
-}
-
-impl<'l> JobSolver<'l> for RobustSolver<'l> {
-    fn start(layout: &'l Layout, params: Parameters, warm: Option<Plan>) -> Result<Self, SolverError> {
-        RobustSolver::new(layout, params, warm)
-    }
-    fn resume(layout: &'l Layout, checkpoint: Checkpoint) -> Option<Result<Self, SolverError>> {
-        match checkpoint {
-            Checkpoint::Robust(state) => Some(RobustSolver::resume(layout, state)),
-            Checkpoint::Makespan(_) => None,
-        }
-    }
-    fn current(&self) -> CheckpointRef<'_> {
-        CheckpointRef::Robust(self.state())
-    }
-    fn counters(&self) -> (u64, u64, u64) {
-        let s = self.state();
-        (s.parameters.generations, s.generation, s.evaluations)
-    }
-    fn run_observed(&mut self, observer: &mut JobObserver, stop: &AtomicBool) -> Result<StopReason, SolverError> {
-        self.run(observer, stop)
-    }
-    fn finish(&mut self, reason: StopReason, observer: &mut JobObserver, stop: &AtomicBool) -> Result<(), SolverError> {
-        RobustSolver::finish(self, reason, observer, stop)
-    }
-    /// The robust summary is the result; every front point is stored as a schedule.
-    fn outcome(&self, _layout: &Layout, reason: StopReason) -> Result<Outcome, SolverError> {
-        let result = self.result(reason)?;
-        let plan = result.plan.as_ref().map_or(Value::Null, |p| p.to_value());
-        let schedules = self.schedules().iter().map(document).collect::<Result<_, _>>()?;
-        Ok((plan, document(&result)?, schedules))
+        Objective::Makespan => drive::<Elitism>(a, ctx, &layout, warm),
+        Objective::Robust => drive::<Nsga2>(a, ctx, &layout, warm),
     }
 }
 
@@ -231,21 +144,21 @@ fn document<T: serde::Serialize>(x: &T) -> Result<Value, SolverError> {
     serde_json::to_value(x).map_err(|e| SolverError::BadState(format!("cannot write the result: {e}")))
 }
 
-/// The solver of a job: resumed from its checkpoint when that holds a state
+/// The engine of a job: resumed from its checkpoint when that holds a state
 /// of the right kind that fits the layout, started afresh otherwise. A
 /// checkpoint that cannot be used is logged, counted and ignored: it never
 /// fails the job.
-fn open_solver<'l, S: JobSolver<'l>>(
+fn open_engine<'l, P: Policy>(
     a: &Assignment,
     ctx: &WorkerContext,
     layout: &'l Layout,
     warm: impl FnOnce() -> Result<Option<Plan>, String>,
-) -> Result<S, String> {
+) -> Result<Engine<'l, P>, String> {
     if let Some(text) = &a.checkpoint {
         let why = match Checkpoint::from_json(text) {
             Err(e) => format!("it does not parse ({e})"),
-            Ok(checkpoint) => match S::resume(layout, checkpoint) {
-                Some(Ok(solver)) => return Ok(solver),
+            Ok(checkpoint) => match Engine::<P>::from_checkpoint(layout, checkpoint) {
+                Some(Ok(engine)) => return Ok(engine),
                 Some(Err(e)) => e.to_string(),
                 None => "it holds another kind of solver state".to_string(),
             },
@@ -253,37 +166,42 @@ fn open_solver<'l, S: JobSolver<'l>>(
         tracing::warn!(job = %a.job.id, reason = %why, "ignoring the job's checkpoint; the job starts over");
         ctx.stats.checkpoints_discarded.fetch_add(1, Ordering::Relaxed);
     }
-    S::start(layout, a.job.parameters.0.clone(), warm()?).map_err(|e| e.to_string())
+    Engine::new(layout, a.job.parameters.0.clone(), warm()?).map_err(|e| e.to_string())
 }
 
-/// Runs a job's solver from its checkpoint or from scratch; returns the
+/// Runs a job's engine from its checkpoint or from scratch; returns the
 /// final write: the finished job, or a requeue when the pool stops for
 /// shutdown. A cancel or a shutdown takes effect within a generation, or
 /// within a few scenarios of the robust final phase.
-fn drive<'l, S: JobSolver<'l>>(
+fn drive<'l, P: Policy>(
     a: &Assignment,
     ctx: &WorkerContext,
     layout: &'l Layout,
     warm: impl FnOnce() -> Result<Option<Plan>, String>,
-) -> Result<WriteOp, String> {
+) -> Result<WriteOp, String>
+where
+    JobObserver: Observer<P>,
+{
     let job_id = a.job.id.clone();
-    let mut solver: S = open_solver(a, ctx, layout, warm)?;
-    let (limit, generation, evaluations) = solver.counters();
-    let mut observer = JobObserver::new(&job_id, ctx.writes.clone(), ctx.stats.clone(), limit, generation, evaluations);
-    let mut reason = solver.run_observed(&mut observer, &a.control.stop).map_err(|e| e.to_string())?;
-    if reason != StopReason::Cancelled {
-        match solver.finish(reason, &mut observer, &a.control.stop) {
-            Ok(()) => {}
-            Err(SolverError::Interrupted) => reason = StopReason::Cancelled,
-            Err(e) => return Err(e.to_string()),
-        }
-    }
+    let mut engine: Engine<'l, P> = open_engine(a, ctx, layout, warm)?;
+    let s = engine.state();
+    let mut observer = JobObserver::new(
+        &job_id,
+        ctx.writes.clone(),
+        ctx.stats.clone(),
+        s.parameters.generations,
+        s.generation,
+        s.evaluations,
+    );
+    let reason = engine.run_to_end(&mut observer, &a.control.stop).map_err(|e| e.to_string())?;
     if reason == StopReason::Cancelled && !a.control.is_cancelled() {
-        let (_, generation, _) = solver.counters();
-        observer.checkpoint(solver.current(), generation);
+        observer.checkpoint(engine.checkpoint(), engine.state().generation);
         return Ok(WriteOp::Requeue { job_id });
     }
-    let (plan, result, schedules) = solver.outcome(layout, reason).map_err(|e| e.to_string())?;
+    let outcome = engine.outcome(reason).map_err(|e| e.to_string())?;
+    let plan = outcome.best.as_ref().map_or(Value::Null, PlanDocument::to_value);
+    let result = document(&outcome.result).map_err(|e| e.to_string())?;
+    let schedules = outcome.schedules.iter().map(document).collect::<Result<_, _>>().map_err(|e| e.to_string())?;
     let status = if reason == StopReason::Cancelled { JobStatus::Cancelled } else { JobStatus::Succeeded };
     Ok(WriteOp::Finish { job_id, status, result: Some((plan, result)), schedules, error: None })
 }

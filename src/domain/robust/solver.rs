@@ -1,41 +1,32 @@
 //! The two-objective GA: minimum J against maximum robustness, NSGA-II
 //! selection (non-dominated sorting, crowding distance) with an external
 //! archive that keeps every non-dominated schedule found: the paper's Pareto
-//! preservation strategy. It shares operators, seeding and local search with
-//! the single-objective solver, and is deterministic and resumable the same way.
+//! preservation strategy. It runs on the shared [`Engine`] with the [`Nsga2`]
+//! policy, and adds the final phase: Monte Carlo figures for every point of
+//! the final front.
 
-use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
-use std::collections::HashSet;
 use std::sync::atomic::AtomicBool;
-use std::time::Instant;
 
 use super::monte_carlo::{MonteCarloFigures, Perturbation, monte_carlo};
 use super::pareto::{Archive, Point, crowding_distances, hypervolume, non_dominated_fronts};
 pub use super::report::{FrontPoint, FrontSchedule, RobustResult};
 use super::report::{ResultMode, best_index};
 use super::slack::SlackMeter;
+use crate::domain::checkpoint::{Checkpoint, CheckpointRef};
 use crate::domain::interlock::monte_carlo::interlocked_figures;
 use crate::domain::interlock::{DependencyGraph, Executor, InterlockError};
 use crate::domain::layout::{Layout, WeldIndex};
-use crate::domain::naive::naive_plan;
-use crate::domain::optimizer::bound::lower_bound;
-use crate::domain::optimizer::local_search::LocalSearch;
-use crate::domain::optimizer::operators::{GaRng, shared_welds};
+use crate::domain::optimizer::engine::{Context, Engine, EngineState, Genome, Outcome, Policy};
+pub use crate::domain::optimizer::engine::{NoObserver as NoRobustObserver, Observer};
+use crate::domain::optimizer::operators::GaRng;
 use crate::domain::optimizer::params::{Parameters, Robustness};
-use crate::domain::optimizer::proxy::Proxy;
-use crate::domain::optimizer::solver::{
-    Baseline, BaselineSource, Genome, LS_PASSES, Progress, SolverError, StopReason, breed, initial_plans,
-    limit_reached, stream, thread_pool,
-};
+use crate::domain::optimizer::solver::{SolverError, StopReason};
 use crate::domain::plan::Plan;
 use crate::domain::simulator::Simulator;
-use std::sync::atomic::Ordering;
 
 /// Version of the serialised state: 2 added the final phase.
 pub const ROBUST_STATE_VERSION: u32 = 2;
-/// A stop flag that is never set, for work that cannot be interrupted.
-static NEVER: AtomicBool = AtomicBool::new(false);
 /// First scenario number of the final front's Monte Carlo evaluation, apart
 /// from the search's scenarios so the final figures are not fitted to them.
 const FINAL_SCENARIOS: u64 = 1 << 40;
@@ -79,45 +70,34 @@ impl RobustMember {
     }
 }
 
-/// The complete, serialisable state of a robust run.
+/// NSGA-II with an external archive of every non-dominated schedule found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Nsga2;
+
+/// What NSGA-II keeps besides the population.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct RobustState {
-    /// [`ROBUST_STATE_VERSION`] of the writer.
-    pub version: u32,
-    /// The run's parameters.
-    pub parameters: Parameters,
-    /// Generations completed.
-    pub generation: u64,
-    /// The population, by front then crowding distance.
-    pub population: Vec<RobustMember>,
-    /// The generator of tie-breaking choices.
-    pub rng: GaRng,
+pub struct Nsga2State {
     /// Every non-dominated schedule found.
     pub archive: Archive<RobustMember>,
     /// The hypervolume reference point, fixed at generation 0.
     pub reference: Point,
     /// The archive's hypervolume.
     pub hypervolume: f64,
-    /// Generations since the hypervolume last grew.
-    pub stagnation: u64,
-    /// Simulations so far (a Monte Carlo scenario counts as one).
-    pub evaluations: u64,
-    /// Wall time so far, s.
-    pub elapsed_s: f64,
-    /// The baseline's figures.
-    pub baseline: Baseline,
-    /// The makespan lower bound.
-    pub lower_bound: f64,
     /// Once the search has ended: the final front's Monte Carlo phase so far.
     #[serde(default)]
     pub finals: Option<FinalPhase>,
 }
 
+/// The complete, serialisable state of a robust run.
+pub type RobustState = EngineState<Nsga2>;
+/// A robust run on one layout.
+pub type RobustSolver<'l> = Engine<'l, Nsga2>;
+
 impl RobustState {
     /// The archive's best schedule (see [`best_index`]): the fastest
     /// deadlock-free one, or the lowest-J one when none is deadlock-free.
     pub fn best(&self) -> Option<&RobustMember> {
-        let items = || self.archive.entries.iter().map(|e| &e.item);
+        let items = || self.policy.archive.entries.iter().map(|e| &e.item);
         best_index(items().map(|m| (m.makespan, m.deadlocks, m.objective))).and_then(|i| items().nth(i))
     }
 }
@@ -156,26 +136,10 @@ pub struct RobustRecord {
     pub worst_objective: f64,
 }
 
-/// Receives each generation's record.
-pub trait RobustObserver {
-    /// Called after every generation, and once for the initial population.
-    fn on_generation(&mut self, record: &RobustRecord, state: &RobustState);
-    /// Called after each point of the final phase got its figures.
-    fn on_final_point(&mut self, _state: &RobustState) {}
-}
-
-/// Ignores everything.
-pub struct NoRobustObserver;
-
-impl RobustObserver for NoRobustObserver {
-    fn on_generation(&mut self, _: &RobustRecord, _: &RobustState) {}
-}
-
 /// Per-thread working memory.
-struct Workspace<'a> {
+pub struct Workspace<'a> {
     sim: Simulator<'a>,
     slack: SlackMeter<'a>,
-    ls: LocalSearch<'a>,
     executor: Executor,
 }
 
@@ -187,42 +151,44 @@ fn interlock_error(e: InterlockError) -> SolverError {
     }
 }
 
-/// Shared read-only inputs of a generation.
-struct Context<'a> {
-    layout: &'a Layout,
-    proxy: &'a Proxy,
-    shared: &'a [WeldIndex],
-    params: &'a Parameters,
-    /// Set to interrupt the work.
-    stop: &'a AtomicBool,
+fn perturbation(params: &Parameters) -> Perturbation {
+    Perturbation { distribution: params.robust.distribution, amount: params.robust.perturbation }
 }
 
-impl Context<'_> {
-    fn workspace(&self) -> Workspace<'_> {
+/// Offers a schedule to the archive.
+fn offer(state: &mut Nsga2State, measure: Robustness, m: RobustMember) {
+    let point = m.point(measure);
+    state.archive.offer(point, m, |a, b| a.sequences == b.sequences);
+}
+
+impl Policy for Nsga2 {
+    const VERSION: u32 = ROBUST_STATE_VERSION;
+    const THREAD_NAME: &'static str = "weldpath-robust";
+    type Member = RobustMember;
+    type State = Nsga2State;
+    type Record = RobustRecord;
+    type Workspace<'a> = Workspace<'a>;
+
+    fn workspace<'a>(ctx: &Context<'a>) -> Workspace<'a> {
         Workspace {
-            sim: Simulator::new(self.layout, self.params.lambda),
-            slack: SlackMeter::new(self.layout),
-            ls: LocalSearch::new(self.layout, self.proxy),
+            sim: Simulator::new(ctx.layout, ctx.params.lambda),
+            slack: SlackMeter::new(ctx.layout),
             executor: Executor::new(),
         }
     }
 
-    fn perturbation(&self) -> Perturbation {
-        Perturbation { distribution: self.params.robust.distribution, amount: self.params.robust.perturbation }
-    }
-
     /// Evaluates both objectives; returns the member and the simulations used.
-    fn member(&self, ws: &mut Workspace<'_>, plan: Plan) -> Result<(RobustMember, u64), SolverError> {
-        let lambda = self.params.lambda;
-        let (out, robustness, used) = match self.params.robust.robustness {
+    fn evaluate(ctx: &Context<'_>, ws: &mut Workspace<'_>, plan: Plan) -> Result<(RobustMember, u64), SolverError> {
+        let lambda = ctx.params.lambda;
+        let (out, robustness, used) = match ctx.params.robust.robustness {
             Robustness::Slack => {
                 let (out, slack) = ws.slack.measure(&mut ws.sim, &plan)?;
                 (out, slack, 1)
             }
             Robustness::MonteCarlo => {
-                let samples = self.params.robust.mc_samples;
+                let samples = ctx.params.robust.mc_samples;
                 let (out, f) =
-                    monte_carlo(&mut ws.sim, &plan, self.perturbation(), self.params.seed, 0, samples, self.stop)?;
+                    monte_carlo(&mut ws.sim, &plan, perturbation(ctx.params), ctx.params.seed, 0, samples, ctx.stop)?;
                 (out, f.objective(lambda), samples as u64 + 1)
             }
             Robustness::Interlocked => {
@@ -232,12 +198,12 @@ impl Context<'_> {
                     (out, out.objective + lambda, 1)
                 } else {
                     let graph = DependencyGraph::build(&mut ws.sim, &plan).map_err(interlock_error)?;
-                    let samples = self.params.robust.mc_samples;
+                    let samples = ctx.params.robust.mc_samples;
                     let f = interlocked_figures(
                         &mut ws.executor,
                         &graph,
-                        self.perturbation(),
-                        self.params.seed,
+                        perturbation(ctx.params),
+                        ctx.params.seed,
                         0,
                         samples,
                         &mut |_, _| {},
@@ -256,43 +222,115 @@ impl Context<'_> {
         Ok((m, used))
     }
 
-    fn offspring(
-        &self,
-        ws: &mut Workspace<'_>,
-        parents: &[RobustMember],
-        g: u64,
-        i: u64,
-    ) -> Result<(Vec<RobustMember>, u64), SolverError> {
-        use rand::RngExt;
-        if self.stop.load(Ordering::Relaxed) {
-            return Err(SolverError::Interrupted);
-        }
-        let mut rng = stream(self.params.seed, g, i);
-        let child = breed(self.layout, self.proxy, self.shared, parents, &mut rng);
-        let improve = self.params.memetic() && rng.random_bool(LS_RATE);
-        let mut improved = improve.then(|| child.clone());
-        let (first, mut used) = self.member(ws, child)?;
-        let mut out = vec![first];
-        if let Some(mut p) = improved.take()
-            && ws.ls.improve(&mut p, LS_PASSES)
-        {
-            let (second, more) = self.member(ws, p)?;
-            used += more;
-            out.push(second);
-        }
-        Ok((out, used))
+    fn local_search_rate(_: &Layout) -> f64 {
+        LS_RATE
     }
-}
 
-/// A robust run on one layout.
-pub struct RobustSolver<'l> {
-    layout: &'l Layout,
-    proxy: Proxy,
-    shared: Vec<WeldIndex>,
-    state: RobustState,
-    pool: Option<rayon::ThreadPool>,
-    started: Instant,
-    elapsed_before: f64,
+    /// Both go to the pool and the archive: a slower schedule may be the more robust.
+    fn keep(original: RobustMember, improved: RobustMember, out: &mut Vec<RobustMember>) {
+        out.push(original);
+        out.push(improved);
+    }
+
+    fn start(params: &Parameters, members: Vec<RobustMember>) -> (Nsga2State, Vec<RobustMember>) {
+        let measure = params.robust.robustness;
+        let points: Vec<Point> = members.iter().map(|m| m.point(measure)).collect();
+        let reference = [
+            points.iter().map(|p| p[0]).fold(f64::NEG_INFINITY, f64::max),
+            points.iter().map(|p| p[1]).fold(f64::NEG_INFINITY, f64::max),
+        ];
+        let mut state =
+            Nsga2State { archive: Archive::new(params.robust.archive_size), reference, hypervolume: 0.0, finals: None };
+        for m in &members {
+            offer(&mut state, measure, m.clone());
+        }
+        let population = nsga_select(members, params.population, measure);
+        state.hypervolume = hypervolume(&state.archive.points(), state.reference);
+        (state, population)
+    }
+
+    fn absorb(state: &mut Nsga2State, params: &Parameters, pool: &mut Vec<RobustMember>, offspring: usize) {
+        for m in &pool[offspring..] {
+            offer(state, params.robust.robustness, m.clone());
+        }
+    }
+
+    fn select(
+        _: &mut Nsga2State,
+        params: &Parameters,
+        unique: Vec<RobustMember>,
+        n: usize,
+        _: &mut GaRng,
+    ) -> Vec<RobustMember> {
+        nsga_select(unique, n, params.robust.robustness)
+    }
+
+    /// Improvement is growth of the archive's hypervolume.
+    fn settle(state: &mut Nsga2State, _: &mut [RobustMember]) -> bool {
+        let hv = hypervolume(&state.archive.points(), state.reference);
+        let grew = hv > state.hypervolume * (1.0 + 1e-12) + 1e-12;
+        state.hypervolume = hv;
+        grew
+    }
+
+    fn best_objective(state: &RobustState) -> f64 {
+        state.policy.archive.entries.iter().map(|e| e.item.objective).fold(f64::INFINITY, f64::min)
+    }
+
+    fn record(state: &RobustState) -> RobustRecord {
+        let archive = &state.policy.archive;
+        let front: Vec<[f64; 2]> = archive.entries.iter().map(|e| [e.item.objective, e.item.robustness]).collect();
+        let best_makespan =
+            archive.entries.iter().filter(|e| e.item.deadlocks == 0).map(|e| e.item.makespan).reduce(f64::min);
+        let js: Vec<f64> = state.population.iter().map(|m| m.objective).collect();
+        RobustRecord {
+            generation: state.generation,
+            elapsed_s: state.elapsed_s,
+            evaluations: state.evaluations,
+            front,
+            hypervolume: state.policy.hypervolume,
+            best_makespan,
+            best_objective: Self::best_objective(state),
+            mean_objective: js.iter().sum::<f64>() / js.len().max(1) as f64,
+            worst_objective: js.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        }
+    }
+
+    fn kept(state: &Nsga2State) -> Vec<&RobustMember> {
+        state.archive.entries.iter().map(|e| &e.item).collect()
+    }
+
+    fn ended(state: &Nsga2State) -> Option<StopReason> {
+        state.finals.as_ref().map(|f| f.stop_reason)
+    }
+
+    fn finish(
+        engine: &mut RobustSolver<'_>,
+        reason: StopReason,
+        observer: &mut dyn Observer<Nsga2>,
+        stop: &AtomicBool,
+    ) -> Result<(), SolverError> {
+        engine.finish(reason, observer, stop)
+    }
+
+    type Result = RobustResult;
+
+    /// Every front point is stored as a schedule; the best plan is the `fastest`'s.
+    fn outcome(engine: &RobustSolver<'_>, reason: StopReason) -> Result<Outcome<RobustResult>, SolverError> {
+        let result = engine.result(reason)?;
+        Ok(Outcome { best: result.plan.clone(), schedules: engine.schedules(), result })
+    }
+
+    fn checkpoint(state: &RobustState) -> CheckpointRef<'_> {
+        CheckpointRef::Robust(state)
+    }
+
+    fn from_checkpoint(checkpoint: Checkpoint) -> Option<RobustState> {
+        match checkpoint {
+            Checkpoint::Robust(state) => Some(state),
+            Checkpoint::Makespan(_) => None,
+        }
+    }
 }
 
 /// NSGA-II survivor selection: fills `n` from fronts, the last by crowding
@@ -319,266 +357,17 @@ fn nsga_select(pool: Vec<RobustMember>, n: usize, measure: Robustness) -> Vec<Ro
     chosen.into_iter().filter_map(|i| slots[i].take()).collect()
 }
 
-impl<'l> RobustSolver<'l> {
-    /// Starts a robust run.
-    pub fn new(
-        layout: &'l Layout,
-        params: Parameters,
-        warm_start: Option<Plan>,
-    ) -> Result<RobustSolver<'l>, SolverError> {
-        let started = Instant::now();
-        if let Some(p) = &warm_start {
-            p.validate(layout).map_err(|e| SolverError::InvalidPlan(e.to_string()))?;
-        }
-        let proxy = Proxy::new(layout);
-        let shared = shared_welds(layout);
-        let mut master = GaRng::seed_from_u64(params.seed);
-        let plans = initial_plans(layout, &proxy, &params, warm_start.as_ref(), &mut master);
-        let (source, base_plan) = match &warm_start {
-            Some(p) => (BaselineSource::WarmStart, p.clone()),
-            None => (BaselineSource::Naive, naive_plan(layout)),
-        };
-        let base = Simulator::new(layout, params.lambda).evaluate(&base_plan)?;
-        let lb = lower_bound(layout, &proxy);
-        let capacity = params.robust.archive_size;
-        let mut solver = RobustSolver {
-            layout,
-            proxy,
-            shared,
-            pool: thread_pool(params.threads, "weldpath-robust")?,
-            state: RobustState {
-                version: ROBUST_STATE_VERSION,
-                parameters: params,
-                generation: 0,
-                population: Vec::new(),
-                rng: master,
-                archive: Archive::new(capacity),
-                reference: [0.0, 0.0],
-                hypervolume: 0.0,
-                stagnation: 0,
-                evaluations: 1,
-                elapsed_s: 0.0,
-                baseline: Baseline {
-                    source,
-                    objective: base.objective,
-                    makespan: base.makespan,
-                    deadlocks: base.deadlocks,
-                },
-                lower_bound: lb,
-                finals: None,
-            },
-            started,
-            elapsed_before: 0.0,
-        };
-        let (members, used) = solver.evaluate_all(plans)?;
-        solver.state.evaluations += used;
-        let measure = solver.state.parameters.robust.robustness;
-        let points: Vec<Point> = members.iter().map(|m| m.point(measure)).collect();
-        solver.state.reference = [
-            points.iter().map(|p| p[0]).fold(f64::NEG_INFINITY, f64::max),
-            points.iter().map(|p| p[1]).fold(f64::NEG_INFINITY, f64::max),
-        ];
-        for m in &members {
-            solver.offer(m.clone());
-        }
-        let n = solver.state.parameters.population;
-        solver.state.population = nsga_select(members, n, measure);
-        solver.state.hypervolume = hypervolume(&solver.state.archive.points(), solver.state.reference);
-        solver.state.elapsed_s = solver.elapsed();
-        Ok(solver)
-    }
-
-    /// Resumes from a serialised state.
-    pub fn resume(layout: &'l Layout, state: RobustState) -> Result<RobustSolver<'l>, SolverError> {
-        if state.version != ROBUST_STATE_VERSION {
-            return Err(SolverError::BadState(format!(
-                "state version {} is not {ROBUST_STATE_VERSION}",
-                state.version
-            )));
-        }
-        for m in state.population.iter().chain(state.archive.entries.iter().map(|e| &e.item)) {
-            m.plan().validate(layout).map_err(|e| SolverError::InvalidPlan(e.to_string()))?;
-        }
-        Ok(RobustSolver {
-            layout,
-            proxy: Proxy::new(layout),
-            shared: shared_welds(layout),
-            pool: thread_pool(state.parameters.threads, "weldpath-robust")?,
-            started: Instant::now(),
-            elapsed_before: state.elapsed_s,
-            state,
-        })
-    }
-
-    /// The current state.
-    pub fn state(&self) -> &RobustState {
-        &self.state
-    }
-
-    /// Wall time since the run first started, s.
-    pub fn elapsed(&self) -> f64 {
-        self.elapsed_before + self.started.elapsed().as_secs_f64()
-    }
-
-    fn context<'s>(&'s self, stop: &'s AtomicBool) -> Context<'s> {
-        Context { layout: self.layout, proxy: &self.proxy, shared: &self.shared, params: &self.state.parameters, stop }
-    }
-
-    fn offer(&mut self, m: RobustMember) {
-        let point = m.point(self.state.parameters.robust.robustness);
-        self.state.archive.offer(point, m, |a, b| a.sequences == b.sequences);
-    }
-
-    fn evaluate_all(&self, plans: Vec<Plan>) -> Result<(Vec<RobustMember>, u64), SolverError> {
-        let ctx = self.context(&NEVER);
-        let out: Result<Vec<(RobustMember, u64)>, SolverError> = match &self.pool {
-            Some(pool) => pool.install(|| {
-                use rayon::prelude::*;
-                plans.into_par_iter().map_init(|| ctx.workspace(), |ws, p| ctx.member(ws, p)).collect()
-            }),
-            None => {
-                let mut ws = ctx.workspace();
-                plans.into_iter().map(|p| ctx.member(&mut ws, p)).collect()
-            }
-        };
-        let out = out?;
-        let used = out.iter().map(|(_, u)| u).sum();
-        Ok((out.into_iter().map(|(m, _)| m).collect(), used))
-    }
-
-    /// The record of the current generation.
-    pub fn record(&self) -> RobustRecord {
-        let front: Vec<[f64; 2]> =
-            self.state.archive.entries.iter().map(|e| [e.item.objective, e.item.robustness]).collect();
-        let best_makespan = self
-            .state
-            .archive
-            .entries
-            .iter()
-            .filter(|e| e.item.deadlocks == 0)
-            .map(|e| e.item.makespan)
-            .reduce(f64::min);
-        let js: Vec<f64> = self.state.population.iter().map(|m| m.objective).collect();
-        RobustRecord {
-            generation: self.state.generation,
-            elapsed_s: self.state.elapsed_s,
-            evaluations: self.state.evaluations,
-            front,
-            hypervolume: self.state.hypervolume,
-            best_makespan,
-            best_objective: self.state.archive.entries.iter().map(|e| e.item.objective).fold(f64::INFINITY, f64::min),
-            mean_objective: js.iter().sum::<f64>() / js.len().max(1) as f64,
-            worst_objective: js.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-        }
-    }
-
-    /// Runs one generation.
-    pub fn step(&mut self) -> Result<RobustRecord, SolverError> {
-        self.step_until(&NEVER)
-    }
-
-    /// Runs one generation, unless `stop` is set before it ends: then the
-    /// generation is discarded, the state stays as it was, and the answer is
-    /// [`SolverError::Interrupted`].
-    pub fn step_until(&mut self, stop: &AtomicBool) -> Result<RobustRecord, SolverError> {
-        let g = self.state.generation + 1;
-        let n = self.state.parameters.population;
-        let children: Vec<(Vec<RobustMember>, u64)> = {
-            let ctx = self.context(stop);
-            let parents = &self.state.population;
-            let r: Result<Vec<_>, SolverError> = match &self.pool {
-                Some(pool) => pool.install(|| {
-                    use rayon::prelude::*;
-                    (0..n as u64)
-                        .into_par_iter()
-                        .map_init(|| ctx.workspace(), |ws, i| ctx.offspring(ws, parents, g, i))
-                        .collect()
-                }),
-                None => {
-                    let mut ws = ctx.workspace();
-                    (0..n as u64).map(|i| ctx.offspring(&mut ws, parents, g, i)).collect()
-                }
-            };
-            r?
-        };
-        let mut pool: Vec<RobustMember> = std::mem::take(&mut self.state.population);
-        for (members, used) in children {
-            self.state.evaluations += used;
-            for m in members {
-                self.offer(m.clone());
-                pool.push(m);
-            }
-        }
-        let mut seen: HashSet<Vec<Vec<WeldIndex>>> = HashSet::with_capacity(pool.len());
-        let (mut unique, mut duplicates): (Vec<RobustMember>, Vec<RobustMember>) = (Vec::new(), Vec::new());
-        for m in pool {
-            if seen.insert(m.sequences.clone()) { unique.push(m) } else { duplicates.push(m) }
-        }
-        let measure = self.state.parameters.robust.robustness;
-        let mut next = nsga_select(unique, n, measure);
-        let mut fill = duplicates.into_iter();
-        while next.len() < n {
-            match fill.next() {
-                Some(m) => next.push(m),
-                None => next.push(next[0].clone()),
-            }
-        }
-        self.state.population = next;
-        let hv = hypervolume(&self.state.archive.points(), self.state.reference);
-        if hv > self.state.hypervolume * (1.0 + 1e-12) + 1e-12 {
-            self.state.stagnation = 0;
-        } else {
-            self.state.stagnation += 1;
-        }
-        self.state.hypervolume = hv;
-        self.state.generation = g;
-        self.state.elapsed_s = self.elapsed();
-        Ok(self.record())
-    }
-
-    /// Why the run should stop now, if it should.
-    pub fn stop_reason(&self, cancel: &AtomicBool) -> Option<StopReason> {
-        let progress = Progress {
-            generation: self.state.generation,
-            elapsed_s: self.elapsed(),
-            stagnation: self.state.stagnation,
-            best_objective: self.record().best_objective,
-        };
-        limit_reached(&self.state.parameters, &progress, cancel)
-    }
-
-    /// Runs the search until a limit is reached or `cancel` is set; a
-    /// generation under way when `cancel` is set is discarded. A run resumed
-    /// in its final phase answers at once with the search's stop reason.
-    pub fn run(&mut self, observer: &mut dyn RobustObserver, cancel: &AtomicBool) -> Result<StopReason, SolverError> {
-        if let Some(finals) = &self.state.finals {
-            return Ok(finals.stop_reason);
-        }
-        if self.state.generation == 0 {
-            observer.on_generation(&self.record(), &self.state);
-        }
-        loop {
-            if let Some(reason) = self.stop_reason(cancel) {
-                return Ok(reason);
-            }
-            match self.step_until(cancel) {
-                Ok(record) => observer.on_generation(&record, &self.state),
-                Err(SolverError::Interrupted) => return Ok(StopReason::Cancelled),
-                Err(e) => return Err(e),
-            }
-        }
-    }
-
+impl RobustSolver<'_> {
     /// The archive's schedules in front order: by makespan, then J.
     fn front_members(&self) -> Vec<&RobustMember> {
-        let mut entries: Vec<&RobustMember> = self.state.archive.entries.iter().map(|e| &e.item).collect();
+        let mut entries: Vec<&RobustMember> = self.state.policy.archive.entries.iter().map(|e| &e.item).collect();
         entries.sort_by(|a, b| a.makespan.total_cmp(&b.makespan).then(a.objective.total_cmp(&b.objective)));
         entries
     }
 
     /// Whether the final phase has evaluated every point.
     pub fn is_finished(&self) -> bool {
-        self.state.finals.as_ref().is_some_and(|f| f.figures.len() == self.state.archive.entries.len())
+        self.state.policy.finals.as_ref().is_some_and(|f| f.figures.len() == self.state.policy.archive.entries.len())
     }
 
     /// The final phase, after the search stopped for `search_stop`: gives
@@ -589,13 +378,13 @@ impl<'l> RobustSolver<'l> {
     pub fn finish(
         &mut self,
         search_stop: StopReason,
-        observer: &mut dyn RobustObserver,
+        observer: &mut dyn Observer<Nsga2>,
         stop: &AtomicBool,
     ) -> Result<(), SolverError> {
-        self.state.finals.get_or_insert_with(|| FinalPhase { stop_reason: search_stop, figures: Vec::new() });
+        self.state.policy.finals.get_or_insert_with(|| FinalPhase { stop_reason: search_stop, figures: Vec::new() });
         let batch = self.pool.as_ref().map_or(1, |p| p.current_num_threads()).max(1);
         while !self.is_finished() {
-            let done = self.state.finals.as_ref().map_or(0, |f| f.figures.len());
+            let done = self.state.policy.finals.as_ref().map_or(0, |f| f.figures.len());
             let plans: Vec<Plan> = self.front_members().iter().skip(done).take(batch).map(|m| m.plan()).collect();
             let params = &self.state.parameters;
             let perturbation =
@@ -616,7 +405,7 @@ impl<'l> RobustSolver<'l> {
             };
             let figures = figures?;
             self.state.evaluations += (figures.len() * (samples + 1)) as u64;
-            if let Some(f) = self.state.finals.as_mut() {
+            if let Some(f) = self.state.policy.finals.as_mut() {
                 f.figures.extend(figures);
             }
             self.state.elapsed_s = self.elapsed();
@@ -630,24 +419,17 @@ impl<'l> RobustSolver<'l> {
     /// far and stops for [`StopReason::Cancelled`].
     pub fn complete(
         &mut self,
-        observer: &mut dyn RobustObserver,
+        observer: &mut dyn Observer<Nsga2>,
         cancel: &AtomicBool,
     ) -> Result<RobustResult, SolverError> {
-        let mut reason = self.run(observer, cancel)?;
-        if reason != StopReason::Cancelled {
-            match self.finish(reason, observer, cancel) {
-                Ok(()) => {}
-                Err(SolverError::Interrupted) => reason = StopReason::Cancelled,
-                Err(e) => return Err(e),
-            }
-        }
+        let reason = self.run_to_end(observer, cancel)?;
         self.result(reason)
     }
 
     /// The final front with its plans and the Monte Carlo figures the final
     /// phase has measured so far, in front order: the stored schedules.
     pub fn schedules(&self) -> Vec<FrontSchedule> {
-        let measured: &[MonteCarloFigures] = self.state.finals.as_ref().map_or(&[], |f| &f.figures);
+        let measured: &[MonteCarloFigures] = self.state.policy.finals.as_ref().map_or(&[], |f| &f.figures);
         self.front_members()
             .into_iter()
             .enumerate()
@@ -688,13 +470,13 @@ impl<'l> RobustSolver<'l> {
             .get(knee_point(&eligible.iter().map(|&i| [front[i].objective, loss(front[i])]).collect::<Vec<_>>()))
             .copied();
         let pick = |i: Option<usize>| i.and_then(|i| schedules.get(i)).cloned();
-        let hv = hypervolume(&self.state.archive.points(), self.state.reference);
+        let hv = hypervolume(&self.state.policy.archive.points(), self.state.policy.reference);
         let result = RobustResult {
             mode: ResultMode::Robust,
             robustness: measure,
             front_size: schedules.len(),
             hypervolume: hv,
-            reference: self.state.reference,
+            reference: self.state.policy.reference,
             fastest: pick(fastest),
             knee: pick(knee),
             most_robust: pick(most_robust),

@@ -1,0 +1,803 @@
+//! The resumable generational engine both optimizers run on. It owns what
+//! they share: the state between generations, heuristic seeding, breeding,
+//! memetic local search, evaluation on a thread pool, de-duplication of
+//! survivors, the stop rules and the observer. A [`Policy`] supplies the rest:
+//! how an individual is evaluated and which individuals survive (ranked
+//! elitism for makespan, NSGA-II with an archive for robust runs).
+//!
+//! Every random choice of generation `g` for offspring `i` draws from a stream
+//! derived from (seed, g, i), and survivor selection draws from one master
+//! generator that is part of the state. Offspring are computed independently
+//! and collected in order, so a generation-bounded run gives the same result
+//! whatever the number of threads, and a run resumed from its serialised
+//! [`EngineState`] continues exactly as if it had never stopped.
+
+use rand::{RngExt, SeedableRng};
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+use std::collections::HashSet;
+use std::fmt::Debug;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use super::bound::lower_bound;
+use super::local_search::LocalSearch;
+use super::operators::{GaRng, mutate, order_crossover, random_plan, shared_welds};
+use super::params::{Parameters, Strategy};
+use super::proxy::Proxy;
+use super::seeding::{greedy_balance, regret_insertion};
+use crate::domain::checkpoint::{Checkpoint, CheckpointRef};
+use crate::domain::layout::{Layout, WeldIndex};
+use crate::domain::naive::naive_plan;
+use crate::domain::plan::{Plan, PlanDocument};
+use crate::domain::robust::report::FrontSchedule;
+use crate::domain::simulator::{SimulationError, Simulator};
+
+/// Probability that an offspring comes from crossover rather than a copy.
+const CROSSOVER_RATE: f64 = 0.9;
+/// Probability of a mutation after crossover (a copy is always mutated).
+const MUTATION_RATE: f64 = 0.4;
+/// Selection pressure of linear ranking, in (1, 2].
+const RANK_PRESSURE: f64 = 1.8;
+/// Local-search passes per offspring.
+pub(crate) const LS_PASSES: usize = 25;
+/// Share of the initial population made of jittered heuristic seeds.
+const SEED_SHARE: f64 = 0.25;
+/// A stop flag that is never set, for work that cannot be interrupted.
+pub(crate) static NEVER: AtomicBool = AtomicBool::new(false);
+
+/// Where the baseline came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+#[serde(rename_all = "snake_case")]
+pub enum BaselineSource {
+    /// The naive plan.
+    Naive,
+    /// The warm-start plan given by the user.
+    WarmStart,
+}
+
+/// The plan every result is compared with.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct Baseline {
+    /// Where it came from.
+    pub source: BaselineSource,
+    /// Its J.
+    #[serde(serialize_with = "crate::domain::finite::number")]
+    pub objective: f64,
+    /// Its makespan, s.
+    #[serde(serialize_with = "crate::domain::finite::number")]
+    pub makespan: f64,
+    /// Its deadlocks.
+    pub deadlocks: u32,
+}
+
+/// Why a run stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+#[serde(rename_all = "snake_case")]
+pub enum StopReason {
+    /// The generation limit was reached.
+    Generations,
+    /// The wall-time limit was reached.
+    TimeLimit,
+    /// The best had not improved for `stagnation_generations`.
+    Stagnation,
+    /// The target objective was reached.
+    Target,
+    /// The run was cancelled.
+    Cancelled,
+}
+
+impl StopReason {
+    /// The name used in JSON.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            StopReason::Generations => "generations",
+            StopReason::TimeLimit => "time_limit",
+            StopReason::Stagnation => "stagnation",
+            StopReason::Target => "target",
+            StopReason::Cancelled => "cancelled",
+        }
+    }
+}
+
+/// Why a run could not start or resume.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SolverError {
+    /// The warm-start plan or a checkpointed plan does not fit the layout.
+    #[error("plan does not fit the layout: {0}")]
+    InvalidPlan(String),
+    /// The checkpoint was written by another state version or is inconsistent.
+    #[error("cannot resume: {0}")]
+    BadState(String),
+    /// The simulator failed.
+    #[error(transparent)]
+    Simulation(#[from] SimulationError),
+    /// The thread pool could not be built.
+    #[error("cannot start {0} threads")]
+    Threads(usize),
+    /// The stop flag was set during a generation or the final phase; the
+    /// unfinished work was discarded and the state is as before it.
+    #[error("interrupted by a cancel or a shutdown")]
+    Interrupted,
+    /// A result figure is not a finite number.
+    #[error("the result cannot be reported: {0}")]
+    NonFinite(#[from] crate::domain::finite::NonFinite),
+}
+
+impl From<crate::domain::robust::monte_carlo::MonteCarloError> for SolverError {
+    fn from(e: crate::domain::robust::monte_carlo::MonteCarloError) -> SolverError {
+        use crate::domain::robust::monte_carlo::MonteCarloError;
+        match e {
+            MonteCarloError::Simulation(e) => SolverError::Simulation(e),
+            MonteCarloError::Interrupted => SolverError::Interrupted,
+        }
+    }
+}
+
+/// Anything that carries one weld sequence per robot.
+pub trait Genome {
+    /// The sequences.
+    fn sequences(&self) -> &[Vec<WeldIndex>];
+}
+
+/// What an engine's policy reads while evaluating, shared read-only by every thread.
+pub struct Context<'a> {
+    /// The layout.
+    pub layout: &'a Layout,
+    /// The interference-free proxy.
+    pub proxy: &'a Proxy,
+    /// The run's parameters.
+    pub params: &'a Parameters,
+    /// Set to interrupt the work.
+    pub stop: &'a AtomicBool,
+}
+
+/// The population policy of an engine: how an individual is evaluated, what
+/// state besides the population it keeps, and which individuals survive.
+pub trait Policy: Sized {
+    /// [`EngineState::version`] of this policy's state; bumped when its shape changes.
+    const VERSION: u32;
+    /// The name of the evaluation threads.
+    const THREAD_NAME: &'static str;
+    /// One evaluated individual.
+    type Member: Genome + Clone + PartialEq + Debug + Send + Sync + Serialize + DeserializeOwned;
+    /// The policy's own part of the state.
+    type State: Clone + PartialEq + Debug + Send + Sync + Serialize + DeserializeOwned;
+    /// The record of one generation.
+    type Record;
+    /// Per-thread working memory of evaluation.
+    type Workspace<'a>;
+
+    /// The working memory of one thread.
+    fn workspace<'a>(ctx: &Context<'a>) -> Self::Workspace<'a>;
+    /// Evaluates a plan; returns the individual and the simulations used.
+    fn evaluate(
+        ctx: &Context<'_>,
+        ws: &mut Self::Workspace<'_>,
+        plan: Plan,
+    ) -> Result<(Self::Member, u64), SolverError>;
+    /// Probability of local search on an offspring.
+    fn local_search_rate(layout: &Layout) -> f64;
+    /// What an offspring and its local-search improvement add to the pool.
+    fn keep(original: Self::Member, improved: Self::Member, out: &mut Vec<Self::Member>);
+    /// The policy state and the ordered population from the evaluated initial individuals.
+    fn start(params: &Parameters, members: Vec<Self::Member>) -> (Self::State, Vec<Self::Member>);
+    /// Takes in a generation's pool, parents first, offspring from `offspring`,
+    /// before de-duplication (which keeps each plan's first occurrence).
+    fn absorb(state: &mut Self::State, params: &Parameters, pool: &mut Vec<Self::Member>, offspring: usize);
+    /// Chooses at most `n` survivors from the de-duplicated pool, in parent-selection order.
+    fn select(
+        state: &mut Self::State,
+        params: &Parameters,
+        unique: Vec<Self::Member>,
+        n: usize,
+        rng: &mut GaRng,
+    ) -> Vec<Self::Member>;
+    /// Takes in the new population; whether the search improved (else it stagnates).
+    fn settle(state: &mut Self::State, population: &mut [Self::Member]) -> bool;
+    /// The best objective so far, for the target rule.
+    fn best_objective(state: &EngineState<Self>) -> f64;
+    /// The record of the current generation.
+    fn record(state: &EngineState<Self>) -> Self::Record;
+    /// Individuals kept in the policy state, beyond the population (checked on resume).
+    fn kept(state: &Self::State) -> Vec<&Self::Member>;
+    /// The search's stop reason if it has already ended (the robust final phase).
+    fn ended(_state: &Self::State) -> Option<StopReason> {
+        None
+    }
+    /// The work after the search stopped for `reason`, if any (the robust
+    /// final phase); [`SolverError::Interrupted`] when `stop` cut it short.
+    fn finish(
+        _engine: &mut Engine<'_, Self>,
+        _reason: StopReason,
+        _observer: &mut dyn Observer<Self>,
+        _stop: &AtomicBool,
+    ) -> Result<(), SolverError> {
+        Ok(())
+    }
+    /// The typed result of a run stopped for `reason`, and what is stored with it.
+    fn outcome(engine: &Engine<'_, Self>, reason: StopReason) -> Result<Outcome<Self::Result>, SolverError>;
+    /// The result type.
+    type Result: Serialize;
+    /// The state as a tagged checkpoint.
+    fn checkpoint(state: &EngineState<Self>) -> CheckpointRef<'_>;
+    /// The state in a checkpoint, if it holds this policy's.
+    fn from_checkpoint(checkpoint: Checkpoint) -> Option<EngineState<Self>>;
+}
+
+/// What a finished run hands over: its typed result, the best plan, and
+/// (robust runs) every schedule of the final front.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome<R> {
+    /// The result.
+    pub result: R,
+    /// The best plan, if there is one.
+    pub best: Option<PlanDocument>,
+    /// The final front's schedules, in front order.
+    pub schedules: Vec<FrontSchedule>,
+}
+
+/// The complete, serialisable state of a run between generations.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(bound = "")]
+pub struct EngineState<P: Policy> {
+    /// [`Policy::VERSION`] of the writer.
+    pub version: u32,
+    /// The run's parameters, seed included.
+    pub parameters: Parameters,
+    /// Generations completed (0 after initialisation).
+    pub generation: u64,
+    /// The population, in parent-selection order (best first).
+    pub population: Vec<P::Member>,
+    /// The generator of survivor selection.
+    pub rng: GaRng,
+    /// Generations since the search last improved.
+    pub stagnation: u64,
+    /// Simulations so far (a Monte Carlo scenario counts as one).
+    pub evaluations: u64,
+    /// Wall time spent so far, s.
+    pub elapsed_s: f64,
+    /// The baseline plan's figures.
+    pub baseline: Baseline,
+    /// The makespan lower bound.
+    pub lower_bound: f64,
+    /// The policy's own state.
+    #[serde(flatten)]
+    pub policy: P::State,
+}
+
+/// Receives each generation's record and may look at the state, for
+/// progress display and checkpoints.
+pub trait Observer<P: Policy> {
+    /// Called after every generation (and once for the initial population).
+    fn on_generation(&mut self, record: &P::Record, state: &EngineState<P>);
+    /// Called after each batch of the robust final phase.
+    fn on_final_point(&mut self, _state: &EngineState<P>) {}
+}
+
+/// An observer that ignores everything.
+pub struct NoObserver;
+
+impl<P: Policy> Observer<P> for NoObserver {
+    fn on_generation(&mut self, _: &P::Record, _: &EngineState<P>) {}
+}
+
+/// Where a run stands, for deciding whether it should stop.
+struct Progress {
+    generation: u64,
+    elapsed_s: f64,
+    stagnation: u64,
+    best_objective: f64,
+}
+
+/// The first limit of `p` that `progress` has reached, or the cancellation,
+/// in the order: cancelled, target, generations, time, stagnation.
+fn limit_reached(p: &Parameters, progress: &Progress, cancel: &AtomicBool) -> Option<StopReason> {
+    if cancel.load(Ordering::Relaxed) {
+        Some(StopReason::Cancelled)
+    } else if p.target_objective.is_some_and(|t| progress.best_objective <= t) {
+        Some(StopReason::Target)
+    } else if progress.generation >= p.generations {
+        Some(StopReason::Generations)
+    } else if p.time_limit_s.is_some_and(|t| progress.elapsed_s >= t) {
+        Some(StopReason::TimeLimit)
+    } else if progress.stagnation >= p.stagnation_generations {
+        Some(StopReason::Stagnation)
+    } else {
+        None
+    }
+}
+
+/// A pool of `threads` named threads for fitness evaluation, or none for one thread.
+fn thread_pool(threads: usize, name: &'static str) -> Result<Option<rayon::ThreadPool>, SolverError> {
+    if threads <= 1 {
+        return Ok(None);
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .thread_name(move |i| format!("{name}-{i}"))
+        .build()
+        .map(Some)
+        .map_err(|_| SolverError::Threads(threads))
+}
+
+/// The per-offspring generator for generation `g`, offspring `i`.
+pub(crate) fn stream(seed: u64, g: u64, i: u64) -> GaRng {
+    let mut x = seed ^ 0x6a09_e667_f3bc_c908;
+    for v in [g, i] {
+        x = splitmix(x ^ splitmix(v.wrapping_add(0x9e37_79b9_7f4a_7c15)));
+    }
+    GaRng::seed_from_u64(x)
+}
+
+/// One SplitMix64 step.
+fn splitmix(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+/// Linear-ranking index in `0..n` (0 is best).
+pub(crate) fn rank_pick(n: usize, rng: &mut GaRng) -> usize {
+    if n <= 1 {
+        return 0;
+    }
+    // Inverse of the linear-ranking CDF with pressure s: weight(i) ∝ s − 2(s−1)·i/(n−1).
+    let s = RANK_PRESSURE;
+    let u: f64 = rng.random();
+    let a = s - 1.0;
+    let x = if a.abs() < 1e-12 { u } else { (s - (s * s - 4.0 * a * u).max(0.0).sqrt()) / (2.0 * a) };
+    ((x * n as f64) as usize).min(n - 1)
+}
+
+/// A child of `parents` (ranked best first): rank-based selection of one or
+/// two parents, order crossover, then mutations.
+pub(crate) fn breed<T: Genome>(
+    layout: &Layout,
+    proxy: &Proxy,
+    shared: &[WeldIndex],
+    parents: &[T],
+    rng: &mut GaRng,
+) -> Plan {
+    let plan_of = |m: &T| Plan { sequences: m.sequences().to_vec() };
+    let a = &parents[rank_pick(parents.len(), rng)];
+    let crossed = rng.random_bool(CROSSOVER_RATE);
+    let mut child = if crossed {
+        let b = &parents[rank_pick(parents.len(), rng)];
+        order_crossover(layout, shared, &plan_of(a), &plan_of(b), rng)
+    } else {
+        plan_of(a)
+    };
+    if !crossed || rng.random_bool(MUTATION_RATE) {
+        mutate(layout, proxy, shared, &mut child, rng);
+        while rng.random_bool(0.3) {
+            mutate(layout, proxy, shared, &mut child, rng);
+        }
+    }
+    child
+}
+
+/// The initial plans, in a fixed order: the warm start and the extra plans,
+/// then (memetic) the naive plan, the regret and greedy seeds, jittered
+/// variants and their local-search improvements, then random plans up to
+/// the population size.
+fn initial_plans(
+    layout: &Layout,
+    proxy: &Proxy,
+    params: &Parameters,
+    given: Vec<Plan>,
+    master: &mut GaRng,
+) -> Vec<Plan> {
+    let mut plans: Vec<Plan> = Vec::with_capacity(params.population.max(given.len()));
+    plans.extend(given);
+    if params.strategy == Strategy::Memetic {
+        plans.push(naive_plan(layout));
+        plans.push(regret_insertion(layout, proxy, None, 0.0));
+        plans.push(greedy_balance(layout, proxy, None, 0.0));
+        let jittered = ((params.population as f64 * SEED_SHARE) as usize).max(1);
+        for k in 0..jittered {
+            let mut rng = stream(params.seed, u64::MAX, k as u64);
+            plans.push(if k % 2 == 0 {
+                regret_insertion(layout, proxy, Some(&mut rng), 0.15)
+            } else {
+                greedy_balance(layout, proxy, Some(&mut rng), 0.15)
+            });
+        }
+        if params.local_search {
+            let mut ls = LocalSearch::new(layout, proxy);
+            let improved: Vec<Plan> = plans
+                .iter()
+                .map(|p| {
+                    let mut q = p.clone();
+                    ls.improve(&mut q, LS_PASSES);
+                    q
+                })
+                .collect();
+            plans.extend(improved);
+        }
+    }
+    plans.truncate(params.population);
+    while plans.len() < params.population {
+        plans.push(random_plan(layout, master));
+    }
+    plans
+}
+
+/// Evaluates plans in order (in parallel when a pool exists); returns the
+/// individuals and the simulations used.
+fn evaluate_all<P: Policy>(
+    ctx: &Context<'_>,
+    pool: Option<&rayon::ThreadPool>,
+    plans: Vec<Plan>,
+) -> Result<(Vec<P::Member>, u64), SolverError> {
+    use rayon::prelude::*;
+    let out: Vec<(P::Member, u64)> = match pool {
+        Some(pool) => pool.install(|| {
+            plans
+                .into_par_iter()
+                .map_init(|| P::workspace(ctx), |ws, p| P::evaluate(ctx, ws, p))
+                .collect::<Result<Vec<_>, _>>()
+        })?,
+        None => {
+            let mut ws = P::workspace(ctx);
+            plans.into_iter().map(|p| P::evaluate(ctx, &mut ws, p)).collect::<Result<_, _>>()?
+        }
+    };
+    let used = out.iter().map(|(_, u)| u).sum();
+    Ok((out.into_iter().map(|(m, _)| m).collect(), used))
+}
+
+/// Per-thread working memory: the policy's, and a local search.
+struct Workspace<'a, P: Policy> {
+    policy: P::Workspace<'a>,
+    ls: LocalSearch<'a>,
+}
+
+/// A run of a policy on one layout.
+pub struct Engine<'l, P: Policy> {
+    pub(crate) layout: &'l Layout,
+    pub(crate) proxy: Proxy,
+    shared: Vec<WeldIndex>,
+    pub(crate) state: EngineState<P>,
+    pub(crate) pool: Option<rayon::ThreadPool>,
+    started: Instant,
+    elapsed_before: f64,
+    ls_rate: f64,
+}
+
+impl<'l, P: Policy> Engine<'l, P> {
+    /// Starts a run: evaluates the baseline and builds the initial population.
+    pub fn new(layout: &'l Layout, params: Parameters, warm_start: Option<Plan>) -> Result<Self, SolverError> {
+        Self::seeded(layout, params, warm_start, Vec::new())
+    }
+
+    /// Starts a run whose initial population holds `extra` plans right after
+    /// the warm start (which alone is the baseline), as far as the population
+    /// size allows.
+    pub fn seeded(
+        layout: &'l Layout,
+        params: Parameters,
+        warm_start: Option<Plan>,
+        extra: Vec<Plan>,
+    ) -> Result<Self, SolverError> {
+        let started = Instant::now();
+        for p in warm_start.iter().chain(&extra) {
+            p.validate(layout).map_err(|e| SolverError::InvalidPlan(e.to_string()))?;
+        }
+        let proxy = Proxy::new(layout);
+        let mut master = GaRng::seed_from_u64(params.seed);
+        let (source, base_plan) = match &warm_start {
+            Some(p) => (BaselineSource::WarmStart, p.clone()),
+            None => (BaselineSource::Naive, naive_plan(layout)),
+        };
+        let given: Vec<Plan> = warm_start.into_iter().chain(extra).collect();
+        let plans = initial_plans(layout, &proxy, &params, given, &mut master);
+        let base = Simulator::new(layout, params.lambda).evaluate(&base_plan)?;
+        let lower_bound = lower_bound(layout, &proxy);
+        let pool = thread_pool(params.threads, P::THREAD_NAME)?;
+        let ctx = Context { layout, proxy: &proxy, params: &params, stop: &NEVER };
+        let (members, used) = evaluate_all::<P>(&ctx, pool.as_ref(), plans)?;
+        let (policy, population) = P::start(&params, members);
+        let mut engine = Engine {
+            layout,
+            shared: shared_welds(layout),
+            ls_rate: P::local_search_rate(layout),
+            proxy,
+            pool,
+            started,
+            elapsed_before: 0.0,
+            state: EngineState {
+                version: P::VERSION,
+                parameters: params,
+                generation: 0,
+                population,
+                rng: master,
+                stagnation: 0,
+                evaluations: 1 + used,
+                elapsed_s: 0.0,
+                baseline: Baseline {
+                    source,
+                    objective: base.objective,
+                    makespan: base.makespan,
+                    deadlocks: base.deadlocks,
+                },
+                lower_bound,
+                policy,
+            },
+        };
+        engine.state.elapsed_s = engine.elapsed();
+        Ok(engine)
+    }
+
+    /// Resumes a run from its serialised state.
+    pub fn resume(layout: &'l Layout, state: EngineState<P>) -> Result<Self, SolverError> {
+        if state.version != P::VERSION {
+            return Err(SolverError::BadState(format!("state version {} is not {}", state.version, P::VERSION)));
+        }
+        if state.population.len() != state.parameters.population {
+            return Err(SolverError::BadState("population size does not match the parameters".into()));
+        }
+        for m in state.population.iter().chain(P::kept(&state.policy)) {
+            Plan { sequences: m.sequences().to_vec() }
+                .validate(layout)
+                .map_err(|e| SolverError::InvalidPlan(e.to_string()))?;
+        }
+        Ok(Engine {
+            layout,
+            proxy: Proxy::new(layout),
+            shared: shared_welds(layout),
+            pool: thread_pool(state.parameters.threads, P::THREAD_NAME)?,
+            started: Instant::now(),
+            elapsed_before: state.elapsed_s,
+            ls_rate: P::local_search_rate(layout),
+            state,
+        })
+    }
+
+    /// The current state, for checkpoints.
+    pub fn state(&self) -> &EngineState<P> {
+        &self.state
+    }
+
+    /// Wall time since the run first started, s.
+    pub fn elapsed(&self) -> f64 {
+        self.elapsed_before + self.started.elapsed().as_secs_f64()
+    }
+
+    fn context<'s>(&'s self, stop: &'s AtomicBool) -> Context<'s> {
+        Context { layout: self.layout, proxy: &self.proxy, params: &self.state.parameters, stop }
+    }
+
+    /// Offspring `i` of generation `g`, and its local-search improvement when
+    /// it gets one: what it adds to the pool, and the simulations used.
+    fn offspring(
+        &self,
+        ctx: &Context<'_>,
+        ws: &mut Workspace<'_, P>,
+        g: u64,
+        i: u64,
+    ) -> Result<(Vec<P::Member>, u64), SolverError> {
+        if ctx.stop.load(Ordering::Relaxed) {
+            return Err(SolverError::Interrupted);
+        }
+        let mut rng = stream(self.state.parameters.seed, g, i);
+        let child = breed(self.layout, &self.proxy, &self.shared, &self.state.population, &mut rng);
+        let improve = self.state.parameters.memetic() && rng.random_bool(self.ls_rate);
+        let mut improved = improve.then(|| child.clone());
+        let (first, mut used) = P::evaluate(ctx, &mut ws.policy, child)?;
+        let mut out = Vec::with_capacity(2);
+        if let Some(mut p) = improved.take()
+            && ws.ls.improve(&mut p, LS_PASSES)
+        {
+            let (second, more) = P::evaluate(ctx, &mut ws.policy, p)?;
+            used += more;
+            P::keep(first, second, &mut out);
+        } else {
+            out.push(first);
+        }
+        Ok((out, used))
+    }
+
+    /// The record of the current generation.
+    pub fn record(&self) -> P::Record {
+        P::record(&self.state)
+    }
+
+    /// Runs one generation and returns its record.
+    pub fn step(&mut self) -> Result<P::Record, SolverError> {
+        self.step_until(&NEVER)
+    }
+
+    /// Runs one generation, unless `stop` is set before it ends: then the
+    /// generation is discarded, the state stays as it was, and the answer is
+    /// [`SolverError::Interrupted`].
+    pub fn step_until(&mut self, stop: &AtomicBool) -> Result<P::Record, SolverError> {
+        use rayon::prelude::*;
+        let g = self.state.generation + 1;
+        let n = self.state.parameters.population;
+        let children: Vec<(Vec<P::Member>, u64)> = {
+            let ctx = self.context(stop);
+            let workspace = || Workspace { policy: P::workspace(&ctx), ls: LocalSearch::new(self.layout, &self.proxy) };
+            match &self.pool {
+                Some(pool) => pool.install(|| {
+                    (0..n as u64)
+                        .into_par_iter()
+                        .map_init(workspace, |ws, i| self.offspring(&ctx, ws, g, i))
+                        .collect::<Result<_, _>>()
+                })?,
+                None => {
+                    let mut ws = workspace();
+                    (0..n as u64).map(|i| self.offspring(&ctx, &mut ws, g, i)).collect::<Result<_, _>>()?
+                }
+            }
+        };
+        let params = self.state.parameters.clone();
+        let mut pool: Vec<P::Member> = std::mem::take(&mut self.state.population);
+        let offspring = pool.len();
+        for (members, used) in children {
+            self.state.evaluations += used;
+            pool.extend(members);
+        }
+        P::absorb(&mut self.state.policy, &params, &mut pool, offspring);
+        let mut seen: HashSet<Vec<Vec<WeldIndex>>> = HashSet::with_capacity(pool.len());
+        let (mut unique, mut duplicates): (Vec<P::Member>, Vec<P::Member>) = (Vec::new(), Vec::new());
+        for m in pool {
+            if seen.insert(m.sequences().to_vec()) { unique.push(m) } else { duplicates.push(m) }
+        }
+        let mut next = P::select(&mut self.state.policy, &params, unique, n, &mut self.state.rng);
+        let mut fill = duplicates.into_iter();
+        while next.len() < n {
+            match fill.next() {
+                Some(m) => next.push(m),
+                None => next.push(next[0].clone()),
+            }
+        }
+        if P::settle(&mut self.state.policy, &mut next) {
+            self.state.stagnation = 0;
+        } else {
+            self.state.stagnation += 1;
+        }
+        self.state.population = next;
+        self.state.generation = g;
+        self.state.elapsed_s = self.elapsed();
+        Ok(self.record())
+    }
+
+    /// Why the run should stop now, if it should.
+    pub fn stop_reason(&self, cancel: &AtomicBool) -> Option<StopReason> {
+        let progress = Progress {
+            generation: self.state.generation,
+            elapsed_s: self.elapsed(),
+            stagnation: self.state.stagnation,
+            best_objective: P::best_objective(&self.state),
+        };
+        limit_reached(&self.state.parameters, &progress, cancel)
+    }
+
+    /// Runs the search until a limit is reached or `cancel` is set, reporting
+    /// every generation to `observer` (the initial population too on a fresh
+    /// run); a generation under way when `cancel` is set is discarded. A run
+    /// whose search had already ended answers at once with its stop reason.
+    pub fn run(&mut self, observer: &mut dyn Observer<P>, cancel: &AtomicBool) -> Result<StopReason, SolverError> {
+        if let Some(reason) = P::ended(&self.state.policy) {
+            return Ok(reason);
+        }
+        if self.state.generation == 0 {
+            observer.on_generation(&self.record(), &self.state);
+        }
+        loop {
+            if let Some(reason) = self.stop_reason(cancel) {
+                return Ok(reason);
+            }
+            match self.step_until(cancel) {
+                Ok(record) => observer.on_generation(&record, &self.state),
+                Err(SolverError::Interrupted) => return Ok(StopReason::Cancelled),
+                Err(e) => return Err(e),
+            }
+        }
+    }
+
+    /// Runs the search, then the work after it (the robust final phase),
+    /// until both end or `cancel` is set; returns why the run stopped.
+    pub fn run_to_end(
+        &mut self,
+        observer: &mut dyn Observer<P>,
+        cancel: &AtomicBool,
+    ) -> Result<StopReason, SolverError> {
+        let reason = self.run(observer, cancel)?;
+        if reason == StopReason::Cancelled {
+            return Ok(reason);
+        }
+        match P::finish(self, reason, observer, cancel) {
+            Ok(()) => Ok(reason),
+            Err(SolverError::Interrupted) => Ok(StopReason::Cancelled),
+            Err(e) => Err(e),
+        }
+    }
+
+    /// The typed result of the run stopped for `reason`, with what is stored beside it.
+    pub fn outcome(&self, reason: StopReason) -> Result<Outcome<P::Result>, SolverError> {
+        P::outcome(self, reason)
+    }
+
+    /// The current state as a tagged checkpoint.
+    pub fn checkpoint(&self) -> CheckpointRef<'_> {
+        P::checkpoint(&self.state)
+    }
+
+    /// Resumes from a checkpoint: `None` when it holds another policy's state.
+    pub fn from_checkpoint(layout: &'l Layout, checkpoint: Checkpoint) -> Option<Result<Self, SolverError>> {
+        P::from_checkpoint(checkpoint).map(|state| Self::resume(layout, state))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::domain::examples::example;
+    use crate::domain::optimizer::params::ParameterRequest;
+    use crate::domain::optimizer::solver::{Solver, SolverState};
+    use crate::domain::robust::solver::RobustSolver;
+
+    fn params(population: usize, generations: u64) -> Parameters {
+        let request = ParameterRequest {
+            population: Some(population),
+            generations: Some(generations),
+            seed: Some(3),
+            threads: Some(1),
+            ..Default::default()
+        };
+        request.resolve(0, 1).unwrap()
+    }
+
+    #[test]
+    fn extra_plans_join_the_initial_population_after_the_warm_start() {
+        let (layout, warm) = example("trans-panel.json", "trans-panel.plan.json");
+        let extra = random_plan(&layout, &mut GaRng::seed_from_u64(9));
+        assert_ne!(extra, warm);
+        let s = Solver::seeded(&layout, params(8, 1), Some(warm.clone()), vec![extra.clone()]).unwrap();
+        // The warm start alone is the baseline; both plans are individuals.
+        assert_eq!(s.state().baseline.source, BaselineSource::WarmStart);
+        let plans: Vec<&Vec<Vec<WeldIndex>>> = s.state().population.iter().map(|m| &m.sequences).collect();
+        assert!(plans.contains(&&warm.sequences));
+        assert!(plans.contains(&&extra.sequences));
+        // A plan that does not fit the layout is refused, like a bad warm start.
+        let bad = Plan::empty(layout.robots.len());
+        let err = RobustSolver::seeded(&layout, params(8, 1), None, vec![bad]).err().unwrap();
+        assert!(matches!(err, SolverError::InvalidPlan(_)), "{err}");
+    }
+
+    #[test]
+    fn the_state_keeps_its_checkpointed_shape() {
+        // The policy's fields sit beside the shared ones, as before the engine
+        // was shared, so checkpoints of version 1 still resume.
+        let (layout, _) = example("tiny-wait.json", "tiny-wait.plan.json");
+        let s = Solver::new(&layout, params(6, 2), None).unwrap();
+        let v = serde_json::to_value(s.state()).unwrap();
+        for key in ["version", "parameters", "generation", "population", "rng", "best", "stagnation", "lower_bound"] {
+            assert!(v.get(key).is_some(), "{key} missing from {v}");
+        }
+        assert_eq!(v["version"], 1);
+        let back: SolverState = serde_json::from_value(v).unwrap();
+        assert_eq!(&back, s.state());
+        // A state whose population does not match its parameters is refused.
+        let mut short = back.clone();
+        short.population.pop();
+        assert!(matches!(Solver::resume(&layout, short), Err(SolverError::BadState(_))));
+    }
+
+    #[test]
+    fn a_set_stop_flag_discards_the_generation_of_either_policy() {
+        let (layout, _) = example("tiny-wait.json", "tiny-wait.plan.json");
+        let mut s = Solver::new(&layout, params(6, 5), None).unwrap();
+        let before = s.state().clone();
+        assert_eq!(s.step_until(&AtomicBool::new(true)).unwrap_err(), SolverError::Interrupted);
+        assert_eq!(s.state(), &before);
+        assert_eq!(s.run(&mut NoObserver, &AtomicBool::new(true)).unwrap(), StopReason::Cancelled);
+        assert_eq!(s.step().unwrap().generation, 1);
+    }
+}
