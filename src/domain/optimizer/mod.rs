@@ -2,6 +2,7 @@
 //! seeding and memetic local search on an interference-free proxy.
 
 pub mod bound;
+pub mod breeding;
 pub mod engine;
 pub mod local_search;
 pub mod operators;

@@ -5,8 +5,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::bound::gap;
+use super::breeding::rank_pick;
 pub use super::engine::{Baseline, BaselineSource, Genome, NoObserver, Observer, SolverError, StopReason};
-use super::engine::{Context, Engine, EngineState, Outcome, Policy, rank_pick};
+use super::engine::{Context, Engine, EngineState, Outcome, Policy};
 use super::operators::GaRng;
 use super::params::Parameters;
 pub use super::report::{RobotResult, SolveResult};
@@ -110,6 +111,11 @@ impl Policy for Elitism {
         Ok((m, 1))
     }
 
+    /// 0.3 with interference (1.0 without, where the proxy is exact). The
+    /// robust policy's 0.2 was measured here and loses: on trans-panel, 400
+    /// generations, seeds 1–3, 0.2 ends at J 3 298.4 / 3 327.8 / 3 318.4
+    /// against 3 296.6 / 3 327.8 / 3 296.6, and reaches J ≤ 3 300 in one seed
+    /// of three (generation 370) against two (generations 255, 256).
     fn local_search_rate(layout: &Layout) -> f64 {
         if layout.interference.enabled { 0.3 } else { 1.0 }
     }

@@ -30,7 +30,10 @@ pub const ROBUST_STATE_VERSION: u32 = 2;
 /// First scenario number of the final front's Monte Carlo evaluation, apart
 /// from the search's scenarios so the final figures are not fitted to them.
 const FINAL_SCENARIOS: u64 = 1 << 40;
-/// Probability of local search on an offspring.
+/// Probability of local search on an offspring. The makespan policy's 0.3
+/// was measured here and shows no gain: slack fronts on trans-panel,
+/// population 40, 60 generations, seeds 1–3, have hypervolumes 4.39 / 4.03 /
+/// 4.18 × 10⁶ at 0.3 against 4.25 / 4.03 / 4.36 × 10⁶ at 0.2, and smaller fronts.
 const LS_RATE: f64 = 0.2;
 
 /// One evaluated schedule.
