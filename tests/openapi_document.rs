@@ -1,7 +1,7 @@
 //! The committed OpenAPI document is the one the code generates, and it is
 //! complete enough for OpenAPI 3.1 (every response has a description).
 
-use serde_json::Value;
+use serde_json::{Value, json};
 
 const COMMITTED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/openapi/openapi.json");
 
@@ -34,11 +34,18 @@ fn every_route_and_response_is_documented() {
         "/v1/jobs/{id}/generations",
         "/v1/jobs/{id}/events",
         "/v1/jobs/{id}/result",
-        "/v1/jobs/{id}/trace",
+        "/v1/jobs/{id}/trace.json",
+        "/v1/jobs/{id}/trace.chrome.json",
+        "/v1/jobs/{id}/trace.csv",
+        "/v1/jobs/{id}/baseline/trace.json",
         "/v1/jobs/{id}/pareto",
         "/v1/jobs/{id}/schedules/{n}",
-        "/v1/jobs/{id}/schedules/{n}/trace",
+        "/v1/jobs/{id}/schedules/{n}/trace.json",
+        "/v1/jobs/{id}/schedules/{n}/trace.csv",
         "/v1/simulate",
+        "/v1/simulate/trace.json",
+        "/v1/simulate/trace.chrome.json",
+        "/v1/simulate/trace.csv",
         "/v1/simulate/compare",
         "/healthz",
         "/readyz",
@@ -58,4 +65,92 @@ fn every_route_and_response_is_documented() {
     }
     let types = &doc["components"]["schemas"]["ProblemType"];
     assert!(types.to_string().contains("/problems/validation-error"), "problem types are listed: {types}");
+}
+
+/// The document as JSON.
+fn document() -> Value {
+    serde_json::from_str(&weldpath::http::openapi_json()).unwrap()
+}
+
+/// The media types and schemas of an operation's 200 (or 201/202) answer.
+fn success(doc: &Value, method: &str, path: &str) -> serde_json::Map<String, Value> {
+    let responses = &doc["paths"][path][method]["responses"];
+    let ok = ["200", "201", "202"].iter().find_map(|s| responses.get(*s)).unwrap_or(&Value::Null);
+    ok["content"].as_object().cloned().unwrap_or_default()
+}
+
+#[test]
+fn every_answer_declares_one_real_media_type() {
+    let doc = document();
+    for (route, ops) in doc["paths"].as_object().unwrap() {
+        for (method, op) in ops.as_object().unwrap() {
+            for (status, r) in op["responses"].as_object().unwrap() {
+                let n = r.get("content").and_then(Value::as_object).map_or(0, |c| c.len());
+                assert!(n <= 1, "{method} {route} {status} declares {n} media types; generated clients read one");
+            }
+        }
+    }
+    let schema = |method: &str, path: &str, media: &str| success(&doc, method, path)[media]["schema"].clone();
+    assert_eq!(schema("post", "/v1/simulate", "application/json"), json!({"$ref": "#/components/schemas/Summary"}));
+    for base in [
+        "/v1/simulate/trace",
+        "/v1/jobs/{id}/trace",
+        "/v1/jobs/{id}/baseline/trace",
+        "/v1/jobs/{id}/schedules/{n}/trace",
+    ] {
+        let method = if base.starts_with("/v1/simulate") { "post" } else { "get" };
+        assert_eq!(
+            schema(method, &format!("{base}.json"), "application/json")["$ref"],
+            "#/components/schemas/TraceFile"
+        );
+        assert_eq!(
+            schema(method, &format!("{base}.chrome.json"), "application/json")["$ref"],
+            "#/components/schemas/ChromeTrace"
+        );
+        assert_eq!(schema(method, &format!("{base}.csv"), "text/csv"), json!({"type": "string"}));
+    }
+    let items = &doc["components"]["schemas"]["JobPage"]["properties"]["items"]["items"];
+    assert_eq!(items, &json!({"$ref": "#/components/schemas/Job"}));
+    let items = &doc["components"]["schemas"]["LayoutPage"]["properties"]["items"]["items"];
+    assert_eq!(items, &json!({"$ref": "#/components/schemas/LayoutInfo"}));
+}
+
+#[test]
+fn the_event_stream_is_a_string_with_both_event_types_in_x_item_schema() {
+    let doc = document();
+    let content = success(&doc, "get", "/v1/jobs/{id}/events");
+    assert_eq!(content.keys().collect::<Vec<_>>(), ["text/event-stream"]);
+    let stream = &content["text/event-stream"];
+    assert_eq!(stream["schema"], json!({"type": "string"}));
+    let item = &stream["x-itemSchema"];
+    assert_eq!(item["discriminator"]["propertyName"], "event");
+    let kinds: Vec<(&Value, &Value)> = item["oneOf"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| (&v["properties"]["event"]["const"], &v["properties"]["data"]["$ref"]))
+        .collect();
+    assert_eq!(
+        kinds,
+        [
+            (&json!("progress"), &json!("#/components/schemas/ProgressEvent")),
+            (&json!("status"), &json!("#/components/schemas/Job"))
+        ]
+    );
+    for name in ["ProgressEvent", "Job"] {
+        assert!(doc["components"]["schemas"].get(name).is_some(), "{name} is a component");
+    }
+}
+
+#[test]
+fn problem_types_have_names_for_generated_code() {
+    let doc = document();
+    let types = &doc["components"]["schemas"]["ProblemType"];
+    let values = types["enum"].as_array().unwrap();
+    let names = types["x-enum-varnames"].as_array().unwrap();
+    assert_eq!(names.len(), values.len());
+    let pairs: Vec<(&str, &str)> =
+        values.iter().zip(names).map(|(v, n)| (v.as_str().unwrap(), n.as_str().unwrap())).collect();
+    assert!(pairs.contains(&("/problems/validation-error", "VALIDATION_ERROR")), "{pairs:?}");
+    assert!(pairs.contains(&("/problems/uri-too-long", "URI_TOO_LONG")), "{pairs:?}");
 }

@@ -8,6 +8,7 @@ use super::motion::MotionKind;
 
 /// One robot's figures in a summary.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct RobotSummary {
     /// The robot's id.
     pub id: String,
@@ -23,6 +24,7 @@ pub struct RobotSummary {
 
 /// The result of simulating one plan.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct Summary {
     /// max over robots of the completion time, s.
     #[serde(serialize_with = "crate::domain::finite::number")]

@@ -8,36 +8,77 @@ use axum::response::Response;
 use super::AppState;
 use super::error::{ApiError, Problem};
 use super::extract::{ApiPath, ApiQuery};
-use super::trace::{TraceQuery, parse_format, stored_layout, trace_response};
+use super::trace::{CSV_DESCRIPTION, ChromeTrace, TraceFile, TraceQuery, parse_format, stored_layout, trace_response};
+use crate::domain::export::TraceFormat;
 use crate::domain::naive::naive_plan;
 use crate::domain::plan::Plan;
 
-/// The trace of a job's baseline plan.
-#[utoipa::path(
-    get, path = "/v1/jobs/{id}/baseline/trace", tag = "jobs",
-    params(("id" = String, Path, description = "The job's id."), TraceQuery),
-    responses(
-        (status = 200, description = "The baseline's trace (the warm-start plan, else the naive plan), in the same formats as `/v1/jobs/{id}/trace`.",
-            content(
-                (super::trace::TraceFile = "application/json"),
-                (String = "text/csv"),
-            )),
-        (status = 404, description = "No such job.", body = Problem, content_type = "application/problem+json"),
-        (status = 422, description = "Unknown format.", body = Problem, content_type = "application/problem+json"),
-    )
-)]
+/// The trace of a job's baseline plan in `format`.
+async fn baseline_trace_in(state: &AppState, id: &str, format: TraceFormat) -> Result<Response, ApiError> {
+    let job = state.db.job(id).await?.ok_or_else(|| ApiError::not_found("job", id))?;
+    let layout = stored_layout(state, id).await?;
+    let warm = state.db.job_warm_start_plan(id).await?.ok_or_else(|| ApiError::not_found("job", id))?;
+    let plan = match warm {
+        Some(doc) => Plan::from_value(&layout, &doc).map_err(|e| ApiError::internal(&e))?,
+        None => naive_plan(&layout),
+    };
+    trace_response(layout, plan, job.parameters.lambda, format).await
+}
+
+/// `GET /v1/jobs/{id}/baseline/trace?format=`: the undocumented alias of the three baseline trace operations.
 pub async fn job_baseline_trace(
     State(state): State<AppState>,
     ApiPath(id): ApiPath<String>,
     ApiQuery(query): ApiQuery<TraceQuery>,
 ) -> Result<Response, ApiError> {
     let format = parse_format(query.format.as_deref(), "format")?;
-    let job = state.db.job(&id).await?.ok_or_else(|| ApiError::not_found("job", &id))?;
-    let layout = stored_layout(&state, &id).await?;
-    let warm = state.db.job_warm_start_plan(&id).await?.ok_or_else(|| ApiError::not_found("job", &id))?;
-    let plan = match warm {
-        Some(doc) => Plan::from_value(&layout, &doc).map_err(|e| ApiError::internal(&e))?,
-        None => naive_plan(&layout),
-    };
-    trace_response(layout, plan, job.parameters.lambda, format).await
+    baseline_trace_in(&state, &id, format).await
+}
+
+/// The native trace of a job's baseline plan (the warm-start plan, else the naive plan).
+#[utoipa::path(
+    get, path = "/v1/jobs/{id}/baseline/trace.json", tag = "jobs",
+    params(("id" = String, Path, description = "The job's id.")),
+    responses(
+        (status = 200, description = "The baseline's native trace.", body = TraceFile),
+        (status = 404, description = "No such job.", body = Problem, content_type = "application/problem+json"),
+    )
+)]
+pub async fn job_baseline_trace_json(
+    State(state): State<AppState>,
+    ApiPath(id): ApiPath<String>,
+) -> Result<Response, ApiError> {
+    baseline_trace_in(&state, &id, TraceFormat::Json).await
+}
+
+/// The Chrome trace of a job's baseline plan.
+#[utoipa::path(
+    get, path = "/v1/jobs/{id}/baseline/trace.chrome.json", tag = "jobs",
+    params(("id" = String, Path, description = "The job's id.")),
+    responses(
+        (status = 200, description = "The baseline's trace in the Chrome Trace Event Format.", body = ChromeTrace),
+        (status = 404, description = "No such job.", body = Problem, content_type = "application/problem+json"),
+    )
+)]
+pub async fn job_baseline_trace_chrome(
+    State(state): State<AppState>,
+    ApiPath(id): ApiPath<String>,
+) -> Result<Response, ApiError> {
+    baseline_trace_in(&state, &id, TraceFormat::Chrome).await
+}
+
+/// The motions of a job's baseline plan as CSV.
+#[utoipa::path(
+    get, path = "/v1/jobs/{id}/baseline/trace.csv", tag = "jobs",
+    params(("id" = String, Path, description = "The job's id.")),
+    responses(
+        (status = 200, description = CSV_DESCRIPTION, body = String, content_type = "text/csv"),
+        (status = 404, description = "No such job.", body = Problem, content_type = "application/problem+json"),
+    )
+)]
+pub async fn job_baseline_trace_csv(
+    State(state): State<AppState>,
+    ApiPath(id): ApiPath<String>,
+) -> Result<Response, ApiError> {
+    baseline_trace_in(&state, &id, TraceFormat::Csv).await
 }

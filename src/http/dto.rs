@@ -40,6 +40,15 @@ impl From<LayoutRecord> for LayoutInfo {
     }
 }
 
+/// A page of stored layouts, newest first.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct LayoutPage {
+    /// The layouts.
+    pub items: Vec<LayoutInfo>,
+    /// Pass as `page_token` for the next page; null on the last page.
+    pub next_page_token: Option<String>,
+}
+
 /// A stored layout with its document.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 pub struct LayoutDetail {
@@ -403,6 +412,15 @@ impl From<JobRecord> for Job {
     }
 }
 
+/// A page of jobs, newest first.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct JobPage {
+    /// The jobs.
+    pub items: Vec<Job>,
+    /// Pass as `page_token` for the next page; null on the last page.
+    pub next_page_token: Option<String>,
+}
+
 /// One generation's record.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct Generation {
@@ -636,58 +654,6 @@ pub struct CompareRequest {
     pub lambda: Option<f64>,
 }
 
-/// A robot's figures in a simulation summary.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
-pub struct RobotSummary {
-    /// Robot id.
-    pub id: String,
-    /// When its last motion ends, s.
-    pub completion_time: f64,
-    /// Time spent waiting for others, s.
-    pub wait_time: f64,
-    /// Number of welds.
-    pub welds: usize,
-}
-
-/// The summary of one simulated plan, as `weldpath simulate` prints it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
-pub struct SimulationSummary {
-    /// Max completion time over robots, s.
-    #[serde(serialize_with = "crate::domain::finite::number")]
-    pub makespan: f64,
-    /// Number of deadlocks.
-    pub deadlocks: u32,
-    /// J = makespan + λ · deadlocks.
-    #[serde(serialize_with = "crate::domain::finite::number")]
-    pub objective: f64,
-    /// Sum of wait times, s.
-    #[serde(serialize_with = "crate::domain::finite::number")]
-    pub total_wait: f64,
-    /// Every robot, in layout order.
-    pub robots: Vec<RobotSummary>,
-}
-
-impl From<Summary> for SimulationSummary {
-    fn from(s: Summary) -> SimulationSummary {
-        SimulationSummary {
-            makespan: s.makespan,
-            deadlocks: s.deadlocks,
-            objective: s.objective,
-            total_wait: s.total_wait,
-            robots: s
-                .robots
-                .into_iter()
-                .map(|r| RobotSummary {
-                    id: r.id,
-                    completion_time: r.completion_time,
-                    wait_time: r.wait_time,
-                    welds: r.welds,
-                })
-                .collect(),
-        }
-    }
-}
-
 /// A robot's differences, b − a.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct RobotDifference {
@@ -722,14 +688,14 @@ pub struct SummaryDifference {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct Comparison {
     /// The summaries of plans a and b.
-    pub summaries: Vec<SimulationSummary>,
+    pub summaries: Vec<Summary>,
     /// b − a.
     pub differences: SummaryDifference,
 }
 
 impl Comparison {
     /// Compares two summaries of the same layout.
-    pub fn new(a: SimulationSummary, b: SimulationSummary) -> Comparison {
+    pub fn new(a: Summary, b: Summary) -> Comparison {
         let robots = a
             .robots
             .iter()

@@ -7,12 +7,12 @@ use serde::Deserialize;
 use utoipa::IntoParams;
 
 use super::AppState;
-use super::dto::{Job, JobState, SubmitJob};
+use super::dto::{Job, JobPage, JobState, SubmitJob};
 use super::error::{ApiError, FieldError, Problem, ProblemType};
 use super::extract::{ApiJson, ApiPath, ApiQuery};
 use super::idempotency;
 use super::layouts::request_layout;
-use super::pagination::{Page, PageQuery, page};
+use super::pagination::{PageQuery, page};
 use crate::db::jobs::{CancelOutcome, JobRecord, NewJob, Submitted};
 use crate::domain::optimizer::params::ParameterRequest;
 use crate::domain::plan::Plan;
@@ -158,17 +158,18 @@ pub struct JobListQuery {
 #[utoipa::path(
     get, path = "/v1/jobs", tag = "jobs", params(JobListQuery),
     responses(
-        (status = 200, description = "A page of jobs.", body = Page<Job>),
+        (status = 200, description = "A page of jobs.", body = JobPage),
         (status = 422, description = "Bad `status`, `page_size` or `page_token`.", body = Problem, content_type = "application/problem+json"),
     )
 )]
 pub async fn list_jobs(
     State(state): State<AppState>,
     ApiQuery(query): ApiQuery<JobListQuery>,
-) -> Result<ApiJson<Page<Job>>, ApiError> {
+) -> Result<ApiJson<JobPage>, ApiError> {
     let (size, before) = PageQuery { page_size: query.page_size, page_token: query.page_token }.resolve()?;
     let rows = state.db.jobs(query.status.map(Into::into), before, size + 1).await?;
-    Ok(ApiJson(page(rows, size, |r| r.seq, Job::from)))
+    let (items, next_page_token) = page(rows, size, |r| r.seq, Job::from);
+    Ok(ApiJson(JobPage { items, next_page_token }))
 }
 
 /// Fetches a job.

@@ -6,10 +6,10 @@ use axum::response::IntoResponse;
 use serde_json::Value;
 
 use super::AppState;
-use super::dto::{LayoutDetail, LayoutInfo};
+use super::dto::{LayoutDetail, LayoutInfo, LayoutPage};
 use super::error::{ApiError, Problem};
 use super::extract::{ApiJson, ApiPath, ApiQuery};
-use super::pagination::{Page, PageQuery, page};
+use super::pagination::{PageQuery, page};
 use crate::db::layouts::NewLayout;
 use crate::domain::layout::Layout;
 
@@ -82,17 +82,18 @@ pub async fn create_layout(
 #[utoipa::path(
     get, path = "/v1/layouts", tag = "layouts", params(PageQuery),
     responses(
-        (status = 200, description = "A page of layouts.", body = Page<LayoutInfo>),
+        (status = 200, description = "A page of layouts.", body = LayoutPage),
         (status = 422, description = "Bad `page_size` or `page_token`.", body = Problem, content_type = "application/problem+json"),
     )
 )]
 pub async fn list_layouts(
     State(state): State<AppState>,
     ApiQuery(query): ApiQuery<PageQuery>,
-) -> Result<ApiJson<Page<LayoutInfo>>, ApiError> {
+) -> Result<ApiJson<LayoutPage>, ApiError> {
     let (size, before) = query.resolve()?;
     let rows = state.db.layouts(before, size + 1).await?;
-    Ok(ApiJson(page(rows, size, |r| r.seq, LayoutInfo::from)))
+    let (items, next_page_token) = page(rows, size, |r| r.seq, LayoutInfo::from);
+    Ok(ApiJson(LayoutPage { items, next_page_token }))
 }
 
 /// Fetches a layout with its document.

@@ -100,18 +100,30 @@ fn api_router() -> OpenApiRouter<AppState> {
         .routes(routes!(progress::list_generations))
         .routes(routes!(progress::job_events))
         .routes(routes!(progress::job_result))
-        .routes(routes!(trace::job_trace))
-        .routes(routes!(baseline::job_baseline_trace))
+        .routes(routes!(trace::job_trace_json))
+        .routes(routes!(trace::job_trace_chrome))
+        .routes(routes!(trace::job_trace_csv))
+        .routes(routes!(baseline::job_baseline_trace_json))
+        .routes(routes!(baseline::job_baseline_trace_chrome))
+        .routes(routes!(baseline::job_baseline_trace_csv))
         .routes(routes!(robust::job_pareto))
         .routes(routes!(robust::job_schedule))
-        .routes(routes!(robust::job_schedule_trace))
+        .routes(routes!(robust::job_schedule_trace_json))
+        .routes(routes!(robust::job_schedule_trace_chrome))
+        .routes(routes!(robust::job_schedule_trace_csv))
         .routes(routes!(interlocks::interlocks))
+        .routes(routes!(interlocks::interlocks_csv))
         .routes(routes!(interlocks::job_interlocks))
+        .routes(routes!(interlocks::job_interlocks_csv))
         .routes(routes!(interlocks::job_schedule_interlocks))
+        .routes(routes!(interlocks::job_schedule_interlocks_csv))
         .routes(routes!(drift::drift))
         .routes(routes!(drift::job_drift))
         .routes(routes!(drift::job_schedule_drift))
         .routes(routes!(simulate::simulate))
+        .routes(routes!(simulate::simulate_trace_json))
+        .routes(routes!(simulate::simulate_trace_chrome))
+        .routes(routes!(simulate::simulate_trace_csv))
         .routes(routes!(simulate::compare))
         .routes(routes!(health::healthz))
         .routes(routes!(health::readyz))
@@ -122,6 +134,8 @@ fn api_router() -> OpenApiRouter<AppState> {
 pub fn openapi() -> utoipa::openapi::OpenApi {
     let mut doc = api_router().split_for_parts().1;
     openapi::add_unauthorized(&mut doc);
+    openapi::describe_event_stream(&mut doc);
+    utoipa::Modify::modify(&openapi::ProblemTypeNames, &mut doc);
     doc
 }
 
@@ -145,7 +159,11 @@ pub fn router(state: AppState) -> Router {
     let (api, _) = api_router().split_for_parts();
     let doc = openapi();
     let spec = openapi_json();
-    api.route("/openapi.json", get(move || async move { ([(header::CONTENT_TYPE, "application/json")], spec) }))
+    // Undocumented aliases of the per-format trace operations, for the viewer and existing scripts.
+    api.route("/v1/jobs/{id}/trace", get(trace::job_trace))
+        .route("/v1/jobs/{id}/baseline/trace", get(baseline::job_baseline_trace))
+        .route("/v1/jobs/{id}/schedules/{n}/trace", get(robust::job_schedule_trace))
+        .route("/openapi.json", get(move || async move { ([(header::CONTENT_TYPE, "application/json")], spec) }))
         .merge(SwaggerUi::new("/docs").url("/docs/openapi.json", doc))
         .merge(viewer::routes())
         .fallback(not_found)

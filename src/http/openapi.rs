@@ -4,6 +4,7 @@
 use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityScheme};
 use utoipa::{Modify, OpenApi};
 
+use super::dto::ProgressEvent;
 use super::error::{FieldError, Problem, ProblemType};
 
 /// The document's fixed part.
@@ -20,7 +21,7 @@ When the service runs with `WELDPATH_API_TOKEN`, every route except `/healthz`, 
     ),
     modifiers(&BearerAuth),
     security((), ("bearer" = [])),
-    components(schemas(Problem, ProblemType, FieldError)),
+    components(schemas(Problem, ProblemType, FieldError, ProgressEvent)),
     tags(
         (name = "layouts", description = "Stored welding-cell layouts."),
         (name = "jobs", description = "Optimization jobs."),
@@ -48,6 +49,71 @@ impl Modify for BearerAuth {
                     .build(),
             ),
         );
+    }
+}
+
+/// Names the `ProblemType` values for generated code (`x-enum-varnames`):
+/// they are URIs, which generators would otherwise call `VALUE_0` …. Applied
+/// to the finished document, since the routes' schemas replace the fixed part's.
+pub struct ProblemTypeNames;
+
+impl Modify for ProblemTypeNames {
+    fn modify(&self, openapi: &mut utoipa::openapi::OpenApi) {
+        use utoipa::openapi::extensions::ExtensionsBuilder;
+        use utoipa::openapi::{RefOr, Schema};
+        let Some(RefOr::T(Schema::Object(schema))) =
+            openapi.components.as_mut().and_then(|c| c.schemas.get_mut("ProblemType"))
+        else {
+            return;
+        };
+        let names: Vec<String> = schema
+            .enum_values
+            .iter()
+            .flatten()
+            .filter_map(|v| v.as_str())
+            .map(|uri| uri.trim_start_matches("/problems/").replace('-', "_").to_uppercase())
+            .collect();
+        let extensions = ExtensionsBuilder::new().add("x-enum-varnames", names).build();
+        schema.extensions.get_or_insert_with(Default::default).merge(extensions);
+    }
+}
+
+/// The path of the server-sent event stream.
+pub const EVENTS_PATH: &str = "/v1/jobs/{id}/events";
+
+/// Declares the event stream as OpenAPI 3.1 can: `text/event-stream` with a
+/// string schema (3.1 has no `itemSchema`; openapi-python-client refuses 3.2),
+/// and both event types in an `x-itemSchema` extension, a `oneOf` with a
+/// discriminator on `event`.
+pub fn describe_event_stream(doc: &mut utoipa::openapi::OpenApi) {
+    use utoipa::openapi::extensions::ExtensionsBuilder;
+    use utoipa::openapi::schema::{ObjectBuilder, Type};
+    use utoipa::openapi::{ContentBuilder, RefOr};
+    let item = |event: &str, id: &str, data: &str| {
+        serde_json::json!({
+            "type": "object",
+            "required": ["event", "data"],
+            "properties": {
+                "event": {"type": "string", "const": event},
+                "id": {"type": "string", "description": id},
+                "data": {"$ref": format!("#/components/schemas/{data}")},
+            },
+        })
+    };
+    let item_schema = serde_json::json!({
+        "oneOf": [
+            item("progress", "The generation number.", "ProgressEvent"),
+            item("status", "Absent.", "Job"),
+        ],
+        "discriminator": {"propertyName": "event"},
+    });
+    let content = ContentBuilder::new()
+        .schema(Some(ObjectBuilder::new().schema_type(Type::String)))
+        .extensions(Some(ExtensionsBuilder::new().add("x-itemSchema", item_schema).build()))
+        .build();
+    let Some(op) = doc.paths.paths.get_mut(EVENTS_PATH).and_then(|item| item.get.as_mut()) else { return };
+    if let Some(RefOr::T(response)) = op.responses.responses.get_mut("200") {
+        response.content.insert("text/event-stream".to_string(), content.into());
     }
 }
 

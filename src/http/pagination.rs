@@ -2,8 +2,8 @@
 
 use base64::Engine;
 use base64::engine::general_purpose::URL_SAFE_NO_PAD;
-use serde::{Deserialize, Serialize};
-use utoipa::{IntoParams, ToSchema};
+use serde::Deserialize;
+use utoipa::IntoParams;
 
 use super::error::ApiError;
 
@@ -20,15 +20,6 @@ pub struct PageQuery {
     pub page_size: Option<u32>,
     /// The `next_page_token` of the previous page.
     pub page_token: Option<String>,
-}
-
-/// A page of a list, newest first.
-#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
-pub struct Page<T> {
-    /// The items.
-    pub items: Vec<T>,
-    /// Pass as `page_token` for the next page; null on the last page.
-    pub next_page_token: Option<String>,
 }
 
 impl PageQuery {
@@ -60,13 +51,18 @@ fn decode(token: &str) -> Option<i64> {
     text.strip_prefix("seq:")?.parse().ok()
 }
 
-/// Builds a page from `size + 1` fetched rows: the extra row only tells
-/// whether a next page exists.
-pub fn page<R, T>(mut rows: Vec<R>, size: u32, seq: impl Fn(&R) -> i64, item: impl Fn(R) -> T) -> Page<T> {
+/// Builds a page from `size + 1` fetched rows: the items and the next page's
+/// token. The extra row only tells whether a next page exists.
+pub fn page<R, T>(
+    mut rows: Vec<R>,
+    size: u32,
+    seq: impl Fn(&R) -> i64,
+    item: impl Fn(R) -> T,
+) -> (Vec<T>, Option<String>) {
     let more = rows.len() > size as usize;
     rows.truncate(size as usize);
     let next_page_token = if more { rows.last().map(|r| encode(seq(r))) } else { None };
-    Page { items: rows.into_iter().map(item).collect(), next_page_token }
+    (rows.into_iter().map(item).collect(), next_page_token)
 }
 
 #[cfg(test)]

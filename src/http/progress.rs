@@ -14,7 +14,7 @@ use tokio_stream::wrappers::ReceiverStream;
 use utoipa::IntoParams;
 
 use super::AppState;
-use super::dto::{AnyJobResult, Generation, GenerationPage, ProgressEvent};
+use super::dto::{AnyJobResult, Generation, GenerationPage};
 use super::error::{ApiError, Problem};
 use super::extract::{ApiJson, ApiPath, ApiQuery};
 use super::live::{Snapshot, progress_event};
@@ -76,8 +76,8 @@ pub async fn list_generations(
     params(("id" = String, Path, description = "Job id."),
         ("Last-Event-ID" = Option<u64>, Header, description = "Replay stored generations after this one.")),
     responses(
-        (status = 200, description = "`text/event-stream`: `progress` events (data: ProgressEvent) and a final `status` event (data: Job).",
-            content_type = "text/event-stream", body = ProgressEvent),
+        (status = 200, description = "`text/event-stream`: `progress` events (id: the generation, data: `ProgressEvent`) and a final `status` event (data: `Job`); `x-itemSchema` describes both.",
+            content_type = "text/event-stream", body = String),
         (status = 404, description = "No such job.", body = Problem, content_type = "application/problem+json"),
     )
 )]

@@ -11,8 +11,9 @@ use super::AppState;
 use super::dto::{ParetoFront, ParetoPoint, RobustnessName, Schedule};
 use super::error::{ApiError, Problem};
 use super::extract::{ApiJson, ApiPath, ApiQuery};
-use super::trace::{TraceQuery, parse_format, stored_layout, trace_response};
+use super::trace::{CSV_DESCRIPTION, ChromeTrace, TraceFile, TraceQuery, parse_format, stored_layout, trace_response};
 use crate::db::jobs::{JobRecord, JobStatus};
+use crate::domain::export::TraceFormat;
 use crate::domain::layout::Layout;
 use crate::domain::optimizer::params::Objective;
 use crate::domain::plan::Plan;
@@ -119,29 +120,72 @@ pub async fn job_schedule(
     Ok(ApiJson(Schedule { point: pareto_point(point, k)?, plan }))
 }
 
-/// The trace of one schedule of a finished robust job's front.
-#[utoipa::path(
-    get, path = "/v1/jobs/{id}/schedules/{n}/trace", tag = "robust",
-    params(("id" = String, Path, description = "Job id."),
-        ("n" = u64, Path, description = "The schedule's number in the front sorted by makespan, from 0."),
-        TraceQuery),
-    responses(
-        (status = 200, description = "The schedule's trace, regenerated on the job's layout copy. `json`: the native trace (`TraceFile`); `chrome`: Chrome Trace Event Format; `csv`: one row per motion.",
-            content(
-                (super::trace::TraceFile = "application/json"),
-                (String = "text/csv"),
-            )),
-        (status = 404, description = "No such job, or no schedule `n` in its front.", body = Problem, content_type = "application/problem+json"),
-        (status = 409, description = "The job has not finished, failed, was cancelled before it started, or optimizes makespan only.", body = Problem, content_type = "application/problem+json"),
-        (status = 422, description = "Unknown format.", body = Problem, content_type = "application/problem+json"),
-    )
-)]
+/// The trace of schedule `n` of a finished robust job in `format`.
+async fn schedule_trace_in(state: &AppState, id: &str, n: &str, format: TraceFormat) -> Result<Response, ApiError> {
+    let (job, layout, plan) = schedule_plan(state, id, n).await?;
+    trace_response(layout, plan, job.parameters.0.lambda, format).await
+}
+
+/// `GET /v1/jobs/{id}/schedules/{n}/trace?format=`: the undocumented alias of the three schedule trace operations.
 pub async fn job_schedule_trace(
     State(state): State<AppState>,
     ApiPath((id, n)): ApiPath<(String, String)>,
     ApiQuery(query): ApiQuery<TraceQuery>,
 ) -> Result<Response, ApiError> {
     let format = parse_format(query.format.as_deref(), "format")?;
-    let (job, layout, plan) = schedule_plan(&state, &id, &n).await?;
-    trace_response(layout, plan, job.parameters.0.lambda, format).await
+    schedule_trace_in(&state, &id, &n, format).await
+}
+
+/// The native trace of one schedule of a finished robust job's front.
+#[utoipa::path(
+    get, path = "/v1/jobs/{id}/schedules/{n}/trace.json", tag = "robust",
+    params(("id" = String, Path, description = "Job id."),
+        ("n" = u64, Path, description = "The schedule's number in the front sorted by makespan, from 0.")),
+    responses(
+        (status = 200, description = "The schedule's native trace, regenerated on the job's layout copy.", body = TraceFile),
+        (status = 404, description = "No such job, or no schedule `n` in its front.", body = Problem, content_type = "application/problem+json"),
+        (status = 409, description = "The job has not finished, failed, was cancelled before it started, or optimizes makespan only.", body = Problem, content_type = "application/problem+json"),
+    )
+)]
+pub async fn job_schedule_trace_json(
+    State(state): State<AppState>,
+    ApiPath((id, n)): ApiPath<(String, String)>,
+) -> Result<Response, ApiError> {
+    schedule_trace_in(&state, &id, &n, TraceFormat::Json).await
+}
+
+/// The Chrome trace of one schedule of a finished robust job's front.
+#[utoipa::path(
+    get, path = "/v1/jobs/{id}/schedules/{n}/trace.chrome.json", tag = "robust",
+    params(("id" = String, Path, description = "Job id."),
+        ("n" = u64, Path, description = "The schedule's number in the front sorted by makespan, from 0.")),
+    responses(
+        (status = 200, description = "The schedule's trace in the Chrome Trace Event Format.", body = ChromeTrace),
+        (status = 404, description = "No such job, or no schedule `n` in its front.", body = Problem, content_type = "application/problem+json"),
+        (status = 409, description = "The job has not finished, failed, was cancelled before it started, or optimizes makespan only.", body = Problem, content_type = "application/problem+json"),
+    )
+)]
+pub async fn job_schedule_trace_chrome(
+    State(state): State<AppState>,
+    ApiPath((id, n)): ApiPath<(String, String)>,
+) -> Result<Response, ApiError> {
+    schedule_trace_in(&state, &id, &n, TraceFormat::Chrome).await
+}
+
+/// The motions of one schedule of a finished robust job's front as CSV.
+#[utoipa::path(
+    get, path = "/v1/jobs/{id}/schedules/{n}/trace.csv", tag = "robust",
+    params(("id" = String, Path, description = "Job id."),
+        ("n" = u64, Path, description = "The schedule's number in the front sorted by makespan, from 0.")),
+    responses(
+        (status = 200, description = CSV_DESCRIPTION, body = String, content_type = "text/csv"),
+        (status = 404, description = "No such job, or no schedule `n` in its front.", body = Problem, content_type = "application/problem+json"),
+        (status = 409, description = "The job has not finished, failed, was cancelled before it started, or optimizes makespan only.", body = Problem, content_type = "application/problem+json"),
+    )
+)]
+pub async fn job_schedule_trace_csv(
+    State(state): State<AppState>,
+    ApiPath((id, n)): ApiPath<(String, String)>,
+) -> Result<Response, ApiError> {
+    schedule_trace_in(&state, &id, &n, TraceFormat::Csv).await
 }

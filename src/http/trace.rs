@@ -2,13 +2,17 @@
 //! the native JSON, Chrome trace events or CSV. Traces are regenerated
 //! deterministically from the plan and the job's own layout copy; none is
 //! stored as a file and no request names a path.
+//!
+//! Each format is its own documented operation (`…/trace.json`,
+//! `…/trace.chrome.json`, `…/trace.csv`), because generated clients read
+//! one media type per response. The older `…/trace?format=` routes stay as
+//! undocumented aliases for the viewer and existing scripts.
 
 use axum::extract::State;
 use axum::http::header;
 use axum::response::{IntoResponse, Response};
 use serde::Deserialize;
 use serde_json::Value;
-use utoipa::IntoParams;
 
 use super::AppState;
 use super::error::{ApiError, Problem};
@@ -18,9 +22,8 @@ use crate::domain::export::{TraceFormat, render_trace};
 use crate::domain::layout::Layout;
 use crate::domain::plan::Plan;
 
-/// `?format=`: the trace format.
-#[derive(Debug, Clone, Deserialize, IntoParams)]
-#[into_params(parameter_in = Query)]
+/// `?format=` of the undocumented alias routes: the trace format.
+#[derive(Debug, Clone, Deserialize)]
 pub struct TraceQuery {
     /// `json` (default), `chrome` or `csv`.
     pub format: Option<String>,
@@ -70,32 +73,133 @@ pub async fn stored_layout(state: &AppState, id: &str) -> Result<Layout, ApiErro
     Layout::from_value_within(&doc, &state.limits.layout).map_err(|e| ApiError::internal(&e))
 }
 
-/// The trace of a finished job's best plan (for a robust job, its fastest
-/// deadlock-free schedule; `/schedules/{n}/trace` serves the others).
-#[utoipa::path(
-    get, path = "/v1/jobs/{id}/trace", tag = "jobs",
-    params(("id" = String, Path, description = "The job's id."), TraceQuery),
-    responses(
-        (status = 200, description = "The trace. `json`: the native trace (`TraceFile`); `chrome`: Chrome Trace Event Format for Perfetto or chrome://tracing; `csv`: one row per motion.",
-            content(
-                (TraceFile = "application/json"),
-                (String = "text/csv"),
-            )),
-        (status = 404, description = "No such job.", body = Problem, content_type = "application/problem+json"),
-        (status = 409, description = "The job has not finished, or has no plan.", body = Problem, content_type = "application/problem+json"),
-        (status = 422, description = "Unknown format.", body = Problem, content_type = "application/problem+json"),
-    )
-)]
+/// The trace of a finished job's best plan in `format`.
+async fn job_trace_in(state: &AppState, id: &str, format: TraceFormat) -> Result<Response, ApiError> {
+    let (layout, result, lambda) = job_plan(state, id).await?;
+    let plan_doc = result.get("plan").cloned().unwrap_or(Value::Null);
+    let plan = Plan::from_value(&layout, &plan_doc).map_err(|e| ApiError::internal(&e))?;
+    trace_response(layout, plan, lambda, format).await
+}
+
+/// `GET /v1/jobs/{id}/trace?format=`: the undocumented alias of the three trace operations.
 pub async fn job_trace(
     State(state): State<AppState>,
     ApiPath(id): ApiPath<String>,
     ApiQuery(query): ApiQuery<TraceQuery>,
 ) -> Result<Response, ApiError> {
     let format = parse_format(query.format.as_deref(), "format")?;
-    let (layout, result, lambda) = job_plan(&state, &id).await?;
-    let plan_doc = result.get("plan").cloned().unwrap_or(Value::Null);
-    let plan = Plan::from_value(&layout, &plan_doc).map_err(|e| ApiError::internal(&e))?;
-    trace_response(layout, plan, lambda, format).await
+    job_trace_in(&state, &id, format).await
+}
+
+/// The native trace of a finished job's best plan (for a robust job, its
+/// fastest deadlock-free schedule; `/schedules/{n}/trace.json` serves the others).
+#[utoipa::path(
+    get, path = "/v1/jobs/{id}/trace.json", tag = "jobs",
+    params(("id" = String, Path, description = "The job's id.")),
+    responses(
+        (status = 200, description = "The native trace, as `weldpath simulate --trace` writes it.", body = TraceFile),
+        (status = 404, description = "No such job.", body = Problem, content_type = "application/problem+json"),
+        (status = 409, description = "The job has not finished, or has no plan.", body = Problem, content_type = "application/problem+json"),
+    )
+)]
+pub async fn job_trace_json(State(state): State<AppState>, ApiPath(id): ApiPath<String>) -> Result<Response, ApiError> {
+    job_trace_in(&state, &id, TraceFormat::Json).await
+}
+
+/// The Chrome trace of a finished job's best plan, for Perfetto or chrome://tracing.
+#[utoipa::path(
+    get, path = "/v1/jobs/{id}/trace.chrome.json", tag = "jobs",
+    params(("id" = String, Path, description = "The job's id.")),
+    responses(
+        (status = 200, description = "The trace in the Chrome Trace Event Format.", body = ChromeTrace),
+        (status = 404, description = "No such job.", body = Problem, content_type = "application/problem+json"),
+        (status = 409, description = "The job has not finished, or has no plan.", body = Problem, content_type = "application/problem+json"),
+    )
+)]
+pub async fn job_trace_chrome(
+    State(state): State<AppState>,
+    ApiPath(id): ApiPath<String>,
+) -> Result<Response, ApiError> {
+    job_trace_in(&state, &id, TraceFormat::Chrome).await
+}
+
+/// The motions of a finished job's best plan as CSV.
+#[utoipa::path(
+    get, path = "/v1/jobs/{id}/trace.csv", tag = "jobs",
+    params(("id" = String, Path, description = "The job's id.")),
+    responses(
+        (status = 200, description = CSV_DESCRIPTION, body = String, content_type = "text/csv"),
+        (status = 404, description = "No such job.", body = Problem, content_type = "application/problem+json"),
+        (status = 409, description = "The job has not finished, or has no plan.", body = Problem, content_type = "application/problem+json"),
+    )
+)]
+pub async fn job_trace_csv(State(state): State<AppState>, ApiPath(id): ApiPath<String>) -> Result<Response, ApiError> {
+    job_trace_in(&state, &id, TraceFormat::Csv).await
+}
+
+/// The description of every CSV trace answer.
+pub const CSV_DESCRIPTION: &str = "One row per motion, after the header \
+`robot,weld,kind,start,end,from_x,from_y,to_x,to_y,wait_before,waited_for,deadlock`; \
+`waited_for` lists robot ids separated by `;`, `weld` is empty for `return`.";
+
+/// A trace in the Chrome Trace Event Format, as Perfetto UI and chrome://tracing open it:
+/// one process for the robots (a thread each), one for the boundary regions, times in µs.
+#[derive(utoipa::ToSchema)]
+#[allow(dead_code)]
+pub struct ChromeTrace {
+    /// Metadata, complete, instant and counter events.
+    #[serde(rename = "traceEvents")]
+    trace_events: Vec<ChromeEvent>,
+    /// Always `ms`.
+    #[serde(rename = "displayTimeUnit")]
+    display_time_unit: String,
+    /// `{generator: "weldpath", makespan_s}`.
+    #[serde(rename = "otherData")]
+    #[schema(value_type = Object)]
+    other_data: Value,
+}
+
+/// The phase of a Chrome trace event.
+#[derive(utoipa::ToSchema)]
+#[allow(dead_code)]
+pub enum ChromePhase {
+    /// Metadata (`process_name`, `thread_name`, sort indices).
+    #[serde(rename = "M")]
+    Metadata,
+    /// A complete event: a motion, a wait or a region occupancy.
+    #[serde(rename = "X")]
+    Complete,
+    /// An instant: a deadlock.
+    #[serde(rename = "i")]
+    Instant,
+    /// A counter: robots waiting.
+    #[serde(rename = "C")]
+    Counter,
+}
+
+/// One event of a Chrome trace.
+#[derive(utoipa::ToSchema)]
+#[allow(dead_code)]
+pub struct ChromeEvent {
+    /// The phase.
+    ph: ChromePhase,
+    /// The event's name (the motion kind, `wait`, `deadlock`, a metadata key, …).
+    name: String,
+    /// The category: `motion`, `wait`, `deadlock` or `occupancy`; absent on metadata and counters.
+    cat: Option<String>,
+    /// Process id: 1 for the robots, 2 for the boundary regions.
+    pid: u32,
+    /// Thread id within the process; absent on process metadata and counters.
+    tid: Option<u32>,
+    /// Start, µs; absent on metadata.
+    ts: Option<f64>,
+    /// Duration of a complete event, µs.
+    dur: Option<f64>,
+    /// Scope of an instant: `t` (thread).
+    s: Option<String>,
+    /// The event's details.
+    #[schema(value_type = Object)]
+    args: Value,
 }
 
 /// The native trace file, as `weldpath simulate --trace` writes it: the cell,

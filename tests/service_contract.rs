@@ -1,0 +1,91 @@
+//! The API keeps the contract its OpenAPI document states: each trace format
+//! is its own operation with its own content type, the old `?trace=` and
+//! `?format=` routes stay as aliases, and values the schema forbids are
+//! refused.
+
+mod app;
+
+use app::{example_json, spawn_app};
+use reqwest::StatusCode;
+use serde_json::{Value, json};
+
+/// The content type of a response.
+fn content_type(r: &reqwest::Response) -> String {
+    r.headers().get("content-type").and_then(|v| v.to_str().ok()).unwrap_or("").to_string()
+}
+
+const CSV_HEADER: &str = "robot,weld,kind,start,end,from_x,from_y,to_x,to_y,wait_before,waited_for,deadlock";
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn every_trace_format_is_its_own_operation_and_the_aliases_still_answer() {
+    let app = spawn_app().await;
+    let layout = example_json("tiny-deadlock.json");
+    let job =
+        app.submit(&json!({"layout": layout, "parameters": {"population": 6, "generations": 5, "seed": 2}})).await;
+    let id = job["id"].as_str().unwrap().to_string();
+    app.wait_finished(&id).await;
+    let (_, result) = app.get_json(&format!("/v1/jobs/{id}/result")).await;
+    let request = json!({"layout": layout, "plan": result["plan"]});
+
+    // /v1/simulate answers the summary, never a trace.
+    let (status, summary) = app.post_json("/v1/simulate", &request).await;
+    assert_eq!(status, StatusCode::OK);
+    assert_eq!(summary["objective"], result["objective"], "{summary}");
+    assert!(summary.get("motions").is_none(), "{summary}");
+
+    for base in [format!("/v1/jobs/{id}/trace"), format!("/v1/jobs/{id}/baseline/trace")] {
+        let r = app.get(&format!("{base}.json")).await;
+        assert_eq!(r.status(), StatusCode::OK, "{base}.json");
+        assert!(content_type(&r).starts_with("application/json"));
+        let native: Value = r.json().await.unwrap();
+        assert_eq!(native["format"], "weldpath-trace");
+        let (_, alias) = app.get_json(&base).await;
+        assert_eq!(alias, native, "{base} is the alias of {base}.json");
+
+        let r = app.get(&format!("{base}.chrome.json")).await;
+        assert!(content_type(&r).starts_with("application/json"));
+        let chrome: Value = r.json().await.unwrap();
+        assert!(chrome["traceEvents"].as_array().unwrap().iter().any(|e| e["ph"] == "X"));
+        let (_, alias) = app.get_json(&format!("{base}?format=chrome")).await;
+        assert_eq!(alias, chrome);
+
+        let r = app.get(&format!("{base}.csv")).await;
+        assert!(content_type(&r).starts_with("text/csv"), "{}", content_type(&r));
+        let csv = r.text().await.unwrap();
+        assert_eq!(csv.lines().next(), Some(CSV_HEADER));
+        assert_eq!(csv.lines().count() - 1, native["motions"].as_array().unwrap().len());
+        assert_eq!(app.get(&format!("{base}?format=csv")).await.text().await.unwrap(), csv);
+    }
+
+    let (_, job_trace) = app.get_json(&format!("/v1/jobs/{id}/trace.json")).await;
+    let (status, native) = app.post_json("/v1/simulate/trace.json", &request).await;
+    assert_eq!(status, StatusCode::OK);
+    assert_eq!(native, job_trace, "the best plan simulated gives the job's trace");
+    let (_, alias) = app.post_json("/v1/simulate?trace=json", &request).await;
+    assert_eq!(alias, native);
+    let (_, chrome) = app.post_json("/v1/simulate/trace.chrome.json", &request).await;
+    let (_, job_chrome) = app.get_json(&format!("/v1/jobs/{id}/trace.chrome.json")).await;
+    assert_eq!(chrome, job_chrome);
+    let r = app.post("/v1/simulate/trace.csv", &request).await;
+    assert!(content_type(&r).starts_with("text/csv"));
+    assert_eq!(r.text().await.unwrap().lines().next(), Some(CSV_HEADER));
+
+    let (status, _) = app.get_json("/v1/jobs/nope/trace.csv").await;
+    assert_eq!(status, StatusCode::NOT_FOUND);
+    app.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_interlocks_csv_is_its_own_operation_and_format_csv_its_alias() {
+    let app = spawn_app().await;
+    let body = json!({"layout": example_json("tiny-wait.json"), "plan": example_json("tiny-wait.plan.json")});
+    let r = app.post("/v1/interlocks.csv", &body).await;
+    assert_eq!(r.status(), StatusCode::OK);
+    assert!(content_type(&r).starts_with("text/csv"), "{}", content_type(&r));
+    let csv = r.text().await.unwrap();
+    assert!(csv.starts_with("robot,step,kind,weld,waits_for_robot,waits_for_step,progress,nominal_wait"), "{csv}");
+    assert_eq!(app.post("/v1/interlocks?format=csv", &body).await.text().await.unwrap(), csv);
+    let (_, program) = app.post_json("/v1/interlocks", &body).await;
+    assert_eq!(program["format"], "weldpath-interlocks");
+    app.stop().await;
+}
