@@ -5,7 +5,7 @@
 
 mod app;
 
-use app::{example_json, spawn_app};
+use app::{assert_problem, example_json, spawn_app};
 use reqwest::StatusCode;
 use serde_json::{Value, json};
 
@@ -87,5 +87,50 @@ async fn the_interlocks_csv_is_its_own_operation_and_format_csv_its_alias() {
     assert_eq!(app.post("/v1/interlocks?format=csv", &body).await.text().await.unwrap(), csv);
     let (_, program) = app.post_json("/v1/interlocks", &body).await;
     assert_eq!(program["format"], "weldpath-interlocks");
+    app.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn arrays_where_objects_belong_are_refused_at_any_depth_without_rust_type_names() {
+    let app = spawn_app().await;
+    let layout = example_json("tiny-wait.json");
+    let parameters = json!({"population": 4, "generations": 2, "seed": 1});
+    for (path, body, pointer) in [
+        ("/v1/jobs", json!([null, layout, parameters, null]), ""),
+        ("/v1/jobs", json!({"layout": layout, "parameters": [4, 2]}), "/parameters"),
+        ("/v1/simulate", json!([null, layout, {"sequences": {}}, null]), ""),
+    ] {
+        let problem =
+            assert_problem(app.post(path, &body).await, StatusCode::UNPROCESSABLE_ENTITY, "/problems/validation-error")
+                .await;
+        assert_eq!(problem["errors"][0]["path"], pointer, "{path}: {problem}");
+        let text = problem.to_string();
+        for rust in ["struct", "SubmitJob", "ParameterRequest", "SimulateRequest", "usize", "u64"] {
+            assert!(!text.contains(rust), "{path}: {problem}");
+        }
+    }
+    let (_, jobs) = app.get_json("/v1/jobs").await;
+    assert_eq!(jobs["items"], json!([]), "nothing was stored");
+    app.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn integers_may_have_a_zero_fraction_and_seeds_take_every_u64() {
+    let app = spawn_app().await;
+    let layout = example_json("tiny-wait.json");
+    let job = app
+        .submit(&json!({"layout": layout, "parameters": {"population": 4.0, "generations": 2e0, "seed": 18446744073709551615u64}}))
+        .await;
+    assert_eq!(job["parameters"]["population"], 4);
+    assert_eq!(job["parameters"]["generations"], 2);
+    assert_eq!(job["parameters"]["seed"], json!(18446744073709551615u64));
+    let problem = assert_problem(
+        app.post("/v1/jobs", &json!({"layout": layout, "parameters": {"population": 4.5}})).await,
+        StatusCode::UNPROCESSABLE_ENTITY,
+        "/problems/validation-error",
+    )
+    .await;
+    assert_eq!(problem["errors"][0]["path"], "/parameters/population", "{problem}");
+    assert!(!problem.to_string().contains("usize"), "{problem}");
     app.stop().await;
 }

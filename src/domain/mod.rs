@@ -10,6 +10,7 @@ pub(crate) mod examples;
 pub mod export;
 pub mod finite;
 pub mod geometry;
+pub mod integral;
 pub mod interlock;
 pub mod layout;
 pub mod motion;

@@ -56,156 +56,14 @@ pub struct LayoutDetail {
     #[serde(flatten)]
     pub info: LayoutInfo,
     /// The layout document as submitted (see `weldpath` layout format).
-    #[schema(value_type = Object)]
+    #[schema(value_type = super::documents::LayoutDocument)]
     pub layout: Value,
 }
 
-/// Search strategy.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
-#[serde(rename_all = "snake_case")]
-pub enum StrategyName {
-    /// The paper's GA plus heuristic seeding and memetic local search.
-    Memetic,
-    /// The plain GA of the paper.
-    Paper,
-}
-
-impl From<StrategyName> for Strategy {
-    fn from(s: StrategyName) -> Strategy {
-        match s {
-            StrategyName::Memetic => Strategy::Memetic,
-            StrategyName::Paper => Strategy::Paper,
-        }
-    }
-}
-
-impl From<Strategy> for StrategyName {
-    fn from(s: Strategy) -> StrategyName {
-        match s {
-            Strategy::Memetic => StrategyName::Memetic,
-            Strategy::Paper => StrategyName::Paper,
-        }
-    }
-}
-
-/// What a job optimizes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
-#[serde(rename_all = "snake_case")]
-pub enum ObjectiveName {
-    /// J = makespan + λ·deadlocks, one objective: the best plan.
-    Makespan,
-    /// The Pareto front of J against robustness (NSGA-II with an archive).
-    Robust,
-}
-
-/// The robustness measure of a robust job.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
-#[serde(rename_all = "snake_case")]
-pub enum RobustnessName {
-    /// The smallest time gap, s, between different robots on a boundary region (maximised).
-    Slack,
-    /// p95 makespan + λ × deadlock probability under perturbed durations (minimised).
-    MonteCarlo,
-    /// p95 makespan of interlocked execution under perturbed durations (minimised); never deadlocks.
-    Interlocked,
-}
-
-/// How motion durations are perturbed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
-#[serde(rename_all = "snake_case")]
-pub enum DistributionName {
-    /// Factor uniform in [1 − p, 1 + p].
-    Uniform,
-    /// Factor 1 + σ·z, z standard normal truncated to [−3, 3], at least 0.05.
-    Normal,
-}
-
-/// Converts between an API enum and its domain twin, both ways.
-macro_rules! mirror {
-    ($api:ident, $domain:ident, $($variant:ident),+) => {
-        impl From<$api> for $domain {
-            fn from(v: $api) -> $domain {
-                match v { $($api::$variant => $domain::$variant),+ }
-            }
-        }
-        impl From<$domain> for $api {
-            fn from(v: $domain) -> $api {
-                match v { $($domain::$variant => $api::$variant),+ }
-            }
-        }
-    };
-}
-
-mirror!(ObjectiveName, Objective, Makespan, Robust);
-mirror!(RobustnessName, Robustness, Slack, MonteCarlo, Interlocked);
-mirror!(DistributionName, Distribution, Uniform, Normal);
-
-/// Optimizer parameters as submitted; every one is optional.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, ToSchema)]
-#[serde(deny_unknown_fields)]
-#[schema(example = json!({"population": 40, "generations": 300, "seed": 7}))]
-pub struct JobParameters {
-    /// Individuals per generation, in [2, 10000] (default 100).
-    pub population: Option<usize>,
-    /// Generation limit, in [1, 10^7] (default 1000).
-    pub generations: Option<u64>,
-    /// Wall-time limit in seconds, > 0 (default none).
-    pub time_limit_s: Option<f64>,
-    /// Stop after this many generations without improvement, >= 1 (default 200).
-    pub stagnation_generations: Option<u64>,
-    /// Stop once the best objective reaches this value (default none).
-    pub target_objective: Option<f64>,
-    /// Deadlock penalty λ in seconds, >= 0 (default 1000).
-    pub lambda: Option<f64>,
-    /// Seed of every random choice (random when omitted; the job shows the chosen one).
-    pub seed: Option<u64>,
-    /// Search strategy (default memetic).
-    pub strategy: Option<StrategyName>,
-    /// Memetic local search on or off (default on).
-    pub local_search: Option<bool>,
-    /// Worker slots the job takes and threads it evaluates with (default 1).
-    pub threads: Option<usize>,
-    /// `makespan` (default): the best plan; `robust`: the Pareto front of J against robustness.
-    pub objective: Option<ObjectiveName>,
-    /// Robust jobs: the second objective, `slack` (default), `monte_carlo` or `interlocked`.
-    pub robustness: Option<RobustnessName>,
-    /// Robust jobs: Monte Carlo scenarios per individual during the search, in [1, 100000] (default 30).
-    pub mc_samples: Option<usize>,
-    /// Robust jobs: Monte Carlo scenarios for each point of the final front, in [1, 1000000] (default 500).
-    pub final_samples: Option<usize>,
-    /// Robust jobs: perturbation of motion durations as a fraction in [0, 1]: p for uniform, σ for normal (default 0.1).
-    pub perturbation: Option<f64>,
-    /// Robust jobs: `uniform` (default) or `normal` perturbation factors.
-    pub distribution: Option<DistributionName>,
-    /// Robust jobs: most schedules the Pareto archive keeps, in [1, 10000] (default 100).
-    pub archive_size: Option<usize>,
-}
-
-impl From<&JobParameters> for ParameterRequest {
-    fn from(p: &JobParameters) -> ParameterRequest {
-        ParameterRequest {
-            population: p.population,
-            generations: p.generations,
-            time_limit_s: p.time_limit_s,
-            stagnation_generations: p.stagnation_generations,
-            target_objective: p.target_objective,
-            lambda: p.lambda,
-            seed: p.seed,
-            strategy: p.strategy.map(Strategy::from),
-            local_search: p.local_search,
-            threads: p.threads,
-            objective: p.objective.map(Objective::from),
-            robustness: p.robustness.map(Robustness::from),
-            mc_samples: p.mc_samples,
-            final_samples: p.final_samples,
-            perturbation: p.perturbation,
-            distribution: p.distribution.map(Distribution::from),
-            archive_size: p.archive_size,
-        }
-    }
-}
-
 /// The effective parameters of a job, defaults and the chosen seed filled in.
+///
+/// A real wire difference: the stored [`Parameters`] nest the robust settings
+/// (`robust: {…}`), which the API has always shown flat beside the others.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct EffectiveParameters {
     /// Individuals per generation.
@@ -223,15 +81,15 @@ pub struct EffectiveParameters {
     /// The seed.
     pub seed: u64,
     /// Search strategy.
-    pub strategy: StrategyName,
+    pub strategy: Strategy,
     /// Whether memetic local search runs.
     pub local_search: bool,
     /// Worker slots and evaluation threads.
     pub threads: usize,
     /// What the job optimizes.
-    pub objective: ObjectiveName,
+    pub objective: Objective,
     /// The robustness measure (used by robust jobs).
-    pub robustness: RobustnessName,
+    pub robustness: Robustness,
     /// Monte Carlo scenarios per individual during the search (robust jobs with `monte_carlo`).
     pub mc_samples: usize,
     /// Monte Carlo scenarios for each point of the final front (robust jobs).
@@ -239,7 +97,7 @@ pub struct EffectiveParameters {
     /// Perturbation fraction, p or σ (robust jobs).
     pub perturbation: f64,
     /// Perturbation distribution (robust jobs).
-    pub distribution: DistributionName,
+    pub distribution: Distribution,
     /// Pareto archive capacity (robust jobs).
     pub archive_size: usize,
 }
@@ -254,15 +112,15 @@ impl From<&Parameters> for EffectiveParameters {
             target_objective: p.target_objective,
             lambda: p.lambda,
             seed: p.seed,
-            strategy: p.strategy.into(),
+            strategy: p.strategy,
             local_search: p.local_search,
             threads: p.threads,
-            objective: p.objective.into(),
-            robustness: p.robust.robustness.into(),
+            objective: p.objective,
+            robustness: p.robust.robustness,
             mc_samples: p.robust.mc_samples,
             final_samples: p.robust.final_samples,
             perturbation: p.robust.perturbation,
-            distribution: p.robust.distribution.into(),
+            distribution: p.robust.distribution,
             archive_size: p.robust.archive_size,
         }
     }
@@ -276,54 +134,14 @@ pub struct SubmitJob {
     /// A stored layout's id; give this or `layout`.
     pub layout_id: Option<String>,
     /// An inline layout document; give this or `layout_id`.
-    #[schema(value_type = Option<Object>)]
+    #[schema(value_type = Option<super::documents::LayoutDocument>)]
     pub layout: Option<Value>,
     /// Optimizer parameters.
     #[serde(default)]
-    pub parameters: JobParameters,
+    pub parameters: ParameterRequest,
     /// A plan `{"sequences": {"R1": ["W1", ...]}}` to start from; results are compared with it.
-    #[schema(value_type = Option<Object>)]
+    #[schema(value_type = Option<super::documents::PlanDocument>)]
     pub warm_start_plan: Option<Value>,
-}
-
-/// A job's status name.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
-#[serde(rename_all = "lowercase")]
-pub enum JobState {
-    /// Waiting for worker slots.
-    Queued,
-    /// Running.
-    Running,
-    /// Finished; a result exists.
-    Succeeded,
-    /// Could not run; see `error`.
-    Failed,
-    /// Cancelled; a result (the best so far) exists if it had started.
-    Cancelled,
-}
-
-impl From<JobStatus> for JobState {
-    fn from(s: JobStatus) -> JobState {
-        match s {
-            JobStatus::Queued => JobState::Queued,
-            JobStatus::Running => JobState::Running,
-            JobStatus::Succeeded => JobState::Succeeded,
-            JobStatus::Failed => JobState::Failed,
-            JobStatus::Cancelled => JobState::Cancelled,
-        }
-    }
-}
-
-impl From<JobState> for JobStatus {
-    fn from(s: JobState) -> JobStatus {
-        match s {
-            JobState::Queued => JobStatus::Queued,
-            JobState::Running => JobStatus::Running,
-            JobState::Succeeded => JobStatus::Succeeded,
-            JobState::Failed => JobStatus::Failed,
-            JobState::Cancelled => JobStatus::Cancelled,
-        }
-    }
 }
 
 /// The latest generation's figures. For robust jobs, `best_objective` is
@@ -378,7 +196,7 @@ pub struct Job {
     #[schema(example = "0b7d5c1e9f2a4b3c8d6e7f8091a2b3c4")]
     pub id: String,
     /// Lifecycle state.
-    pub status: JobState,
+    pub status: JobStatus,
     /// The stored layout it was submitted with; null for an inline layout.
     pub layout_id: Option<String>,
     /// The effective parameters, seed included.
@@ -400,7 +218,7 @@ impl From<JobRecord> for Job {
     fn from(r: JobRecord) -> Job {
         Job {
             id: r.id,
-            status: r.status.into(),
+            status: r.status,
             layout_id: r.layout_id,
             parameters: EffectiveParameters::from(&r.parameters.0),
             created_at: r.created_at,
@@ -602,7 +420,7 @@ pub struct JobResult {
     /// Why the run stopped: generations, time_limit, stagnation, target or cancelled.
     pub stop_reason: String,
     /// The best plan, `{"sequences": {"R1": ["W1", ...]}}`.
-    #[schema(value_type = Object)]
+    #[schema(value_type = super::documents::PlanDocument)]
     pub plan: Value,
     /// Per-robot figures of the best plan.
     pub robots: Vec<RobotFigures>,
@@ -616,10 +434,10 @@ pub struct SimulateRequest {
     /// A stored layout's id; give this or `layout`.
     pub layout_id: Option<String>,
     /// An inline layout document; give this or `layout_id`.
-    #[schema(value_type = Option<Object>)]
+    #[schema(value_type = Option<super::documents::LayoutDocument>)]
     pub layout: Option<Value>,
     /// The plan, `{"sequences": {"R1": ["W1", ...]}}`.
-    #[schema(value_type = Object)]
+    #[schema(value_type = super::documents::PlanDocument)]
     pub plan: Value,
     /// Deadlock penalty λ in seconds, >= 0 (default 1000).
     pub lambda: Option<f64>,
@@ -631,10 +449,10 @@ pub struct InterlocksRequest {
     /// A stored layout's id; give this or `layout`.
     pub layout_id: Option<String>,
     /// An inline layout document; give this or `layout_id`.
-    #[schema(value_type = Option<Object>)]
+    #[schema(value_type = Option<super::documents::LayoutDocument>)]
     pub layout: Option<Value>,
     /// The plan, `{"sequences": {"R1": ["W1", ...]}}`; its nominal simulation must be deadlock-free.
-    #[schema(value_type = Object)]
+    #[schema(value_type = super::documents::PlanDocument)]
     pub plan: Value,
 }
 
@@ -645,10 +463,10 @@ pub struct CompareRequest {
     /// A stored layout's id; give this or `layout`.
     pub layout_id: Option<String>,
     /// An inline layout document; give this or `layout_id`.
-    #[schema(value_type = Option<Object>)]
+    #[schema(value_type = Option<super::documents::LayoutDocument>)]
     pub layout: Option<Value>,
     /// Exactly two plans, a and b.
-    #[schema(value_type = Vec<Object>, min_items = 2, max_items = 2)]
+    #[schema(value_type = Vec<super::documents::PlanDocument>, min_items = 2, max_items = 2)]
     pub plans: Vec<Value>,
     /// Deadlock penalty λ in seconds, >= 0 (default 1000).
     pub lambda: Option<f64>,
@@ -785,7 +603,7 @@ pub struct ParetoFront {
     /// −slack for `slack`, the robustness itself for `monte_carlo`.
     pub reference: [f64; 2],
     /// The robustness measure: `slack` or `monte_carlo`.
-    pub robustness: RobustnessName,
+    pub robustness: Robustness,
     /// Index of the fastest deadlock-free schedule (the fastest, if none is).
     pub fastest: Option<u64>,
     /// Index of the knee point.
@@ -801,7 +619,7 @@ pub struct Schedule {
     #[serde(flatten)]
     pub point: ParetoPoint,
     /// Its plan, `{"sequences": {"R1": ["W1", ...]}}`; `POST /v1/simulate` accepts it.
-    #[schema(value_type = Object)]
+    #[schema(value_type = super::documents::PlanDocument)]
     pub plan: Value,
 }
 
@@ -823,7 +641,7 @@ pub struct RobustPick {
     /// had not yet evaluated (points are evaluated in front order).
     pub monte_carlo: Option<MonteCarlo>,
     /// Its plan.
-    #[schema(value_type = Object)]
+    #[schema(value_type = super::documents::PlanDocument)]
     pub plan: Value,
 }
 
@@ -852,7 +670,7 @@ pub struct RobustJobResult {
     /// Always `robust`.
     pub mode: String,
     /// The robustness measure: `slack` or `monte_carlo`.
-    pub robustness: RobustnessName,
+    pub robustness: Robustness,
     /// Points in the final front.
     pub front_size: u64,
     /// The front's hypervolume.
@@ -882,7 +700,7 @@ pub struct RobustJobResult {
     /// Why the run stopped: generations, time_limit, stagnation, target or cancelled.
     pub stop_reason: String,
     /// The fastest schedule's plan, so the result works as a plan file.
-    #[schema(value_type = Object)]
+    #[schema(value_type = super::documents::PlanDocument)]
     pub plan: Value,
 }
 

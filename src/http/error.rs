@@ -254,7 +254,7 @@ impl IntoResponse for ApiError {
 }
 
 /// A serde path (`a.b[0]`) as a JSON pointer (`/a/b/0`).
-fn pointer(path: &str) -> String {
+pub(crate) fn pointer(path: &str) -> String {
     if path == "." || path.is_empty() {
         return String::new();
     }

@@ -7,14 +7,13 @@ use serde::Deserialize;
 use utoipa::IntoParams;
 
 use super::AppState;
-use super::dto::{Job, JobPage, JobState, SubmitJob};
+use super::dto::{Job, JobPage, SubmitJob};
 use super::error::{ApiError, FieldError, Problem, ProblemType};
 use super::extract::{ApiJson, ApiPath, ApiQuery};
 use super::idempotency;
 use super::layouts::request_layout;
 use super::pagination::{PageQuery, page};
-use crate::db::jobs::{CancelOutcome, JobRecord, NewJob, Submitted};
-use crate::domain::optimizer::params::ParameterRequest;
+use crate::db::jobs::{CancelOutcome, JobRecord, JobStatus, NewJob, Submitted};
 use crate::domain::plan::Plan;
 
 /// Seconds a client should wait when the queue is full.
@@ -70,7 +69,7 @@ pub async fn submit_job(
     }
 
     let layout = request_layout(&state, request.layout_id.as_deref(), request.layout.as_ref()).await?;
-    let mut wanted = ParameterRequest::from(&request.parameters);
+    let mut wanted = request.parameters.clone();
     wanted.threads = wanted.threads.or(Some(1));
     let params = wanted.resolve(entropy(), 1).map_err(|errors| {
         ApiError::validation(
@@ -147,7 +146,7 @@ fn key_reused() -> ApiError {
 #[into_params(parameter_in = Query)]
 pub struct JobListQuery {
     /// Only jobs in this state.
-    pub status: Option<JobState>,
+    pub status: Option<JobStatus>,
     /// Items per page, 1 to 100 (default 20).
     pub page_size: Option<u32>,
     /// The `next_page_token` of the previous page.
@@ -167,7 +166,7 @@ pub async fn list_jobs(
     ApiQuery(query): ApiQuery<JobListQuery>,
 ) -> Result<ApiJson<JobPage>, ApiError> {
     let (size, before) = PageQuery { page_size: query.page_size, page_token: query.page_token }.resolve()?;
-    let rows = state.db.jobs(query.status.map(Into::into), before, size + 1).await?;
+    let rows = state.db.jobs(query.status, before, size + 1).await?;
     let (items, next_page_token) = page(rows, size, |r| r.seq, Job::from);
     Ok(ApiJson(JobPage { items, next_page_token }))
 }

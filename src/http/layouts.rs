@@ -43,7 +43,7 @@ pub async fn request_layout(
 /// Validates and stores a layout.
 #[utoipa::path(
     post, path = "/v1/layouts", tag = "layouts",
-    request_body(content = Object, description = "A layout document (the format `weldpath simulate` reads).",
+    request_body(content = super::documents::LayoutDocument, description = "A layout document (the format `weldpath simulate` reads).",
         example = json!({"name": "cell A", "table": {"width": 2000, "height": 1000},
             "defaults": {"travel_speed": 100, "weld_speed": 10, "descend_time": 0, "sense_time": 0, "ascend_time": 0, "service_time": 0},
             "interference": {"delta_along": 100, "delta_across": 100},

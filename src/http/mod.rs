@@ -3,6 +3,7 @@
 
 pub mod auth;
 pub mod baseline;
+pub mod documents;
 pub mod drift;
 pub mod dto;
 pub mod error;
@@ -130,18 +131,21 @@ fn api_router() -> OpenApiRouter<AppState> {
         .routes(routes!(health::metrics))
 }
 
-/// The OpenAPI document.
-pub fn openapi() -> utoipa::openapi::OpenApi {
+/// The OpenAPI document, with the constraints utoipa's types cannot hold
+/// (see [`openapi::add_constraints`]).
+pub fn openapi() -> serde_json::Value {
     let mut doc = api_router().split_for_parts().1;
     openapi::add_unauthorized(&mut doc);
     openapi::describe_event_stream(&mut doc);
     utoipa::Modify::modify(&openapi::ProblemTypeNames, &mut doc);
-    doc
+    let mut value = serde_json::to_value(&doc).unwrap_or_default();
+    openapi::add_constraints(&mut value);
+    value
 }
 
 /// The OpenAPI document as committed in `openapi/openapi.json`.
 pub fn openapi_json() -> String {
-    openapi().to_pretty_json().map(|s| s + "\n").unwrap_or_default()
+    serde_json::to_string_pretty(&openapi()).map(|s| s + "\n").unwrap_or_default()
 }
 
 /// Answers unknown routes.
@@ -164,7 +168,7 @@ pub fn router(state: AppState) -> Router {
         .route("/v1/jobs/{id}/baseline/trace", get(baseline::job_baseline_trace))
         .route("/v1/jobs/{id}/schedules/{n}/trace", get(robust::job_schedule_trace))
         .route("/openapi.json", get(move || async move { ([(header::CONTENT_TYPE, "application/json")], spec) }))
-        .merge(SwaggerUi::new("/docs").url("/docs/openapi.json", doc))
+        .merge(SwaggerUi::new("/docs").external_url_unchecked("/docs/openapi.json", doc))
         .merge(viewer::routes())
         .fallback(not_found)
         .method_not_allowed_fallback(method_not_allowed)

@@ -137,3 +137,26 @@ pub fn add_unauthorized(doc: &mut utoipa::openapi::OpenApi) {
         }
     }
 }
+
+/// The request bodies that take a layout either stored (`layout_id`) or inline (`layout`).
+const LAYOUT_REQUESTS: [&str; 4] = ["SubmitJob", "SimulateRequest", "CompareRequest", "InterlocksRequest"];
+
+/// Adds to the finished document what utoipa's schema types cannot hold:
+/// "exactly one of `layout_id` and `layout`" as a `oneOf` on each request
+/// that takes a layout (a null counts as absent, as the server reads it).
+pub fn add_constraints(doc: &mut serde_json::Value) {
+    let Some(schemas) = doc.pointer_mut("/components/schemas").and_then(serde_json::Value::as_object_mut) else {
+        return;
+    };
+    for name in LAYOUT_REQUESTS {
+        if let Some(schema) = schemas.get_mut(name).and_then(serde_json::Value::as_object_mut) {
+            schema.insert(
+                "oneOf".into(),
+                serde_json::json!([
+                    {"required": ["layout_id"], "properties": {"layout_id": {"type": "string"}}},
+                    {"required": ["layout"], "properties": {"layout": {"type": "object"}}},
+                ]),
+            );
+        }
+    }
+}

@@ -8,14 +8,14 @@ use axum::response::Response;
 use serde_json::Value;
 
 use super::AppState;
-use super::dto::{ParetoFront, ParetoPoint, RobustnessName, Schedule};
+use super::dto::{ParetoFront, ParetoPoint, Schedule};
 use super::error::{ApiError, Problem};
 use super::extract::{ApiJson, ApiPath, ApiQuery};
 use super::trace::{CSV_DESCRIPTION, ChromeTrace, TraceFile, TraceQuery, parse_format, stored_layout, trace_response};
 use crate::db::jobs::{JobRecord, JobStatus};
 use crate::domain::export::TraceFormat;
 use crate::domain::layout::Layout;
-use crate::domain::optimizer::params::Objective;
+use crate::domain::optimizer::params::{Objective, Robustness};
 use crate::domain::plan::Plan;
 
 /// A finished robust job and its stored result summary.
@@ -85,7 +85,7 @@ pub async fn job_pareto(
     let front = result.get("front").and_then(Value::as_array).cloned().unwrap_or_default();
     let items = front.into_iter().enumerate().map(|(n, p)| pareto_point(p, n as u64)).collect::<Result<Vec<_>, _>>()?;
     let pick = |key: &str| result.get(key).and_then(|p| p.get("schedule_id")).and_then(Value::as_u64);
-    let robustness: RobustnessName =
+    let robustness: Robustness =
         serde_json::from_value(result["robustness"].clone()).map_err(|e| ApiError::internal(&e))?;
     let reference: [f64; 2] =
         serde_json::from_value(result["reference"].clone()).map_err(|e| ApiError::internal(&e))?;

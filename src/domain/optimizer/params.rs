@@ -6,6 +6,7 @@ use crate::domain::simulator::DEFAULT_LAMBDA;
 
 /// Which search runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum Strategy {
     /// The paper's GA plus heuristic seeding and memetic local search.
@@ -27,6 +28,7 @@ impl std::str::FromStr for Strategy {
 
 /// What the run optimizes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum Objective {
     /// J = makespan + λ·deadlocks, one objective.
@@ -38,6 +40,7 @@ pub enum Objective {
 
 /// The robustness measure of a robust run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum Robustness {
     /// The smallest time gap between different robots on a boundary region (maximised).
@@ -53,6 +56,7 @@ pub enum Robustness {
 
 /// How motion durations are perturbed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum Distribution {
     /// Factor uniform in [1 − p, 1 + p].
@@ -179,43 +183,65 @@ impl RobustSettings {
     }
 }
 
-/// The parameters as a user gives them: every one optional.
+/// The parameters as a user gives them: every one optional. Integers may be
+/// written with a zero fraction (`20.0`), as JSON Schema counts them.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+#[cfg_attr(feature = "openapi", schema(as = JobParameters, example = json!({"population": 40, "generations": 300, "seed": 7})))]
 pub struct ParameterRequest {
-    /// See [`Parameters::population`].
+    /// Individuals per generation, in [2, 10000] (default 100).
+    #[serde(default, deserialize_with = "crate::domain::integral::option")]
+    #[cfg_attr(feature = "openapi", schema(minimum = 2, maximum = 10000))]
     pub population: Option<usize>,
-    /// See [`Parameters::generations`].
+    /// Generation limit, in [1, 10^7] (default 1000).
+    #[serde(default, deserialize_with = "crate::domain::integral::option")]
+    #[cfg_attr(feature = "openapi", schema(minimum = 1, maximum = 10000000))]
     pub generations: Option<u64>,
-    /// See [`Parameters::time_limit_s`].
+    /// Wall-time limit in seconds, > 0 (default none).
+    #[cfg_attr(feature = "openapi", schema(exclusive_minimum = 0))]
     pub time_limit_s: Option<f64>,
-    /// See [`Parameters::stagnation_generations`].
+    /// Stop after this many generations without improvement, >= 1 (default 200).
+    #[serde(default, deserialize_with = "crate::domain::integral::option")]
+    #[cfg_attr(feature = "openapi", schema(minimum = 1))]
     pub stagnation_generations: Option<u64>,
-    /// See [`Parameters::target_objective`].
+    /// Stop once the best objective reaches this value (default none).
     pub target_objective: Option<f64>,
-    /// See [`Parameters::lambda`].
+    /// Deadlock penalty λ in seconds, >= 0 (default 1000).
+    #[cfg_attr(feature = "openapi", schema(minimum = 0))]
     pub lambda: Option<f64>,
-    /// See [`Parameters::seed`]; chosen at random when omitted.
+    /// Seed of every random choice (random when omitted; the job shows the chosen one).
+    #[serde(default, deserialize_with = "crate::domain::integral::option")]
     pub seed: Option<u64>,
-    /// See [`Parameters::strategy`].
+    /// Search strategy (default memetic).
     pub strategy: Option<Strategy>,
-    /// See [`Parameters::local_search`].
+    /// Memetic local search on or off (default on).
     pub local_search: Option<bool>,
-    /// See [`Parameters::threads`].
+    /// Worker slots the job takes and threads it evaluates with, >= 1 (default 1). At most the
+    /// service's worker slots (`--workers`), which depend on the machine.
+    #[serde(default, deserialize_with = "crate::domain::integral::option")]
+    #[cfg_attr(feature = "openapi", schema(minimum = 1))]
     pub threads: Option<usize>,
-    /// `makespan` (default) or `robust`.
+    /// `makespan` (default): the best plan; `robust`: the Pareto front of J against robustness.
     pub objective: Option<Objective>,
-    /// `slack` (default) or `monte_carlo`.
+    /// Robust jobs: the second objective, `slack` (default), `monte_carlo` or `interlocked`.
     pub robustness: Option<Robustness>,
-    /// Monte Carlo scenarios per individual during a robust search (default 30).
+    /// Robust jobs: Monte Carlo scenarios per individual during the search, in [1, 100000] (default 30).
+    #[serde(default, deserialize_with = "crate::domain::integral::option")]
+    #[cfg_attr(feature = "openapi", schema(minimum = 1, maximum = 100000))]
     pub mc_samples: Option<usize>,
-    /// Monte Carlo scenarios for the final front (default 500).
+    /// Robust jobs: Monte Carlo scenarios for each point of the final front, in [1, 1000000] (default 500).
+    #[serde(default, deserialize_with = "crate::domain::integral::option")]
+    #[cfg_attr(feature = "openapi", schema(minimum = 1, maximum = 1000000))]
     pub final_samples: Option<usize>,
-    /// Perturbation amount, p or σ as a fraction (default 0.1).
+    /// Robust jobs: perturbation of motion durations as a fraction in [0, 1]: p for uniform, σ for normal (default 0.1).
+    #[cfg_attr(feature = "openapi", schema(minimum = 0, maximum = 1))]
     pub perturbation: Option<f64>,
-    /// `uniform` (default) or `normal`.
+    /// Robust jobs: `uniform` (default) or `normal` perturbation factors.
     pub distribution: Option<Distribution>,
-    /// Archive capacity of a robust run (default 100).
+    /// Robust jobs: most schedules the Pareto archive keeps, in [1, 10000] (default 100).
+    #[serde(default, deserialize_with = "crate::domain::integral::option")]
+    #[cfg_attr(feature = "openapi", schema(minimum = 1, maximum = 10000))]
     pub archive_size: Option<usize>,
 }
 
