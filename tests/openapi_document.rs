@@ -154,3 +154,43 @@ fn problem_types_have_names_for_generated_code() {
     assert!(pairs.contains(&("/problems/validation-error", "VALIDATION_ERROR")), "{pairs:?}");
     assert!(pairs.contains(&("/problems/uri-too-long", "URI_TOO_LONG")), "{pairs:?}");
 }
+
+#[test]
+fn the_server_s_constraints_are_in_the_schema() {
+    let doc = document();
+    let schemas = &doc["components"]["schemas"];
+    let params = &schemas["JobParameters"]["properties"];
+    assert_eq!(params["seed"]["maximum"], json!(u64::MAX), "{}", params["seed"]);
+    assert_eq!(params["seed"].get("format"), None, "a u64 is not an int64: {}", params["seed"]);
+    assert_eq!((&params["population"]["minimum"], &params["population"]["maximum"]), (&json!(2), &json!(10000)));
+    assert_eq!(params["perturbation"]["maximum"].as_f64(), Some(1.0));
+    assert_eq!(params["time_limit_s"]["exclusiveMinimum"].as_f64(), Some(0.0));
+    assert_eq!(params["strategy"]["oneOf"][0]["$ref"], "#/components/schemas/Strategy", "{}", params["strategy"]);
+    assert_eq!(schemas["Job"]["properties"]["created_at"]["format"], "date-time");
+    assert_eq!(schemas["LayoutInfo"]["properties"]["created_at"]["format"], "date-time");
+    for name in ["SubmitJob", "SimulateRequest", "CompareRequest", "InterlocksRequest"] {
+        let one_of = &schemas[name]["oneOf"];
+        assert_eq!(
+            (&one_of[0]["required"], &one_of[1]["required"]),
+            (&json!(["layout_id"]), &json!(["layout"])),
+            "{name}"
+        );
+    }
+    assert_eq!(schemas["SubmitJob"]["properties"]["layout"]["oneOf"][0]["$ref"], "#/components/schemas/Layout");
+    assert_eq!(schemas["Layout"]["additionalProperties"], json!(false));
+    assert_eq!(schemas["Point"]["maxItems"], json!(2));
+
+    let parameter = |path: &str, name: &str| {
+        let ps = doc["paths"][path]["get"]["parameters"].as_array().cloned().unwrap_or_default();
+        ps.into_iter().find(|p| p["name"] == name).map(|p| p["schema"].clone()).unwrap_or(Value::Null)
+    };
+    assert_eq!(parameter("/v1/jobs/{id}/generations", "from")["maximum"], json!(i64::MAX));
+    assert_eq!(parameter("/v1/jobs/{id}/events", "Last-Event-ID")["maximum"], json!(i64::MAX));
+    let limit = parameter("/v1/jobs/{id}/generations", "limit");
+    assert_eq!((&limit["minimum"], &limit["maximum"]), (&json!(1), &json!(1000)), "{limit}");
+    let size = parameter("/v1/jobs", "page_size");
+    assert_eq!((&size["minimum"], &size["maximum"]), (&json!(1), &json!(100)), "{size}");
+    let key = doc["paths"]["/v1/jobs"]["post"]["parameters"][0]["schema"].clone();
+    assert_eq!(key["pattern"], "^[!-~]+$", "{key}");
+    assert_eq!(key["maxLength"], json!(255), "{key}");
+}

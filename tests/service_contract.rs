@@ -134,3 +134,41 @@ async fn integers_may_have_a_zero_fraction_and_seeds_take_every_u64() {
     assert!(!problem.to_string().contains("usize"), "{problem}");
     app.stop().await;
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_bad_last_event_id_and_a_from_beyond_int64_are_refused() {
+    let app = spawn_app().await;
+    let job = app
+        .submit(&json!({"layout": example_json("tiny-wait.json"), "parameters": {"population": 4, "generations": 3, "seed": 1}}))
+        .await;
+    let id = job["id"].as_str().unwrap().to_string();
+    app.wait_finished(&id).await;
+    for bad in ["abc", "-1", "9223372036854775808", "1.5"] {
+        let r = app
+            .client
+            .get(app.url(&format!("/v1/jobs/{id}/events")))
+            .header("last-event-id", bad)
+            .send()
+            .await
+            .unwrap();
+        let problem = assert_problem(r, StatusCode::UNPROCESSABLE_ENTITY, "/problems/validation-error").await;
+        assert_eq!(problem["errors"][0]["path"], "Last-Event-ID", "{bad}: {problem}");
+    }
+    let r =
+        app.client.get(app.url(&format!("/v1/jobs/{id}/events"))).header("last-event-id", "1").send().await.unwrap();
+    assert_eq!(r.status(), StatusCode::OK);
+    let text = r.text().await.unwrap();
+    assert!(text.contains("event: progress\nid: 2\n") || text.contains("id: 2\n"), "{text}");
+    assert!(!text.contains("id: 1\n"), "generation 1 is not replayed after Last-Event-ID 1: {text}");
+
+    let problem = assert_problem(
+        app.get(&format!("/v1/jobs/{id}/generations?from=9223372036854775808")).await,
+        StatusCode::UNPROCESSABLE_ENTITY,
+        "/problems/validation-error",
+    )
+    .await;
+    assert_eq!(problem["errors"][0]["path"], "from", "{problem}");
+    let (status, page) = app.get_json(&format!("/v1/jobs/{id}/generations?from=9223372036854775807")).await;
+    assert_eq!((status, &page["items"]), (StatusCode::OK, &json!([])));
+    app.stop().await;
+}

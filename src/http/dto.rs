@@ -20,7 +20,7 @@ pub struct LayoutInfo {
     /// The layout's name, if it has one.
     pub name: Option<String>,
     /// When it was stored (RFC 3339).
-    #[schema(example = "2025-01-31T12:00:00Z")]
+    #[schema(example = "2025-01-31T12:00:00Z", format = DateTime)]
     pub created_at: String,
     /// Number of welds.
     pub welds: u64,
@@ -202,10 +202,13 @@ pub struct Job {
     /// The effective parameters, seed included.
     pub parameters: EffectiveParameters,
     /// Submission time (RFC 3339).
+    #[schema(format = DateTime)]
     pub created_at: String,
-    /// When a worker first started it.
+    /// When a worker first started it (RFC 3339).
+    #[schema(format = DateTime)]
     pub started_at: Option<String>,
-    /// When it finished.
+    /// When it finished (RFC 3339).
+    #[schema(format = DateTime)]
     pub finished_at: Option<String>,
     /// The latest generation's figures; null before the first generation.
     pub progress: Option<JobProgress>,

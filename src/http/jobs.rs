@@ -33,8 +33,8 @@ fn job_response(status: StatusCode, record: JobRecord) -> Response {
 /// Submits an optimization job.
 #[utoipa::path(
     post, path = "/v1/jobs", tag = "jobs", request_body = SubmitJob,
-    params(("Idempotency-Key" = Option<String>, Header,
-        description = "Repeating a request with the same key and body returns the original job (200).")),
+    params(("Idempotency-Key" = Option<String>, Header, min_length = 1, max_length = 255, pattern = "^[!-~]+$",
+        description = "1 to 255 visible ASCII characters. Repeating a request with the same key and body returns the original job (200).")),
     responses(
         (status = 202, description = "Queued; `Location` names the job.", body = Job,
             headers(("Location" = String, description = "`/v1/jobs/{id}`"))),
@@ -148,6 +148,7 @@ pub struct JobListQuery {
     /// Only jobs in this state.
     pub status: Option<JobStatus>,
     /// Items per page, 1 to 100 (default 20).
+    #[param(minimum = 1, maximum = 100)]
     pub page_size: Option<u32>,
     /// The `next_page_token` of the previous page.
     pub page_token: Option<String>,

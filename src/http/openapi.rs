@@ -141,10 +141,25 @@ pub fn add_unauthorized(doc: &mut utoipa::openapi::OpenApi) {
 /// The request bodies that take a layout either stored (`layout_id`) or inline (`layout`).
 const LAYOUT_REQUESTS: [&str; 4] = ["SubmitJob", "SimulateRequest", "CompareRequest", "InterlocksRequest"];
 
+/// The integer parameters the server takes up to `i64::MAX` only (generation numbers).
+const SIGNED_PARAMETERS: [(&str, &str); 2] = [("/v1/jobs/{id}/generations", "from"), (EVENTS_PATH, "Last-Event-ID")];
+
 /// Adds to the finished document what utoipa's schema types cannot hold:
-/// "exactly one of `layout_id` and `layout`" as a `oneOf` on each request
-/// that takes a layout (a null counts as absent, as the server reads it).
+/// - the exact range of unsigned integers: utoipa writes a `u64` as
+///   `format: int64, minimum: 0`, which promises a signed range, and its
+///   bounds are floats (`1.8446744073709552e19`); the ranges here are exact;
+/// - "exactly one of `layout_id` and `layout`" as a `oneOf` on each request
+///   that takes a layout (a null counts as absent, as the server reads it).
 pub fn add_constraints(doc: &mut serde_json::Value) {
+    unsigned_ranges(doc);
+    for (path, name) in SIGNED_PARAMETERS {
+        let Some(parameters) = doc.pointer_mut(&format!("/paths/{}/get/parameters", path.replace('/', "~1"))) else {
+            continue;
+        };
+        for p in parameters.as_array_mut().into_iter().flatten().filter(|p| p["name"] == name) {
+            p["schema"] = serde_json::json!({"type": "integer", "minimum": 0, "maximum": i64::MAX});
+        }
+    }
     let Some(schemas) = doc.pointer_mut("/components/schemas").and_then(serde_json::Value::as_object_mut) else {
         return;
     };
@@ -158,5 +173,40 @@ pub fn add_constraints(doc: &mut serde_json::Value) {
                 ]),
             );
         }
+    }
+}
+
+/// Gives every unsigned integer schema its exact range (see [`add_constraints`]).
+fn unsigned_ranges(v: &mut serde_json::Value) {
+    match v {
+        serde_json::Value::Object(map) => {
+            let integer = match map.get("type") {
+                Some(serde_json::Value::String(t)) => t == "integer",
+                Some(serde_json::Value::Array(ts)) => ts.iter().any(|t| t == "integer"),
+                _ => false,
+            };
+            let unsigned = map.get("minimum").and_then(serde_json::Value::as_f64) == Some(0.0);
+            if integer && unsigned {
+                let max = match map.get("format").and_then(serde_json::Value::as_str) {
+                    Some("int64") => Some(serde_json::Value::from(u64::MAX)),
+                    Some("int32") => Some(serde_json::Value::from(u32::MAX)),
+                    _ => None,
+                };
+                if let Some(max) = max {
+                    map.remove("format");
+                    map.insert("minimum".into(), 0.into());
+                    let fits = map.get("maximum").and_then(serde_json::Value::as_f64).is_some_and(|m| m < 9.0e15);
+                    if fits {
+                        let m = map.get("maximum").and_then(serde_json::Value::as_f64).unwrap_or(0.0);
+                        map.insert("maximum".into(), (m as u64).into());
+                    } else {
+                        map.insert("maximum".into(), max);
+                    }
+                }
+            }
+            map.values_mut().for_each(unsigned_ranges);
+        }
+        serde_json::Value::Array(items) => items.iter_mut().for_each(unsigned_ranges),
+        _ => {}
     }
 }

@@ -31,9 +31,10 @@ const REPLAY_CHUNK: u32 = 500;
 #[derive(Debug, Clone, Default, Deserialize, IntoParams)]
 #[into_params(parameter_in = Query)]
 pub struct GenerationQuery {
-    /// First generation to return (default 0).
+    /// First generation to return, at most 2⁶³ − 1 (default 0).
     pub from: Option<u64>,
     /// Most records to return, 1 to 1000 (default 100).
+    #[param(minimum = 1, maximum = 1000)]
     pub limit: Option<u32>,
 }
 
@@ -56,10 +57,14 @@ pub async fn list_generations(
     if !(1..=MAX_LIMIT).contains(&limit) {
         return Err(ApiError::invalid("limit", format!("must be in [1, {MAX_LIMIT}], got {limit}")));
     }
+    let from = query.from.unwrap_or(0);
+    if i64::try_from(from).is_err() {
+        return Err(ApiError::invalid("from", format!("must be at most {}, got {from}", i64::MAX)));
+    }
     if state.db.job_status(&id).await?.is_none() {
         return Err(ApiError::not_found("job", &id));
     }
-    let rows = state.db.generations(&id, query.from.unwrap_or(0), limit).await?;
+    let rows = state.db.generations(&id, from, limit).await?;
     let next_from = (rows.len() == limit as usize).then(|| rows.last().map(|r| r.generation + 1)).flatten();
     Ok(ApiJson(GenerationPage { items: rows.into_iter().map(Generation::from).collect(), next_from }))
 }
@@ -74,11 +79,12 @@ pub async fn list_generations(
 #[utoipa::path(
     get, path = "/v1/jobs/{id}/events", tag = "progress",
     params(("id" = String, Path, description = "Job id."),
-        ("Last-Event-ID" = Option<u64>, Header, description = "Replay stored generations after this one.")),
+        ("Last-Event-ID" = Option<u64>, Header, description = "Replay stored generations after this one: a generation number, at most 2⁶³ − 1.")),
     responses(
         (status = 200, description = "`text/event-stream`: `progress` events (id: the generation, data: `ProgressEvent`) and a final `status` event (data: `Job`); `x-itemSchema` describes both.",
             content_type = "text/event-stream", body = String),
         (status = 404, description = "No such job.", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "`Last-Event-ID` is not a generation number.", body = Problem, content_type = "application/problem+json"),
     )
 )]
 pub async fn job_events(
@@ -86,15 +92,28 @@ pub async fn job_events(
     ApiPath(id): ApiPath<String>,
     headers: HeaderMap,
 ) -> Result<Sse<impl Stream<Item = Result<Event, Infallible>>>, ApiError> {
+    let last_id = last_event_id(&headers)?;
     if state.db.job_status(&id).await?.is_none() {
         return Err(ApiError::not_found("job", &id));
     }
-    let last_id = headers.get("last-event-id").and_then(|v| v.to_str().ok()).and_then(|s| s.trim().parse::<u64>().ok());
     // Subscribed before the replay, so nothing published meanwhile is missed.
     let live = state.live.subscribe(&state.db, state.pool.shutdown_signal(), &id);
     let (tx, rx) = mpsc::channel::<Result<Event, Infallible>>(64);
     tokio::spawn(stream_events(state, id, last_id, live, tx));
     Ok(Sse::new(ReceiverStream::new(rx)).keep_alive(KeepAlive::default()))
+}
+
+/// The `Last-Event-ID` header: a generation number up to `i64::MAX`, if given.
+fn last_event_id(headers: &HeaderMap) -> Result<Option<u64>, ApiError> {
+    let Some(value) = headers.get("last-event-id") else { return Ok(None) };
+    let text = value.to_str().unwrap_or("").trim();
+    match text.parse::<i64>() {
+        Ok(n) if n >= 0 => Ok(Some(n as u64)),
+        _ => Err(ApiError::invalid(
+            "Last-Event-ID",
+            format!("must be a generation number in [0, {}], got {text:?}", i64::MAX),
+        )),
+    }
 }
 
 /// Feeds one SSE stream until the job ends, the client leaves or the service stops.
