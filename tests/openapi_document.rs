@@ -169,12 +169,10 @@ fn the_server_s_constraints_are_in_the_schema() {
     assert_eq!(schemas["Job"]["properties"]["created_at"]["format"], "date-time");
     assert_eq!(schemas["LayoutInfo"]["properties"]["created_at"]["format"], "date-time");
     for name in ["SubmitJob", "SimulateRequest", "CompareRequest", "InterlocksRequest"] {
-        let one_of = &schemas[name]["oneOf"];
-        assert_eq!(
-            (&one_of[0]["required"], &one_of[1]["required"]),
-            (&json!(["layout_id"]), &json!(["layout"])),
-            "{name}"
-        );
+        let s = &schemas[name];
+        assert_eq!(s["if"]["required"], json!(["layout_id"]), "{name}");
+        assert_eq!(s["then"]["properties"]["layout"]["type"], "null", "{name}");
+        assert_eq!(s["else"]["required"], json!(["layout"]), "{name}");
     }
     assert_eq!(schemas["SubmitJob"]["properties"]["layout"]["oneOf"][0]["$ref"], "#/components/schemas/Layout");
     assert_eq!(schemas["Layout"]["additionalProperties"], json!(false));

@@ -129,7 +129,12 @@ impl From<&Parameters> for EffectiveParameters {
 /// `POST /v1/jobs`: a layout (stored or inline), parameters and an optional warm start.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
-#[schema(example = json!({"layout_id": "5f0c8e0a4e7a4f7c9a1d2b3c4d5e6f70", "parameters": {"population": 40, "generations": 300, "seed": 7}}))]
+#[schema(example = json!({"layout": {"name": "cell A", "table": {"width": 2000, "height": 1000},
+    "defaults": {"travel_speed": 100, "weld_speed": 10, "descend_time": 0, "sense_time": 0, "ascend_time": 0, "service_time": 0},
+    "interference": {"delta_along": 100, "delta_across": 100},
+    "robots": [{"id": "R1", "home": [0, 0], "reach": {"min": [0, 0], "max": [2000, 1000]}}],
+    "workpieces": [{"id": "P", "origin": [0, 0], "welds": [{"id": "W1", "start": [1000, 0], "end": [1000, 300]}]}]},
+    "parameters": {"population": 4, "generations": 5, "seed": 7}}))]
 pub struct SubmitJob {
     /// A stored layout's id; give this or `layout`.
     pub layout_id: Option<String>,

@@ -148,10 +148,13 @@ const SIGNED_PARAMETERS: [(&str, &str); 2] = [("/v1/jobs/{id}/generations", "fro
 /// - the exact range of unsigned integers: utoipa writes a `u64` as
 ///   `format: int64, minimum: 0`, which promises a signed range, and its
 ///   bounds are floats (`1.8446744073709552e19`); the ranges here are exact;
-/// - "exactly one of `layout_id` and `layout`" as a `oneOf` on each request
-///   that takes a layout (a null counts as absent, as the server reads it).
+/// - "exactly one of `layout_id` and `layout`" on each request that takes a
+///   layout, as `if`/`then`/`else` (a null counts as absent, as the server
+///   reads it): with a `layout_id`, no `layout`; without one, a `layout`.
 pub fn add_constraints(doc: &mut serde_json::Value) {
     unsigned_ranges(doc);
+    add_links(doc, "/v1/jobs", "post", &["200", "202"], "/v1/jobs/{id}");
+    add_links(doc, "/v1/layouts", "post", &["201"], "/v1/layouts/{id}");
     for (path, name) in SIGNED_PARAMETERS {
         let Some(parameters) = doc.pointer_mut(&format!("/paths/{}/get/parameters", path.replace('/', "~1"))) else {
             continue;
@@ -165,12 +168,16 @@ pub fn add_constraints(doc: &mut serde_json::Value) {
     };
     for name in LAYOUT_REQUESTS {
         if let Some(schema) = schemas.get_mut(name).and_then(serde_json::Value::as_object_mut) {
+            // Not a `oneOf` of two `required` lists: openapi-python-client then
+            // drops the body's model (the call takes `Any`).
             schema.insert(
-                "oneOf".into(),
-                serde_json::json!([
-                    {"required": ["layout_id"], "properties": {"layout_id": {"type": "string"}}},
-                    {"required": ["layout"], "properties": {"layout": {"type": "object"}}},
-                ]),
+                "if".into(),
+                serde_json::json!({"properties": {"layout_id": {"type": "string"}}, "required": ["layout_id"]}),
+            );
+            schema.insert("then".into(), serde_json::json!({"properties": {"layout": {"type": "null"}}}));
+            schema.insert(
+                "else".into(),
+                serde_json::json!({"properties": {"layout": {"type": "object"}}, "required": ["layout"]}),
             );
         }
     }
@@ -208,5 +215,32 @@ fn unsigned_ranges(v: &mut serde_json::Value) {
         }
         serde_json::Value::Array(items) => items.iter_mut().for_each(unsigned_ranges),
         _ => {}
+    }
+}
+
+/// Links every operation under `prefix` (whose `{id}` is the new resource's
+/// `id`, and `{n}` the first schedule) from the answers `statuses` of
+/// `method path`, so clients and testers can follow a created id.
+fn add_links(doc: &mut serde_json::Value, path: &str, method: &str, statuses: &[&str], prefix: &str) {
+    let mut links = serde_json::Map::new();
+    for (p, item) in doc["paths"].as_object().into_iter().flatten() {
+        if !p.starts_with(prefix) {
+            continue;
+        }
+        for op in item.as_object().into_iter().flat_map(|ops| ops.values()) {
+            let Some(id) = op["operationId"].as_str() else { continue };
+            let mut parameters = serde_json::json!({"id": "$response.body#/id"});
+            if p.contains("{n}") {
+                parameters["n"] = 0.into();
+            }
+            links.insert(id.to_string(), serde_json::json!({"operationId": id, "parameters": parameters}));
+        }
+    }
+    let pointer = format!("/paths/{}/{method}/responses", path.replace('/', "~1"));
+    let Some(responses) = doc.pointer_mut(&pointer) else { return };
+    for status in statuses {
+        if let Some(r) = responses.get_mut(*status).and_then(serde_json::Value::as_object_mut) {
+            r.insert("links".into(), serde_json::Value::Object(links.clone()));
+        }
     }
 }
