@@ -10,6 +10,7 @@ use super::trace::Trace;
 
 /// A positive-area intersection of two robots' reach rectangles.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct BoundaryRegion {
     /// `B1`, `B2`, … by robot pair in layout order.
     pub id: String,
@@ -29,6 +30,7 @@ pub struct BoundaryRegion {
 
 /// A time interval during which a robot's position is inside a boundary region.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct Occupancy {
     /// The region's id.
     pub region: String,

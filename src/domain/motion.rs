@@ -9,6 +9,7 @@ use super::layout::{Layout, RobotIndex, WeldIndex};
 /// The kind of a basic motion.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub enum MotionKind {
     /// Move from the current position to the weld start at travel speed.
     Approach,

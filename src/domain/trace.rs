@@ -43,6 +43,7 @@ pub struct Summary {
 
 /// One executed motion in a trace.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct MotionRecord {
     /// The robot's id.
     pub robot: String,
@@ -57,8 +58,10 @@ pub struct MotionRecord {
     #[serde(serialize_with = "crate::domain::finite::number")]
     pub end: f64,
     /// Position at the start.
+    #[cfg_attr(feature = "openapi", schema(value_type = [f64; 2]))]
     pub from: Vec2,
     /// Position at the end.
+    #[cfg_attr(feature = "openapi", schema(value_type = [f64; 2]))]
     pub to: Vec2,
     /// Time between the first failed attempt to start this motion and its start, s.
     #[serde(serialize_with = "crate::domain::finite::number")]
@@ -74,6 +77,7 @@ pub struct MotionRecord {
 
 /// A deadlock: a robot's start was blocked by a cycle of waits or by a parked robot.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct DeadlockEvent {
     /// When it happened, s.
     #[serde(serialize_with = "crate::domain::finite::number")]
@@ -86,6 +90,7 @@ pub struct DeadlockEvent {
 
 /// A full simulation trace: the summary, every executed motion and every deadlock.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct Trace {
     /// The summary, identical to evaluation mode's. Nested, because the
     /// summary's `deadlocks` count and the trace's `deadlocks` events would

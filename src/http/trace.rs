@@ -22,6 +22,9 @@ use crate::domain::export::{TraceFormat, render_trace};
 use crate::domain::layout::Layout;
 use crate::domain::plan::Plan;
 
+/// The native trace file, as `weldpath simulate --trace` writes it (schema `TraceFile`).
+pub use crate::domain::export::viewer::ViewerTrace as TraceFile;
+
 /// `?format=` of the undocumented alias routes: the trace format.
 #[derive(Debug, Clone, Deserialize)]
 pub struct TraceQuery {
@@ -200,53 +203,4 @@ pub struct ChromeEvent {
     /// The event's details.
     #[schema(value_type = Object)]
     args: Value,
-}
-
-/// The native trace file, as `weldpath simulate --trace` writes it: the cell,
-/// boundary regions, occupancy intervals, summary, motions and deadlocks.
-#[derive(utoipa::ToSchema)]
-#[allow(dead_code)]
-pub struct TraceFile {
-    /// Always `weldpath-trace`.
-    format: String,
-    /// Format version: 2.
-    version: u32,
-    /// Table, robots with reach, workpieces, welds in world coordinates with
-    /// their assigned robot and `candidates`.
-    #[schema(value_type = Object)]
-    cell: Value,
-    /// `[{id, robots: [a, b], min, max}]`, numbered `B1, B2, …` by robot pair.
-    #[schema(value_type = Vec<Object>)]
-    boundary_regions: Value,
-    /// `[{region, robot, start, end}]`: while a robot's torch is inside a region.
-    #[schema(value_type = Vec<Object>)]
-    occupancy: Value,
-    /// `free` (the simulator) or `interlocked` (a drift playback's interlocked execution).
-    execution: String,
-    /// The plan's interlocks in this execution's times, by waiting robot and step: a nominal
-    /// trace's program (none when the plan deadlocks nominally), none for a free-running drift scenario.
-    interlocks: Vec<crate::domain::export::interlocks::TraceInterlock>,
-    /// `[{kind: wait|deadlock|interlock_wait, time, robot, partners, duration, weld}]`, by time.
-    #[schema(value_type = Vec<Object>)]
-    events: Value,
-    /// `[{region, earlier, later, gap, from, to}]`: consecutive visits of different robots to a region.
-    #[schema(value_type = Vec<Object>)]
-    gaps: Value,
-    /// `[{region, robots: [a, b], start, end}]`: two robots in one region at once.
-    #[schema(value_type = Vec<Object>)]
-    overlaps: Value,
-    /// The smallest gap between different robots' visits to a region, s (the makespan when none is shared).
-    slack: f64,
-    /// `[{id, completion, work, wait, welds, bottleneck}]`, in layout order.
-    #[schema(value_type = Vec<Object>)]
-    robots: Value,
-    /// The summary, as `weldpath simulate` prints it.
-    #[schema(value_type = Object)]
-    summary: Value,
-    /// `[{robot, weld, kind, start, end, from, to, wait_before, waited_for, deadlock}]`.
-    #[schema(value_type = Vec<Object>)]
-    motions: Value,
-    /// `[{time, robot, involved}]`.
-    #[schema(value_type = Vec<Object>)]
-    deadlocks: Value,
 }

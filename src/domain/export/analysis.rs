@@ -16,6 +16,7 @@ const BOTTLENECK_TOLERANCE: f64 = 1e-9;
 /// What kind of event a planner looks for in a schedule.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub enum EventKind {
     /// A robot waited before a motion because others were in its way.
     Wait,
@@ -28,6 +29,7 @@ pub enum EventKind {
 /// How the robots of a trace were run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub enum Execution {
     /// The simulator: first come, first served at every band.
     #[default]
@@ -38,6 +40,7 @@ pub enum Execution {
 
 /// One event, as the viewer's event list shows it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct TraceEvent {
     /// What happened.
     pub kind: EventKind,
@@ -58,6 +61,7 @@ pub struct TraceEvent {
 
 /// Two robots in one boundary region at the same time.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct RegionOverlap {
     /// The region's id.
     pub region: String,
@@ -73,6 +77,8 @@ pub struct RegionOverlap {
 
 /// One robot's figures in the schedule.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+#[cfg_attr(feature = "openapi", schema(as = TraceRobotFigures))]
 pub struct RobotFigures {
     /// The robot's id.
     pub id: String,
@@ -93,6 +99,7 @@ pub struct RobotFigures {
 
 /// The analysis of one trace.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct TraceAnalysis {
     /// Waits and deadlocks, by time (a deadlock before a wait at the same time).
     pub events: Vec<TraceEvent>,

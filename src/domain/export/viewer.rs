@@ -21,6 +21,7 @@ pub const VERSION: u32 = 2;
 
 /// The table's extent.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct TableView {
     /// Extent along x, mm.
     #[serde(serialize_with = "crate::domain::finite::number")]
@@ -32,47 +33,60 @@ pub struct TableView {
 
 /// A robot as drawn.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct RobotView {
     /// Id.
     pub id: String,
     /// Home position.
+    #[cfg_attr(feature = "openapi", schema(value_type = [f64; 2]))]
     pub home: Vec2,
     /// Reach rectangle, lower-left corner.
+    #[cfg_attr(feature = "openapi", schema(value_type = [f64; 2]))]
     pub reach_min: Vec2,
     /// Reach rectangle, upper-right corner.
+    #[cfg_attr(feature = "openapi", schema(value_type = [f64; 2]))]
     pub reach_max: Vec2,
     /// Service position, if any.
+    #[cfg_attr(feature = "openapi", schema(value_type = Option<[f64; 2]>))]
     pub service_position: Option<Vec2>,
 }
 
 /// A workpiece as drawn.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct WorkpieceView {
     /// Id.
     pub id: String,
     /// Placement origin.
+    #[cfg_attr(feature = "openapi", schema(value_type = [f64; 2]))]
     pub origin: Vec2,
     /// Rotation, degrees counter-clockwise.
     #[serde(serialize_with = "crate::domain::finite::number")]
     pub rotation_deg: f64,
     /// Bounding box of its welds, lower-left corner.
+    #[cfg_attr(feature = "openapi", schema(value_type = [f64; 2]))]
     pub min: Vec2,
     /// Bounding box of its welds, upper-right corner.
+    #[cfg_attr(feature = "openapi", schema(value_type = [f64; 2]))]
     pub max: Vec2,
 }
 
 /// A weld line in world coordinates.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct WeldView {
     /// Id.
     pub id: String,
     /// The workpiece's id.
     pub workpiece: String,
     /// World start.
+    #[cfg_attr(feature = "openapi", schema(value_type = [f64; 2]))]
     pub start: Vec2,
     /// World end.
+    #[cfg_attr(feature = "openapi", schema(value_type = [f64; 2]))]
     pub end: Vec2,
     /// Unit welding direction; (0, 0) for a spot weld.
+    #[cfg_attr(feature = "openapi", schema(value_type = [f64; 2]))]
     pub direction: Vec2,
     /// Length, mm.
     #[serde(serialize_with = "crate::domain::finite::number")]
@@ -86,6 +100,7 @@ pub struct WeldView {
 
 /// The cell as drawn.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct CellView {
     /// The layout's name.
     pub name: Option<String>,
@@ -107,10 +122,12 @@ pub struct CellView {
 
 /// The native JSON trace.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+#[cfg_attr(feature = "openapi", schema(as = TraceFile))]
 pub struct ViewerTrace {
-    /// Always [`FORMAT`].
+    /// Always `weldpath-trace` ([`FORMAT`]).
     pub format: String,
-    /// Always [`VERSION`].
+    /// Always 2 ([`VERSION`]).
     pub version: u32,
     /// The cell.
     pub cell: CellView,

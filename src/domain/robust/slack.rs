@@ -11,6 +11,7 @@ use crate::domain::simulator::{Outcome, SimulationError, Simulator, Span};
 
 /// The gap between two consecutive visits of different robots to one region.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct RegionGap {
     /// The region's id.
     pub region: String,
