@@ -40,10 +40,13 @@ pub struct DriftQuery {
     /// The drift's seed (default 1).
     pub seed: Option<u64>,
     /// p for `uniform` (factors in [1 − p, 1 + p]), σ for `normal`; in [0, 1) (default 0.1).
+    #[param(minimum = 0, exclusive_maximum = 1)]
     pub perturbation: Option<f64>,
     /// `uniform` (default) or `normal`.
+    #[param(value_type = Option<Distribution>)]
     pub distribution: Option<String>,
     /// Scenarios 0.. of the Monte Carlo figures, 1 to 5000 (default 500).
+    #[param(minimum = 1, maximum = 5000)]
     pub samples: Option<usize>,
 }
 

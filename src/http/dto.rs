@@ -1,5 +1,11 @@
-//! The request and response bodies of the API, with their OpenAPI schemas.
-//! Domain types stay free of HTTP concerns; these mirror them.
+//! The request and response envelopes of the API, with their OpenAPI schemas.
+//!
+//! Domain types are served as they are, with schemas derived in the domain
+//! (`Summary`, the trace, the optimizer parameters and their enums, the
+//! store's `JobStatus`). What is here is a shape of its own: request bodies
+//! (a layout given by id or inline, with a plan or parameters), a stored
+//! record as the API shows it (without internal columns, with unsigned
+//! counts), pages, and results as stored.
 
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
@@ -448,6 +454,7 @@ pub struct SimulateRequest {
     #[schema(value_type = super::documents::PlanDocument)]
     pub plan: Value,
     /// Deadlock penalty λ in seconds, >= 0 (default 1000).
+    #[schema(minimum = 0)]
     pub lambda: Option<f64>,
 }
 
@@ -477,6 +484,7 @@ pub struct CompareRequest {
     #[schema(value_type = Vec<super::documents::PlanDocument>, min_items = 2, max_items = 2)]
     pub plans: Vec<Value>,
     /// Deadlock penalty λ in seconds, >= 0 (default 1000).
+    #[schema(minimum = 0)]
     pub lambda: Option<f64>,
 }
 
