@@ -1,6 +1,6 @@
 // A client session written against the types openapi-typescript generates
-// from openapi/openapi.json (.ci/run type-checks it with `tsc --strict`).
-// It uses fetch only, so it runs on Node 18+ once compiled:
+// from openapi/openapi.json: .ci/run type-checks it with `tsc --strict`, then
+// compiles it and runs it against the real binary (fetch only, Node 18+):
 //   node session.js BASE_URL
 import type { components, paths } from "./weldpath";
 
@@ -17,7 +17,6 @@ type TraceFile = Schemas["TraceFile"];
 type ChromeTrace = Schemas["ChromeTrace"];
 type ParetoFront = Schemas["ParetoFront"];
 type Problem = Schemas["Problem"];
-type ProgressEvent = Schemas["ProgressEvent"];
 
 /** The JSON body of a 200 answer of `GET path`. */
 type Ok<P extends keyof paths, M extends "get" | "post"> = paths[P][M] extends {
@@ -75,7 +74,6 @@ async function main(): Promise<void> {
   const summary = await call<Summary>("POST", "/v1/simulate", { layout, plan: best });
   const trace = await call<TraceFile>("POST", "/v1/simulate/trace.json", { layout, plan: best });
   const chrome = await call<ChromeTrace>("GET", `/v1/jobs/${done.id}/trace.chrome.json`);
-  const events: ProgressEvent[] = [];
   const robust = await call<Job>("POST", "/v1/jobs", {
     layout,
     parameters: { population: 4, generations: 3, seed: 2, objective: "robust", final_samples: 10 },
@@ -86,7 +84,7 @@ async function main(): Promise<void> {
   const frontSize: number = isRobust(robustResult) ? robustResult.front_size : 0;
   console.log(
     `${done.status} ${first?.id ?? "-"}: makespan ${summary.makespan}, ${trace.motions.length} motions, ` +
-      `${chrome.traceEvents.length} chrome events, ${events.length} events, front ${front.items.length}/${frontSize}`,
+      `${chrome.traceEvents.length} chrome events, front ${front.items.length}/${frontSize}`,
   );
 }
 
