@@ -192,3 +192,14 @@ fn the_server_s_constraints_are_in_the_schema() {
     assert_eq!(key["pattern"], "^[!-~]+$", "{key}");
     assert_eq!(key["maxLength"], json!(255), "{key}");
 }
+
+#[test]
+fn a_created_job_or_layout_links_to_the_operations_on_it() {
+    let doc = document();
+    let links = &doc["paths"]["/v1/jobs"]["post"]["responses"]["202"]["links"];
+    assert_eq!(links["get_job"], json!({"operationId": "get_job", "parameters": {"id": "$response.body#/id"}}));
+    assert_eq!(links["job_schedule_trace_csv"]["parameters"], json!({"id": "$response.body#/id", "n": "0"}));
+    assert!(links.as_object().unwrap().len() >= 20, "{links}");
+    let links = &doc["paths"]["/v1/layouts"]["post"]["responses"]["201"]["links"];
+    assert_eq!(links["delete_layout"]["parameters"]["id"], "$response.body#/id");
+}

@@ -231,7 +231,7 @@ fn add_links(doc: &mut serde_json::Value, path: &str, method: &str, statuses: &[
             let Some(id) = op["operationId"].as_str() else { continue };
             let mut parameters = serde_json::json!({"id": "$response.body#/id"});
             if p.contains("{n}") {
-                parameters["n"] = 0.into();
+                parameters["n"] = "0".into();
             }
             links.insert(id.to_string(), serde_json::json!({"operationId": id, "parameters": parameters}));
         }
