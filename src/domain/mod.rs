@@ -11,6 +11,7 @@ pub(crate) mod examples;
 pub mod export;
 pub mod finite;
 pub mod geometry;
+pub mod integral;
 pub mod interlock;
 pub mod layout;
 pub mod motion;

@@ -1,5 +1,11 @@
-//! The request and response bodies of the API, with their OpenAPI schemas.
-//! Domain types stay free of HTTP concerns; these mirror them.
+//! The request and response envelopes of the API, with their OpenAPI schemas.
+//!
+//! Domain types are served as they are, with schemas derived in the domain
+//! (`Summary`, the trace, the optimizer parameters and their enums, the
+//! store's `JobStatus`). What is here is a shape of its own: request bodies
+//! (a layout given by id or inline, with a plan or parameters), a stored
+//! record as the API shows it (without internal columns, with unsigned
+//! counts), pages, and results as stored.
 
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
@@ -11,7 +17,6 @@ use crate::db::layouts::LayoutRecord;
 use crate::domain::optimizer::params::{Distribution, Objective, ParameterRequest, Parameters, Robustness, Strategy};
 use crate::domain::optimizer::report::SolveResult;
 use crate::domain::robust::report::RobustResult;
-use crate::domain::trace::{RobotSummary, Summary};
 
 /// A stored layout, without its document.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
@@ -22,7 +27,7 @@ pub struct LayoutInfo {
     /// The layout's name, if it has one.
     pub name: Option<String>,
     /// When it was stored (RFC 3339).
-    #[schema(example = "2025-01-31T12:00:00Z")]
+    #[schema(example = "2025-01-31T12:00:00Z", format = DateTime)]
     pub created_at: String,
     /// Number of welds.
     pub welds: u64,
@@ -42,6 +47,15 @@ impl From<LayoutRecord> for LayoutInfo {
     }
 }
 
+/// A page of stored layouts, newest first.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct LayoutPage {
+    /// The layouts.
+    pub items: Vec<LayoutInfo>,
+    /// Pass as `page_token` for the next page; null on the last page.
+    pub next_page_token: Option<String>,
+}
+
 /// A stored layout with its document.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 pub struct LayoutDetail {
@@ -49,156 +63,14 @@ pub struct LayoutDetail {
     #[serde(flatten)]
     pub info: LayoutInfo,
     /// The layout document as submitted (see `weldpath` layout format).
-    #[schema(value_type = Object)]
+    #[schema(value_type = super::documents::LayoutDocument)]
     pub layout: Value,
 }
 
-/// Search strategy.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
-#[serde(rename_all = "snake_case")]
-pub enum StrategyName {
-    /// The paper's GA plus heuristic seeding and memetic local search.
-    Memetic,
-    /// The plain GA of the paper.
-    Paper,
-}
-
-impl From<StrategyName> for Strategy {
-    fn from(s: StrategyName) -> Strategy {
-        match s {
-            StrategyName::Memetic => Strategy::Memetic,
-            StrategyName::Paper => Strategy::Paper,
-        }
-    }
-}
-
-impl From<Strategy> for StrategyName {
-    fn from(s: Strategy) -> StrategyName {
-        match s {
-            Strategy::Memetic => StrategyName::Memetic,
-            Strategy::Paper => StrategyName::Paper,
-        }
-    }
-}
-
-/// What a job optimizes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
-#[serde(rename_all = "snake_case")]
-pub enum ObjectiveName {
-    /// J = makespan + λ·deadlocks, one objective: the best plan.
-    Makespan,
-    /// The Pareto front of J against robustness (NSGA-II with an archive).
-    Robust,
-}
-
-/// The robustness measure of a robust job.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
-#[serde(rename_all = "snake_case")]
-pub enum RobustnessName {
-    /// The smallest time gap, s, between different robots on a boundary region (maximised).
-    Slack,
-    /// p95 makespan + λ × deadlock probability under perturbed durations (minimised).
-    MonteCarlo,
-    /// p95 makespan of interlocked execution under perturbed durations (minimised); never deadlocks.
-    Interlocked,
-}
-
-/// How motion durations are perturbed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
-#[serde(rename_all = "snake_case")]
-pub enum DistributionName {
-    /// Factor uniform in [1 − p, 1 + p].
-    Uniform,
-    /// Factor 1 + σ·z, z standard normal truncated to [−3, 3], at least 0.05.
-    Normal,
-}
-
-/// Converts between an API enum and its domain twin, both ways.
-macro_rules! mirror {
-    ($api:ident, $domain:ident, $($variant:ident),+) => {
-        impl From<$api> for $domain {
-            fn from(v: $api) -> $domain {
-                match v { $($api::$variant => $domain::$variant),+ }
-            }
-        }
-        impl From<$domain> for $api {
-            fn from(v: $domain) -> $api {
-                match v { $($domain::$variant => $api::$variant),+ }
-            }
-        }
-    };
-}
-
-mirror!(ObjectiveName, Objective, Makespan, Robust);
-mirror!(RobustnessName, Robustness, Slack, MonteCarlo, Interlocked);
-mirror!(DistributionName, Distribution, Uniform, Normal);
-
-/// Optimizer parameters as submitted; every one is optional.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, ToSchema)]
-#[serde(deny_unknown_fields)]
-#[schema(example = json!({"population": 40, "generations": 300, "seed": 7}))]
-pub struct JobParameters {
-    /// Individuals per generation, in [2, 10000] (default 100).
-    pub population: Option<usize>,
-    /// Generation limit, in [1, 10^7] (default 1000).
-    pub generations: Option<u64>,
-    /// Wall-time limit in seconds, > 0 (default none).
-    pub time_limit_s: Option<f64>,
-    /// Stop after this many generations without improvement, >= 1 (default 200).
-    pub stagnation_generations: Option<u64>,
-    /// Stop once the best objective reaches this value (default none).
-    pub target_objective: Option<f64>,
-    /// Deadlock penalty λ in seconds, >= 0 (default 1000).
-    pub lambda: Option<f64>,
-    /// Seed of every random choice (random when omitted; the job shows the chosen one).
-    pub seed: Option<u64>,
-    /// Search strategy (default memetic).
-    pub strategy: Option<StrategyName>,
-    /// Memetic local search on or off (default on).
-    pub local_search: Option<bool>,
-    /// Worker slots the job takes and threads it evaluates with (default 1).
-    pub threads: Option<usize>,
-    /// `makespan` (default): the best plan; `robust`: the Pareto front of J against robustness.
-    pub objective: Option<ObjectiveName>,
-    /// Robust jobs: the second objective, `slack` (default), `monte_carlo` or `interlocked`.
-    pub robustness: Option<RobustnessName>,
-    /// Robust jobs: Monte Carlo scenarios per individual during the search, in [1, 100000] (default 30).
-    pub mc_samples: Option<usize>,
-    /// Robust jobs: Monte Carlo scenarios for each point of the final front, in [1, 1000000] (default 500).
-    pub final_samples: Option<usize>,
-    /// Robust jobs: perturbation of motion durations as a fraction in [0, 1]: p for uniform, σ for normal (default 0.1).
-    pub perturbation: Option<f64>,
-    /// Robust jobs: `uniform` (default) or `normal` perturbation factors.
-    pub distribution: Option<DistributionName>,
-    /// Robust jobs: most schedules the Pareto archive keeps, in [1, 10000] (default 100).
-    pub archive_size: Option<usize>,
-}
-
-impl From<&JobParameters> for ParameterRequest {
-    fn from(p: &JobParameters) -> ParameterRequest {
-        ParameterRequest {
-            population: p.population,
-            generations: p.generations,
-            time_limit_s: p.time_limit_s,
-            stagnation_generations: p.stagnation_generations,
-            target_objective: p.target_objective,
-            lambda: p.lambda,
-            seed: p.seed,
-            strategy: p.strategy.map(Strategy::from),
-            local_search: p.local_search,
-            threads: p.threads,
-            objective: p.objective.map(Objective::from),
-            robustness: p.robustness.map(Robustness::from),
-            mc_samples: p.mc_samples,
-            final_samples: p.final_samples,
-            perturbation: p.perturbation,
-            distribution: p.distribution.map(Distribution::from),
-            archive_size: p.archive_size,
-        }
-    }
-}
-
 /// The effective parameters of a job, defaults and the chosen seed filled in.
+///
+/// A real wire difference: the stored [`Parameters`] nest the robust settings
+/// (`robust: {…}`), which the API has always shown flat beside the others.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct EffectiveParameters {
     /// Individuals per generation.
@@ -216,15 +88,15 @@ pub struct EffectiveParameters {
     /// The seed.
     pub seed: u64,
     /// Search strategy.
-    pub strategy: StrategyName,
+    pub strategy: Strategy,
     /// Whether memetic local search runs.
     pub local_search: bool,
     /// Worker slots and evaluation threads.
     pub threads: usize,
     /// What the job optimizes.
-    pub objective: ObjectiveName,
+    pub objective: Objective,
     /// The robustness measure (used by robust jobs).
-    pub robustness: RobustnessName,
+    pub robustness: Robustness,
     /// Monte Carlo scenarios per individual during the search (robust jobs with `monte_carlo`).
     pub mc_samples: usize,
     /// Monte Carlo scenarios for each point of the final front (robust jobs).
@@ -232,7 +104,7 @@ pub struct EffectiveParameters {
     /// Perturbation fraction, p or σ (robust jobs).
     pub perturbation: f64,
     /// Perturbation distribution (robust jobs).
-    pub distribution: DistributionName,
+    pub distribution: Distribution,
     /// Pareto archive capacity (robust jobs).
     pub archive_size: usize,
 }
@@ -247,15 +119,15 @@ impl From<&Parameters> for EffectiveParameters {
             target_objective: p.target_objective,
             lambda: p.lambda,
             seed: p.seed,
-            strategy: p.strategy.into(),
+            strategy: p.strategy,
             local_search: p.local_search,
             threads: p.threads,
-            objective: p.objective.into(),
-            robustness: p.robust.robustness.into(),
+            objective: p.objective,
+            robustness: p.robust.robustness,
             mc_samples: p.robust.mc_samples,
             final_samples: p.robust.final_samples,
             perturbation: p.robust.perturbation,
-            distribution: p.robust.distribution.into(),
+            distribution: p.robust.distribution,
             archive_size: p.robust.archive_size,
         }
     }
@@ -264,59 +136,24 @@ impl From<&Parameters> for EffectiveParameters {
 /// `POST /v1/jobs`: a layout (stored or inline), parameters and an optional warm start.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
-#[schema(example = json!({"layout_id": "5f0c8e0a4e7a4f7c9a1d2b3c4d5e6f70", "parameters": {"population": 40, "generations": 300, "seed": 7}}))]
+#[schema(example = json!({"layout": {"name": "cell A", "table": {"width": 2000, "height": 1000},
+    "defaults": {"travel_speed": 100, "weld_speed": 10, "descend_time": 0, "sense_time": 0, "ascend_time": 0, "service_time": 0},
+    "interference": {"delta_along": 100, "delta_across": 100},
+    "robots": [{"id": "R1", "home": [0, 0], "reach": {"min": [0, 0], "max": [2000, 1000]}}],
+    "workpieces": [{"id": "P", "origin": [0, 0], "welds": [{"id": "W1", "start": [1000, 0], "end": [1000, 300]}]}]},
+    "parameters": {"population": 4, "generations": 5, "seed": 7}}))]
 pub struct SubmitJob {
     /// A stored layout's id; give this or `layout`.
     pub layout_id: Option<String>,
     /// An inline layout document; give this or `layout_id`.
-    #[schema(value_type = Option<Object>)]
+    #[schema(value_type = Option<super::documents::LayoutDocument>)]
     pub layout: Option<Value>,
     /// Optimizer parameters.
     #[serde(default)]
-    pub parameters: JobParameters,
+    pub parameters: ParameterRequest,
     /// A plan `{"sequences": {"R1": ["W1", ...]}}` to start from; results are compared with it.
-    #[schema(value_type = Option<Object>)]
+    #[schema(value_type = Option<super::documents::PlanDocument>)]
     pub warm_start_plan: Option<Value>,
-}
-
-/// A job's status name.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
-#[serde(rename_all = "lowercase")]
-pub enum JobState {
-    /// Waiting for worker slots.
-    Queued,
-    /// Running.
-    Running,
-    /// Finished; a result exists.
-    Succeeded,
-    /// Could not run; see `error`.
-    Failed,
-    /// Cancelled; a result (the best so far) exists if it had started.
-    Cancelled,
-}
-
-impl From<JobStatus> for JobState {
-    fn from(s: JobStatus) -> JobState {
-        match s {
-            JobStatus::Queued => JobState::Queued,
-            JobStatus::Running => JobState::Running,
-            JobStatus::Succeeded => JobState::Succeeded,
-            JobStatus::Failed => JobState::Failed,
-            JobStatus::Cancelled => JobState::Cancelled,
-        }
-    }
-}
-
-impl From<JobState> for JobStatus {
-    fn from(s: JobState) -> JobStatus {
-        match s {
-            JobState::Queued => JobStatus::Queued,
-            JobState::Running => JobStatus::Running,
-            JobState::Succeeded => JobStatus::Succeeded,
-            JobState::Failed => JobStatus::Failed,
-            JobState::Cancelled => JobStatus::Cancelled,
-        }
-    }
 }
 
 /// The latest generation's figures. For robust jobs, `best_objective` is
@@ -371,16 +208,19 @@ pub struct Job {
     #[schema(example = "0b7d5c1e9f2a4b3c8d6e7f8091a2b3c4")]
     pub id: String,
     /// Lifecycle state.
-    pub status: JobState,
+    pub status: JobStatus,
     /// The stored layout it was submitted with; null for an inline layout.
     pub layout_id: Option<String>,
     /// The effective parameters, seed included.
     pub parameters: EffectiveParameters,
     /// Submission time (RFC 3339).
+    #[schema(format = DateTime)]
     pub created_at: String,
-    /// When a worker first started it.
+    /// When a worker first started it (RFC 3339).
+    #[schema(format = DateTime)]
     pub started_at: Option<String>,
-    /// When it finished.
+    /// When it finished (RFC 3339).
+    #[schema(format = DateTime)]
     pub finished_at: Option<String>,
     /// The latest generation's figures; null before the first generation.
     pub progress: Option<JobProgress>,
@@ -393,7 +233,7 @@ impl From<JobRecord> for Job {
     fn from(r: JobRecord) -> Job {
         Job {
             id: r.id,
-            status: r.status.into(),
+            status: r.status,
             layout_id: r.layout_id,
             parameters: EffectiveParameters::from(&r.parameters.0),
             created_at: r.created_at,
@@ -403,6 +243,15 @@ impl From<JobRecord> for Job {
             error: r.error,
         }
     }
+}
+
+/// A page of jobs, newest first.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct JobPage {
+    /// The jobs.
+    pub items: Vec<Job>,
+    /// Pass as `page_token` for the next page; null on the last page.
+    pub next_page_token: Option<String>,
 }
 
 /// One generation's record.
@@ -538,12 +387,13 @@ pub struct SimulateRequest {
     /// A stored layout's id; give this or `layout`.
     pub layout_id: Option<String>,
     /// An inline layout document; give this or `layout_id`.
-    #[schema(value_type = Option<Object>)]
+    #[schema(value_type = Option<super::documents::LayoutDocument>)]
     pub layout: Option<Value>,
     /// The plan, `{"sequences": {"R1": ["W1", ...]}}`.
-    #[schema(value_type = Object)]
+    #[schema(value_type = super::documents::PlanDocument)]
     pub plan: Value,
     /// Deadlock penalty λ in seconds, >= 0 (default 1000).
+    #[schema(minimum = 0)]
     pub lambda: Option<f64>,
 }
 
@@ -553,10 +403,10 @@ pub struct InterlocksRequest {
     /// A stored layout's id; give this or `layout`.
     pub layout_id: Option<String>,
     /// An inline layout document; give this or `layout_id`.
-    #[schema(value_type = Option<Object>)]
+    #[schema(value_type = Option<super::documents::LayoutDocument>)]
     pub layout: Option<Value>,
     /// The plan, `{"sequences": {"R1": ["W1", ...]}}`; its nominal simulation must be deadlock-free.
-    #[schema(value_type = Object)]
+    #[schema(value_type = super::documents::PlanDocument)]
     pub plan: Value,
 }
 
@@ -567,43 +417,14 @@ pub struct CompareRequest {
     /// A stored layout's id; give this or `layout`.
     pub layout_id: Option<String>,
     /// An inline layout document; give this or `layout_id`.
-    #[schema(value_type = Option<Object>)]
+    #[schema(value_type = Option<super::documents::LayoutDocument>)]
     pub layout: Option<Value>,
     /// Exactly two plans, a and b.
-    #[schema(value_type = Vec<Object>, min_items = 2, max_items = 2)]
+    #[schema(value_type = Vec<super::documents::PlanDocument>, min_items = 2, max_items = 2)]
     pub plans: Vec<Value>,
     /// Deadlock penalty λ in seconds, >= 0 (default 1000).
+    #[schema(minimum = 0)]
     pub lambda: Option<f64>,
-}
-
-/// The summary of one simulated plan, as `weldpath simulate` prints it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
-pub struct SimulationSummary {
-    /// Max completion time over robots, s.
-    #[serde(serialize_with = "crate::domain::finite::number")]
-    pub makespan: f64,
-    /// Number of deadlocks.
-    pub deadlocks: u32,
-    /// J = makespan + λ · deadlocks.
-    #[serde(serialize_with = "crate::domain::finite::number")]
-    pub objective: f64,
-    /// Sum of wait times, s.
-    #[serde(serialize_with = "crate::domain::finite::number")]
-    pub total_wait: f64,
-    /// Every robot, in layout order.
-    pub robots: Vec<RobotSummary>,
-}
-
-impl From<Summary> for SimulationSummary {
-    fn from(s: Summary) -> SimulationSummary {
-        SimulationSummary {
-            makespan: s.makespan,
-            deadlocks: s.deadlocks,
-            objective: s.objective,
-            total_wait: s.total_wait,
-            robots: s.robots,
-        }
-    }
 }
 
 /// The answer of `/healthz` and `/readyz`.
@@ -667,7 +488,7 @@ pub struct ParetoFront {
     /// −slack for `slack`, the robustness itself for `monte_carlo`.
     pub reference: [f64; 2],
     /// The robustness measure: `slack` or `monte_carlo`.
-    pub robustness: RobustnessName,
+    pub robustness: Robustness,
     /// Index of the fastest deadlock-free schedule (the fastest, if none is).
     pub fastest: Option<u64>,
     /// Index of the knee point.
@@ -683,7 +504,7 @@ pub struct Schedule {
     #[serde(flatten)]
     pub point: ParetoPoint,
     /// Its plan, `{"sequences": {"R1": ["W1", ...]}}`; `POST /v1/simulate` accepts it.
-    #[schema(value_type = Object)]
+    #[schema(value_type = super::documents::PlanDocument)]
     pub plan: Value,
 }
 

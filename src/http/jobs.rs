@@ -7,14 +7,13 @@ use serde::Deserialize;
 use utoipa::IntoParams;
 
 use super::AppState;
-use super::dto::{Job, JobState, SubmitJob};
+use super::dto::{Job, JobPage, SubmitJob};
 use super::error::{ApiError, FieldError, Problem, ProblemType};
 use super::extract::{ApiJson, ApiPath, ApiQuery};
 use super::idempotency;
 use super::layouts::request_layout;
-use super::pagination::{Page, PageQuery, page};
-use crate::db::jobs::{CancelOutcome, JobRecord, NewJob, Submitted};
-use crate::domain::optimizer::params::ParameterRequest;
+use super::pagination::{PageQuery, page};
+use crate::db::jobs::{CancelOutcome, JobRecord, JobStatus, NewJob, Submitted};
 use crate::domain::plan::Plan;
 
 /// Seconds a client should wait when the queue is full.
@@ -34,8 +33,8 @@ fn job_response(status: StatusCode, record: JobRecord) -> Response {
 /// Submits an optimization job.
 #[utoipa::path(
     post, path = "/v1/jobs", tag = "jobs", request_body = SubmitJob,
-    params(("Idempotency-Key" = Option<String>, Header,
-        description = "Repeating a request with the same key and body returns the original job (200).")),
+    params(("Idempotency-Key" = Option<String>, Header, min_length = 1, max_length = 255, pattern = "^[!-~]+$",
+        description = "1 to 255 visible ASCII characters. Repeating a request with the same key and body returns the original job (200).")),
     responses(
         (status = 202, description = "Queued; `Location` names the job.", body = Job,
             headers(("Location" = String, description = "`/v1/jobs/{id}`"))),
@@ -70,7 +69,7 @@ pub async fn submit_job(
     }
 
     let layout = request_layout(&state, request.layout_id.as_deref(), request.layout.as_ref()).await?;
-    let mut wanted = ParameterRequest::from(&request.parameters);
+    let mut wanted = request.parameters.clone();
     wanted.threads = wanted.threads.or(Some(1));
     let params = wanted.resolve(entropy(), 1).map_err(|errors| {
         ApiError::validation(
@@ -147,8 +146,9 @@ fn key_reused() -> ApiError {
 #[into_params(parameter_in = Query)]
 pub struct JobListQuery {
     /// Only jobs in this state.
-    pub status: Option<JobState>,
+    pub status: Option<JobStatus>,
     /// Items per page, 1 to 100 (default 20).
+    #[param(minimum = 1, maximum = 100)]
     pub page_size: Option<u32>,
     /// The `next_page_token` of the previous page.
     pub page_token: Option<String>,
@@ -158,17 +158,18 @@ pub struct JobListQuery {
 #[utoipa::path(
     get, path = "/v1/jobs", tag = "jobs", params(JobListQuery),
     responses(
-        (status = 200, description = "A page of jobs.", body = Page<Job>),
+        (status = 200, description = "A page of jobs.", body = JobPage),
         (status = 422, description = "Bad `status`, `page_size` or `page_token`.", body = Problem, content_type = "application/problem+json"),
     )
 )]
 pub async fn list_jobs(
     State(state): State<AppState>,
     ApiQuery(query): ApiQuery<JobListQuery>,
-) -> Result<ApiJson<Page<Job>>, ApiError> {
+) -> Result<ApiJson<JobPage>, ApiError> {
     let (size, before) = PageQuery { page_size: query.page_size, page_token: query.page_token }.resolve()?;
-    let rows = state.db.jobs(query.status.map(Into::into), before, size + 1).await?;
-    Ok(ApiJson(page(rows, size, |r| r.seq, Job::from)))
+    let rows = state.db.jobs(query.status, before, size + 1).await?;
+    let (items, next_page_token) = page(rows, size, |r| r.seq, Job::from);
+    Ok(ApiJson(JobPage { items, next_page_token }))
 }
 
 /// Fetches a job.
