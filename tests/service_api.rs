@@ -48,9 +48,11 @@ async fn a_job_runs_from_submission_to_result() {
     assert_eq!(job["parameters"]["threads"], json!(1), "jobs are single-threaded by default");
     assert_eq!(job["parameters"]["population"], json!(10));
     assert!(job["created_at"].is_string());
+    assert_eq!(job["stop_reason"], Value::Null, "not stopped yet");
 
     let done = app.wait_finished(id).await;
     assert_eq!(done["status"], "succeeded", "{done}");
+    assert_eq!(done["stop_reason"], "generations");
     assert!(done["started_at"].is_string() && done["finished_at"].is_string());
     assert_eq!(done["progress"]["generation"], json!(60));
 
@@ -91,6 +93,32 @@ async fn a_job_runs_from_submission_to_result() {
     let r = app.client.delete(app.url(&format!("/v1/layouts/{layout_id}"))).send().await.unwrap();
     assert_eq!(r.status(), StatusCode::NO_CONTENT);
     assert_eq!(app.get_json(&format!("/v1/jobs/{id}/result")).await.0, StatusCode::OK);
+    app.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_job_list_says_why_each_run_stopped() {
+    let app = spawn_app().await;
+    let layout_id = app.store_layout(&example_json("tiny-wait.json")).await;
+    let stagnated = app
+        .submit(&json!({"layout_id": layout_id, "parameters": {"population": 4, "generations": 100000, "stagnation_generations": 3}}))
+        .await;
+    let timed = app
+        .submit(&json!({"layout_id": layout_id, "parameters": {"population": 4, "generations": 10000000, "stagnation_generations": 10000000, "time_limit_s": 0.3}}))
+        .await;
+    let stagnated = stagnated["id"].as_str().unwrap();
+    let timed = timed["id"].as_str().unwrap();
+    assert_eq!(app.wait_finished(stagnated).await["status"], "succeeded");
+    assert_eq!(app.wait_finished(timed).await["status"], "succeeded");
+    let (status, list) = app.get_json("/v1/jobs").await;
+    assert_eq!(status, StatusCode::OK);
+    let reason = |id: &str| {
+        list["items"].as_array().unwrap().iter().find(|j| j["id"] == id).map(|j| j["stop_reason"].clone()).unwrap()
+    };
+    assert_eq!(reason(stagnated), "stagnation");
+    assert_eq!(reason(timed), "time_limit");
+    let (_, result) = app.get_json(&format!("/v1/jobs/{timed}/result")).await;
+    assert_eq!(result["stop_reason"], "time_limit", "the list agrees with the result");
     app.stop().await;
 }
 
@@ -166,6 +194,7 @@ async fn cancelling_keeps_the_best_so_far() {
     assert_eq!(r.status(), StatusCode::ACCEPTED);
     let body: Value = r.json().await.unwrap();
     assert_eq!(body["status"], "cancelled");
+    assert_eq!(body["stop_reason"], Value::Null, "it never ran");
     assert_problem(app.get(&format!("/v1/jobs/{queued_id}/result")).await, StatusCode::CONFLICT, "/problems/conflict")
         .await;
 
@@ -176,6 +205,7 @@ async fn cancelling_keeps_the_best_so_far() {
     let done = app.wait_finished(running_id).await;
     assert!(asked.elapsed() < Duration::from_secs(5));
     assert_eq!(done["status"], "cancelled");
+    assert_eq!(done["stop_reason"], "cancelled");
     let (status, result) = app.get_json(&format!("/v1/jobs/{running_id}/result")).await;
     assert_eq!(status, StatusCode::OK);
     assert_eq!(result["stop_reason"], "cancelled");
@@ -851,7 +881,7 @@ async fn no_input_gives_a_server_error() {
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn long_runs_keep_ranked_values_for_at_most_1000_generations() {
+async fn long_runs_keep_ranked_values_for_at_most_2000_generations_thinned_by_the_generations_run() {
     let app = spawn_app().await;
     let layout_id = app.store_layout(&example_json("tiny-wait.json")).await;
     let body = json!({"layout_id": layout_id, "parameters": {"population": 4, "generations": 2500, "stagnation_generations": 100000}});
@@ -869,10 +899,8 @@ async fn long_runs_keep_ranked_values_for_at_most_1000_generations() {
     assert!(all.iter().all(|g| g["best_objective"].is_number() && g["worst_objective"].is_number()));
     let ranked: Vec<u64> =
         all.iter().filter(|g| g["ranked"].is_array()).map(|g| g["generation"].as_u64().unwrap()).collect();
-    assert!(ranked.len() <= 1000 && ranked.len() >= 500, "{} generations keep ranked values", ranked.len());
-    let gaps: HashSet<u64> = ranked.windows(2).map(|w| w[1] - w[0]).collect();
-    assert_eq!(gaps.len(), 1, "evenly spaced");
-    assert_eq!(ranked[0], 0);
+    // 2000 rows held them at generation 1999; generation 2000 dropped every second one.
+    assert_eq!(ranked, (0..=2500).step_by(2).collect::<Vec<u64>>(), "every second generation keeps them");
     app.stop().await;
 }
 

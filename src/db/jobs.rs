@@ -105,12 +105,15 @@ pub struct JobRecord {
     pub started_at: Option<String>,
     /// When it finished.
     pub finished_at: Option<String>,
+    /// Why its run stopped (a [`StopReason`](crate::domain::optimizer::solver::StopReason) name).
+    pub stop_reason: Option<String>,
 }
 
 /// The columns of [`JobRecord`].
 macro_rules! job_columns {
     () => {
-        "seq, id, layout_id, parameters, threads, status, error, progress, created_at, started_at, finished_at"
+        "seq, id, layout_id, parameters, threads, status, error, progress, created_at, started_at, finished_at, \
+         stop_reason"
     };
 }
 

@@ -8,6 +8,7 @@ use std::collections::HashMap;
 use super::generations::{GenerationRow, encode_f32, encode_pairs};
 use super::jobs::{JobStatus, Progress};
 use super::{Db, DbError, now};
+use crate::domain::optimizer::solver::StopReason;
 
 /// One write a worker asks for.
 #[derive(Debug, Clone, PartialEq)]
@@ -18,6 +19,14 @@ pub enum WriteOp {
         job_id: String,
         /// Its record.
         row: GenerationRow,
+    },
+    /// A job's ranked values (and fronts) are thinned: only the generations
+    /// that are multiples of `stride` keep them.
+    ThinRanked {
+        /// The job.
+        job_id: String,
+        /// The new stride.
+        stride: u64,
     },
     /// A checkpoint of the optimizer state was taken.
     Checkpoint {
@@ -34,6 +43,8 @@ pub enum WriteOp {
         job_id: String,
         /// `succeeded`, `failed` or `cancelled`.
         status: JobStatus,
+        /// Why the run stopped; none when it failed.
+        stop_reason: Option<StopReason>,
         /// The best plan and the result summary, when there is a result.
         result: Option<(Value, Value)>,
         /// Robust jobs: every point of the final front with its plan, in order.
@@ -89,6 +100,16 @@ impl Db {
                     };
                     latest.insert(job_id.as_str(), progress);
                 }
+                WriteOp::ThinRanked { job_id, stride } => {
+                    sqlx::query(
+                        "UPDATE generations SET ranked = NULL, front = NULL \
+                         WHERE job_id = ? AND generation % ? != 0 AND (ranked IS NOT NULL OR front IS NOT NULL)",
+                    )
+                    .bind(job_id)
+                    .bind(i64::try_from(*stride).unwrap_or(i64::MAX))
+                    .execute(&mut *tx)
+                    .await?;
+                }
                 WriteOp::Checkpoint { job_id, generation, state } => {
                     sqlx::query(
                         "INSERT OR REPLACE INTO checkpoints (job_id, generation, state, created_at) VALUES (?, ?, ?, ?)",
@@ -104,7 +125,7 @@ impl Db {
                         .execute(&mut *tx)
                         .await?;
                 }
-                WriteOp::Finish { job_id, status, result, schedules, error } => {
+                WriteOp::Finish { job_id, status, stop_reason, result, schedules, error } => {
                     if let Some((plan, summary)) = result {
                         sqlx::query("INSERT OR REPLACE INTO results (job_id, plan, summary) VALUES (?, ?, ?)")
                             .bind(job_id)
@@ -122,9 +143,11 @@ impl Db {
                             .await?;
                     }
                     sqlx::query(
-                        "UPDATE jobs SET status = ?, error = ?, finished_at = ? WHERE id = ? AND status = 'running'",
+                        "UPDATE jobs SET status = ?, stop_reason = ?, error = ?, finished_at = ? \
+                         WHERE id = ? AND status = 'running'",
                     )
                     .bind(status)
+                    .bind(stop_reason.map(StopReason::as_str))
                     .bind(error)
                     .bind(now())
                     .bind(job_id)

@@ -382,6 +382,11 @@ pub struct Job {
     pub finished_at: Option<String>,
     /// The latest generation's figures; null before the first generation.
     pub progress: Option<JobProgress>,
+    /// Why its run stopped: generations, time_limit, stagnation, target or
+    /// cancelled (as the result's `stop_reason`); null until it ends, and for
+    /// a failed job or one cancelled before it started.
+    #[schema(example = "time_limit")]
+    pub stop_reason: Option<String>,
     /// Why it failed.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub error: Option<String>,
@@ -398,6 +403,7 @@ impl From<JobRecord> for Job {
             started_at: r.started_at,
             finished_at: r.finished_at,
             progress: r.progress.map(|p| p.0.into()),
+            stop_reason: r.stop_reason,
             error: r.error,
         }
     }
@@ -428,11 +434,12 @@ pub struct Generation {
     #[serde(serialize_with = "crate::domain::finite::number")]
     pub worst_objective: f64,
     /// Every individual's J in rank order (f32 precision); null when not kept
-    /// (runs over 1000 generations keep it for 1000 evenly spaced ones).
+    /// (when 2000 generations hold it, every second one is dropped, so at
+    /// most 2000 evenly spaced generations keep it).
     pub ranked: Option<Vec<f32>>,
     /// Robust jobs only: the archive's Pareto front as `[J, robustness]`
-    /// pairs sorted by J; absent when not kept for this generation (runs over
-    /// 1000 generations keep it for 1000 evenly spaced ones, like `ranked`).
+    /// pairs sorted by J; absent when not kept for this generation (thinned
+    /// with `ranked`: at most 2000 evenly spaced generations keep it).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub front: Option<Vec<[f64; 2]>>,
     /// Robust jobs only: the number of points in the front.
@@ -497,8 +504,8 @@ pub struct ProgressEvent {
     #[serde(serialize_with = "crate::domain::finite::number")]
     pub elapsed_s: f64,
     /// Robust jobs only: the archive's Pareto front as `[J, robustness]`
-    /// pairs sorted by J; absent when not kept for this generation (runs over
-    /// 1000 generations keep it for 1000 evenly spaced ones, like `ranked`).
+    /// pairs sorted by J; absent when not kept for this generation (thinned
+    /// with `ranked`: at most 2000 evenly spaced generations keep it).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub front: Option<Vec<[f64; 2]>>,
     /// Robust jobs only: the number of points in the front.

@@ -14,19 +14,33 @@ use crate::domain::checkpoint::CheckpointRef;
 use crate::domain::optimizer::solver::{GenerationRecord, Observer, SolverState};
 use crate::domain::robust::solver::{RobustObserver, RobustRecord, RobustState};
 
-/// Most generations of one run that keep their ranked values (and, for
-/// robust jobs, their front).
-pub const MAX_RANKED_GENERATIONS: u64 = 1000;
+/// Most generation rows of one job that hold ranked values (and, for robust
+/// jobs, a front) at any time.
+pub const MAX_RANKED_ROWS: u64 = 2000;
 /// A checkpoint is taken at least this often.
 pub const CHECKPOINT_EVERY: Duration = Duration::from_secs(2);
 /// A checkpoint is taken at least every this many generations.
 pub const CHECKPOINT_GENERATIONS: u64 = 250;
 
-/// Keep ranked values of generation `g` only when `g % stride == 0`: every
-/// generation of runs up to [`MAX_RANKED_GENERATIONS`] generations, and at
-/// most that many evenly spaced ones of the generations `0..=limit` of longer runs.
-pub fn ranked_stride(limit: u64) -> u64 {
-    if limit <= MAX_RANKED_GENERATIONS { 1 } else { limit.saturating_add(1).div_ceil(MAX_RANKED_GENERATIONS) }
+/// The stride of the ranked values once generation `g` is stored: the rows
+/// `0..=g` that are multiples of it hold ranked values, and the others do
+/// not. It is 1 until [`MAX_RANKED_ROWS`] rows hold them, and doubles each
+/// time they would be exceeded, so it depends on the generation alone (not
+/// on the run's limit or on where it resumed) and at most
+/// [`MAX_RANKED_ROWS`] rows hold ranked values.
+pub fn ranked_stride(g: u64) -> u64 {
+    let mut stride = 1u64;
+    while g / stride >= MAX_RANKED_ROWS {
+        stride *= 2;
+    }
+    stride
+}
+
+/// The stride to thin the stored rows to when generation `g` is stored:
+/// `Some` at the generations where [`ranked_stride`] doubles.
+pub fn thins_at(g: u64) -> Option<u64> {
+    let stride = ranked_stride(g);
+    (g > 0 && stride > ranked_stride(g - 1)).then_some(stride)
 }
 
 /// Observes one job's run.
@@ -37,8 +51,6 @@ pub struct JobObserver {
     writes: WriteSender,
     /// Pool counters.
     stats: Arc<Stats>,
-    /// See [`ranked_stride`].
-    stride: u64,
     /// When and at which generation the last checkpoint was taken.
     last_checkpoint: (Instant, u64),
     /// Evaluations already counted in [`Stats::evaluations`].
@@ -46,21 +58,13 @@ pub struct JobObserver {
 }
 
 impl JobObserver {
-    /// An observer for a job whose run of at most `generations` generations
-    /// starts (or resumes) at `generation` with `evaluations` done.
-    pub fn new(
-        job_id: &str,
-        writes: WriteSender,
-        stats: Arc<Stats>,
-        generations: u64,
-        generation: u64,
-        evaluations: u64,
-    ) -> JobObserver {
+    /// An observer for a job whose run starts (or resumes) at `generation`
+    /// with `evaluations` done.
+    pub fn new(job_id: &str, writes: WriteSender, stats: Arc<Stats>, generation: u64, evaluations: u64) -> JobObserver {
         JobObserver {
             job_id: job_id.to_string(),
             writes,
             stats,
-            stride: ranked_stride(generations),
             last_checkpoint: (Instant::now(), generation),
             counted: evaluations,
         }
@@ -78,8 +82,8 @@ impl JobObserver {
     }
 
     /// Whether generation `g` keeps its ranked values (and front).
-    fn keeps(&self, g: u64) -> bool {
-        g.is_multiple_of(self.stride)
+    fn keeps(g: u64) -> bool {
+        g.is_multiple_of(ranked_stride(g))
     }
 
     /// Counts evaluations, stores the row and checkpoints when due.
@@ -88,6 +92,9 @@ impl JobObserver {
         self.counted = row.evaluations;
         let g = row.generation;
         self.writes.send(WriteOp::Generation { job_id: self.job_id.clone(), row });
+        if let Some(stride) = thins_at(g) {
+            self.writes.send(WriteOp::ThinRanked { job_id: self.job_id.clone(), stride });
+        }
         let (at, generation) = self.last_checkpoint;
         if at.elapsed() >= CHECKPOINT_EVERY || g >= generation + CHECKPOINT_GENERATIONS {
             self.checkpoint(state, g);
@@ -97,7 +104,7 @@ impl JobObserver {
 
 impl Observer for JobObserver {
     fn on_generation(&mut self, r: &GenerationRecord, state: &SolverState) {
-        let ranked = self.keeps(r.generation).then(|| r.ranked.iter().map(|&v| v as f32).collect());
+        let ranked = Self::keeps(r.generation).then(|| r.ranked.iter().map(|&v| v as f32).collect());
         let row = GenerationRow {
             generation: r.generation,
             elapsed_s: r.elapsed_s,
@@ -128,7 +135,7 @@ pub fn robust_best(state: &RobustState) -> (f64, u32) {
 
 impl RobustObserver for JobObserver {
     fn on_generation(&mut self, r: &RobustRecord, state: &RobustState) {
-        let keep = self.keeps(r.generation);
+        let keep = Self::keeps(r.generation);
         let (best_makespan, best_deadlocks) = robust_best(state);
         let row = GenerationRow {
             generation: r.generation,
@@ -157,17 +164,65 @@ impl RobustObserver for JobObserver {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::collections::BTreeMap;
+
+    /// The rows a job's store holds (generation → has ranked values) after
+    /// the observer's writes for `generations`, applied as `Db::apply` does.
+    fn store(rows: &mut BTreeMap<u64, bool>, generations: std::ops::RangeInclusive<u64>) {
+        for g in generations {
+            rows.insert(g, JobObserver::keeps(g));
+            if let Some(stride) = thins_at(g) {
+                rows.iter_mut().filter(|(k, _)| !k.is_multiple_of(stride)).for_each(|(_, v)| *v = false);
+            }
+        }
+    }
+
+    fn ranked(rows: &BTreeMap<u64, bool>) -> Vec<u64> {
+        rows.iter().filter(|(_, v)| **v).map(|(k, _)| *k).collect()
+    }
 
     #[test]
-    fn at_most_1000_generations_keep_ranked_values() {
-        for limit in [1u64, 10, 999, 1000, 1001, 4321, 10_000_000] {
-            let stride = ranked_stride(limit);
-            let kept = (0..=limit).filter(|g| g.is_multiple_of(stride)).count() as u64;
-            if limit <= MAX_RANKED_GENERATIONS {
-                assert_eq!(kept, limit + 1, "limit {limit}: all kept");
-            } else {
-                assert!((MAX_RANKED_GENERATIONS / 2..=MAX_RANKED_GENERATIONS).contains(&kept), "limit {limit}: {kept}");
-            }
+    fn the_stride_doubles_when_the_rows_would_pass_the_bound() {
+        assert_eq!(ranked_stride(0), 1);
+        assert_eq!(ranked_stride(1999), 1);
+        assert_eq!(ranked_stride(2000), 2);
+        assert_eq!(ranked_stride(3999), 2);
+        assert_eq!(ranked_stride(4000), 4);
+        assert_eq!(ranked_stride(u64::MAX), 1 << 54);
+        assert_eq!(thins_at(1999), None);
+        assert_eq!(thins_at(2000), Some(2));
+        assert_eq!(thins_at(2001), None);
+        assert_eq!(thins_at(8000), Some(8));
+        assert_eq!(thins_at(0), None);
+    }
+
+    #[test]
+    fn every_run_length_keeps_evenly_spaced_ranked_values_within_the_bound() {
+        let mut rows = BTreeMap::new();
+        let mut last = 0;
+        for end in [0u64, 37, 1999, 2000, 2001, 4321, 8000, 17_000] {
+            store(&mut rows, last..=end);
+            last = end + 1;
+            let kept = ranked(&rows);
+            let stride = ranked_stride(end);
+            assert_eq!(kept, (0..=end).step_by(stride as usize).collect::<Vec<_>>(), "after generation {end}");
+            assert!(kept.len() as u64 <= MAX_RANKED_ROWS, "after generation {end}: {}", kept.len());
+            assert!(kept.len() as u64 > MAX_RANKED_ROWS / 2 || end < MAX_RANKED_ROWS, "after generation {end}");
+        }
+    }
+
+    #[test]
+    fn a_resumed_run_stores_the_same_rows_as_an_uninterrupted_one() {
+        let mut whole = BTreeMap::new();
+        store(&mut whole, 0..=9000);
+        // Stopped at `stop`, resumed from a checkpoint taken after `checkpoint`:
+        // the generations after it run and are stored again.
+        for (checkpoint, stop) in [(1900, 2100), (1999, 2000), (2000, 2000), (3500, 8100), (0, 4000), (8999, 8999)] {
+            let mut resumed = BTreeMap::new();
+            store(&mut resumed, 0..=stop);
+            store(&mut resumed, checkpoint + 1..=9000);
+            assert_eq!(ranked(&resumed), ranked(&whole), "checkpoint {checkpoint}, stopped at {stop}");
+            assert_eq!(resumed.len(), whole.len());
         }
     }
 }

@@ -57,8 +57,8 @@ impl StorageHealth {
         self.condition.lock().unwrap_or_else(PoisonError::into_inner)
     }
 
-    /// The writer gave up `batch`: keeps its final writes and generation rows
-    /// for replay. Checkpoints are not kept: a newer one supersedes them, and
+    /// The writer gave up `batch`: keeps its final writes, generation rows and
+    /// thinnings for replay. Checkpoints are not kept: a newer one supersedes them, and
     /// replaying an old one could overwrite a newer one.
     pub fn writes_lost(&self, error: &DbError, batch: &[WriteOp]) {
         if error.is_corrupt() {
@@ -75,7 +75,9 @@ impl StorageHealth {
                     rows += 1;
                     c.retained.push(op.clone());
                 }
-                WriteOp::Finish { .. } | WriteOp::Requeue { .. } => c.retained.push(op.clone()),
+                WriteOp::ThinRanked { .. } | WriteOp::Finish { .. } | WriteOp::Requeue { .. } => {
+                    c.retained.push(op.clone());
+                }
             }
         }
         c.last_probe = None;

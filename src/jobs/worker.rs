@@ -102,6 +102,7 @@ fn run_assignment(a: Assignment, ctx: &WorkerContext) {
             WriteOp::Finish {
                 job_id: id.clone(),
                 status: JobStatus::Failed,
+                stop_reason: None,
                 result: None,
                 schedules: Vec::new(),
                 error: Some(error),
@@ -266,8 +267,8 @@ fn drive<'l, S: JobSolver<'l>>(
 ) -> Result<WriteOp, String> {
     let job_id = a.job.id.clone();
     let mut solver: S = open_solver(a, ctx, layout, warm)?;
-    let (limit, generation, evaluations) = solver.counters();
-    let mut observer = JobObserver::new(&job_id, ctx.writes.clone(), ctx.stats.clone(), limit, generation, evaluations);
+    let (_, generation, evaluations) = solver.counters();
+    let mut observer = JobObserver::new(&job_id, ctx.writes.clone(), ctx.stats.clone(), generation, evaluations);
     let mut reason = solver.run_observed(&mut observer, &a.control.stop).map_err(|e| e.to_string())?;
     if reason != StopReason::Cancelled {
         match solver.finish(reason, &mut observer, &a.control.stop) {
@@ -283,5 +284,12 @@ fn drive<'l, S: JobSolver<'l>>(
     }
     let (plan, result, schedules) = solver.outcome(layout, reason).map_err(|e| e.to_string())?;
     let status = if reason == StopReason::Cancelled { JobStatus::Cancelled } else { JobStatus::Succeeded };
-    Ok(WriteOp::Finish { job_id, status, result: Some((plan, result)), schedules, error: None })
+    Ok(WriteOp::Finish {
+        job_id,
+        status,
+        stop_reason: Some(reason),
+        result: Some((plan, result)),
+        schedules,
+        error: None,
+    })
 }

@@ -120,15 +120,17 @@ export async function startStaticServer({
   /** Adds a mock job. */
   const add = (job) => jobs.set(job.id, job);
   const doneGens = makeGenerations(30, { seed: 1, base: makespan * 0.8 });
+  // Stopped by stagnation after 30 of 800 generations: listed as finished, with its stop reason.
   add({
     id: 'job-done-0001',
     status: 'succeeded',
     layout_id: 'lay-1',
-    parameters: params({}),
+    parameters: params({ generations: 800 }),
     created_at: iso(-600000),
     started_at: iso(-590000),
     finished_at: iso(-560000),
     gens: doneGens,
+    stop_reason: 'stagnation',
     error: null,
   });
   const robustGens = makeGenerations(30, { seed: 2, robust: true, base: makespan * 0.8 });
@@ -141,6 +143,7 @@ export async function startStaticServer({
     started_at: iso(-490000),
     finished_at: iso(-450000),
     gens: robustGens,
+    stop_reason: 'generations',
     error: null,
   });
   add({
@@ -183,6 +186,7 @@ export async function startStaticServer({
     }
     if (n === job.gens.length && job.status === 'running') {
       job.status = 'succeeded';
+      job.stop_reason = 'generations';
       job.finished_at = new Date().toISOString();
     }
     return n;
@@ -212,6 +216,7 @@ export async function startStaticServer({
       started_at: job.started_at,
       finished_at: job.finished_at,
       progress,
+      stop_reason: job.stop_reason ?? null,
       error: job.error,
     };
   };
@@ -246,7 +251,7 @@ export async function startStaticServer({
       evaluations: last.evaluations,
       elapsed_s: last.elapsed_s,
       seed: 42,
-      stop_reason: 'generations',
+      stop_reason: job.stop_reason ?? 'generations',
     };
     if (job.parameters.objective === 'robust') {
       /** A front point as the result's fastest/knee/most_robust. */
@@ -437,6 +442,7 @@ export async function startStaticServer({
       job.gens = job.gens.slice(0, Math.max(1, visible(job)));
       job.live = false;
       job.status = 'cancelled';
+      job.stop_reason = job.started_at ? 'cancelled' : null;
       job.finished_at = new Date().toISOString();
       return send(res, 202, body(job));
     }

@@ -290,9 +290,16 @@ test('file mode: loadTrace() shows playback and Gantt without a server job', asy
   await page.close();
 });
 
-test('jobs page lists jobs', async () => {
+test('jobs page lists jobs, each finished one with why it stopped', async () => {
   const { page, errors } = await open(`${base}/viewer#/jobs`);
   await waitFor(page, () => window.weldpathViewer.jobsListed() > 0, null, 20_000);
+  // Static mode: the mock's job stopped by stagnation after 30 of 800 generations.
+  // Server mode: the harness's job ran its generations.
+  const row = STATIC ? 'job-done-0001' : jobId;
+  const cell = await page.locator(`tr[data-job="${row}"] td:nth-child(2)`).innerText();
+  assert.match(cell, STATIC ? /stopped: stagnation/ : /stopped: generation limit/);
+  const progress = await page.locator(`tr[data-job="${row}"] td:nth-child(5)`).innerText();
+  assert.match(progress, /^finished · gen /, 'stopped early, shown finished');
   await page.screenshot({ path: path.join(SHOTS, 'jobs.png') });
   assert.deepEqual(errors, []);
   await page.close();

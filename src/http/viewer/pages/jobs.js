@@ -3,7 +3,7 @@ import { api } from '../api/client.js';
 import { POLL_MS } from '../constants.js';
 import { $, el, fill } from '../util/dom.js';
 import { arr, clamp, fmt, fmtDate, isNum, numOr, obj, shortId } from '../util/num.js';
-import { badge, errorBox, pageHead, progressCell } from '../views/widgets.js';
+import { badge, errorBox, pageHead, progressCell, stopReason } from '../views/widgets.js';
 
 /** The jobs page: submission form, filterable list polled every 2 s, cancel. */
 export function jobsPage(app) {
@@ -190,6 +190,7 @@ export function jobsPage(app) {
             'td',
             null,
             badge(j.status),
+            stopReason(j.stop_reason),
             j.error ? el('div', { class: 'err-text', title: j.error }, String(j.error).slice(0, 60)) : null,
           ),
           el('td', null, params.objective || 'makespan'),

@@ -32,6 +32,22 @@ export function badge(status) {
   return el('span', { class: `badge st-${status || 'unknown'}` }, status || 'unknown');
 }
 
+/** What a job's `stop_reason` means, as the job list shows it. */
+const STOP_REASONS = {
+  generations: 'generation limit',
+  time_limit: 'time limit',
+  stagnation: 'stagnation',
+  target: 'target reached',
+  cancelled: 'cancelled',
+};
+
+/** The job list's line for why a run stopped; null while it runs, or when it never ran. */
+export function stopReason(reason) {
+  if (typeof reason !== 'string' || !reason) return null;
+  const text = STOP_REASONS[reason] ?? reason;
+  return el('div', { class: 'muted stop-reason', 'data-stop-reason': reason, title: 'why the run stopped' }, `stopped: ${text}`);
+}
+
 /** Progress cell: generation count and a small bar. */
 export function progressCell(p, gens, frac, status = '') {
   if (!isNum(p.generation)) return el('span', { class: 'muted' }, '—');
