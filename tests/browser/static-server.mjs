@@ -94,9 +94,12 @@ export async function startStaticServer({
   runningGenerations = 30,
   tickMs = 80,
   port: listenPort = 0,
+  driftTracePath = null,
 }) {
   const traceText = await readFile(tracePath, 'utf8');
   const trace = JSON.parse(traceText);
+  // The drift playback's interlocked side: a trace with interlocks (the best plan's), else the same trace.
+  const driftTrace = driftTracePath ? JSON.parse(await readFile(driftTracePath, 'utf8')) : trace;
   const makespan = trace.summary?.makespan ?? 3000;
   const now = Date.now();
   /** An ISO time dt ms from server start. */
@@ -174,6 +177,33 @@ export async function startStaticServer({
   add(running);
   let created = 0;
   const sseConnections = [];
+  /** The drift requests answered: path and query, in order. */
+  const driftRequests = [];
+  /**
+   * A `weldpath-drift` document: the mock has no simulator, so A is the sample
+   * trace run free, B the drift trace run interlocked, whatever the scenario;
+   * the Monte Carlo figures are made up from their makespans.
+   */
+  const driftDoc = (q) => {
+    const figures = (t, pDeadlock) => ({
+      samples: Number(q.get('samples') ?? 500),
+      p50_makespan: t.summary.makespan * 1.01,
+      mean_makespan: t.summary.makespan * 1.015,
+      p95_makespan: t.summary.makespan * 1.04,
+      deadlock_probability: pDeadlock,
+    });
+    return {
+      format: 'weldpath-drift',
+      version: 1,
+      seed: Number(q.get('seed') ?? 1),
+      scenario: Number(q.get('scenario') ?? 0),
+      distribution: q.get('distribution') ?? 'uniform',
+      perturbation: Number(q.get('perturbation') ?? 0.1),
+      free: { ...trace, execution: 'free' },
+      interlocked: { ...driftTrace, execution: 'interlocked' },
+      figures: { free: figures(trace, 0.25), interlocked: figures(driftTrace, 0) },
+    };
+  };
 
   /** How many generations of job are visible now (advances the running job). */
   const visible = (job) => {
@@ -467,6 +497,10 @@ export async function startStaticServer({
     }
     if (parts[2] === 'schedules' && parts[4] === 'trace' && Number(parts[3]) < pareto.length)
       return send(res, 200, traceText);
+    if (rest === 'drift' || (parts[2] === 'schedules' && parts[4] === 'drift' && Number(parts[3]) < pareto.length)) {
+      driftRequests.push(`${p}${url.search}`);
+      return send(res, 200, driftDoc(url.searchParams));
+    }
     return send(res, 404, problem(404, 'Not Found', `no route ${p}`));
   };
 
@@ -479,6 +513,7 @@ export async function startStaticServer({
     url: `http://127.0.0.1:${port}`,
     jobs: { done: 'job-done-0001', robust: 'job-robust-0002', failed: 'job-failed-0003', running: running.id },
     sseConnections,
+    driftRequests,
     close: () =>
       new Promise((resolve) => {
         server.closeAllConnections?.();

@@ -147,6 +147,31 @@ async function waitFor(page, fn, arg, timeout = 30_000) {
   }
 }
 
+/**
+ * Plays a side-by-side page (compare or drift: both sides drawn per frame) at
+ * 200× for 5 s and records its frame times in target/browser/{name}-frame-times.json:
+ * a benchmark figure, reported, not asserted.
+ */
+async function sideBySideFrameTimes(page, name) {
+  await page.evaluate(() => {
+    document.getElementById('compare-speed').value = '200';
+    document.getElementById('compare-speed').dispatchEvent(new Event('change'));
+    document.getElementById('compare-play').click();
+  });
+  await page.waitForTimeout(5000);
+  const times = await page.evaluate(() => {
+    document.getElementById('compare-play').click();
+    return window.weldpathViewer.frameTimes();
+  });
+  const sorted = [...times].sort((x, y) => x - y);
+  const p95 = sorted[Math.max(0, Math.ceil(0.95 * sorted.length) - 1)];
+  const p50 = sorted[Math.max(0, Math.ceil(0.5 * sorted.length) - 1)];
+  const report = { page: name, mode, p95_ms: p95, p50_ms: p50, frames: sorted.length, viewport: VIEWPORT, speed: 200 };
+  await writeFile(path.join(SHOTS, `${name}-frame-times.json`), `${JSON.stringify(report, null, 2)}\n`);
+  console.log(`# ${name} frame times: p95 ${p95.toFixed(2)} ms, p50 ${p50.toFixed(2)} ms over ${sorted.length} frames`);
+  assert.ok(sorted.length >= 100, `enough frames (${sorted.length})`);
+}
+
 /** Waits for two animation frames. */
 function frames(page) {
   return page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
@@ -209,6 +234,7 @@ before(async () => {
       dir: path.resolve(process.env.WELDPATH_STATIC_DIR),
       tracePath,
       runningGenerations: LIVE_GENERATIONS,
+      driftTracePath: process.env.WELDPATH_BEST_TRACE ? path.resolve(process.env.WELDPATH_BEST_TRACE) : null,
     });
     base = server.url;
     jobId = server.jobs.done;
@@ -733,23 +759,7 @@ test(
     assert.deepEqual(after.times, [900, 900]);
     await page.screenshot({ path: path.join(SHOTS, 'compare.png') });
     // Frame time of the compare page (both plans drawn per frame) at 1366×768: a benchmark figure.
-    await page.evaluate(() => {
-      document.getElementById('compare-speed').value = '200';
-      document.getElementById('compare-speed').dispatchEvent(new Event('change'));
-      document.getElementById('compare-play').click();
-    });
-    await page.waitForTimeout(5000);
-    const times = await page.evaluate(() => {
-      document.getElementById('compare-play').click();
-      return window.weldpathViewer.frameTimes();
-    });
-    const sorted = [...times].sort((x, y) => x - y);
-    const p95 = sorted[Math.max(0, Math.ceil(0.95 * sorted.length) - 1)];
-    const p50 = sorted[Math.max(0, Math.ceil(0.5 * sorted.length) - 1)];
-    const report = { page: 'compare', p95_ms: p95, p50_ms: p50, frames: sorted.length, viewport: VIEWPORT, speed: 200 };
-    await writeFile(path.join(SHOTS, 'compare-frame-times.json'), `${JSON.stringify(report, null, 2)}\n`);
-    console.log(`# compare frame times: p95 ${p95.toFixed(2)} ms, p50 ${p50.toFixed(2)} ms over ${sorted.length} frames`);
-    assert.ok(sorted.length >= 100, `enough frames (${sorted.length})`);
+    await sideBySideFrameTimes(page, 'compare');
     assert.deepEqual(errors, []);
     await page.close();
 
@@ -891,20 +901,38 @@ test('interlocks: the robot in focus gets arrows from the releasing step to the 
   const chosen = await page.evaluate(() => window.weldpathViewer.interlockArrows());
   assert.equal(chosen.focus, busy);
   assert.equal(chosen.gantt, touching(busy));
+  // Each Gantt arrow has a tooltip naming the waiting and the releasing robot; hovering one shows it.
+  assert.equal(chosen.ganttTips.length, chosen.gantt);
+  for (const tip of chosen.ganttTips) assert.match(tip.text, /^interlock: R\d+ step \d+ waits for R\d+ step \d+ at [\d.]+ %\nreleased /);
+  assert.ok(chosen.ganttTips.every((tip) => tip.text.includes(busy)), 'every arrow touches the robot in focus');
+  const inView = chosen.ganttTips.find((tip) => tip.x > 60 && tip.y > 20);
+  if (inView) {
+    const box = await page.locator('#gantt-canvas').boundingBox();
+    await page.mouse.move(box.x + inView.x, box.y + inView.y);
+    const tooltip = page.locator('.gantt-wrap .tooltip');
+    await tooltip.waitFor({ state: 'visible', timeout: 5000 });
+    assert.equal(await tooltip.innerText(), inView.text);
+    await page.mouse.move(0, 0);
+  }
   // On the table: the arrows of the robot's next step with interlocks, just before it starts.
   const starts = [...new Set(best.interlocks.filter((l) => l.robot === busy).map((l) => l.start))].sort((a, b) => a - b);
-  let shown = null;
-  for (const start of starts) {
+  // Every interlock of the step is an arrow, also between robots closer than a robot square (a bow).
+  let shown = 0;
+  for (const [k, start] of starts.entries()) {
+    if (k > 0 && starts[k - 1] >= start - 0.5) continue;
     await slide(page, Math.max(0, start - 0.5));
     const a = await page.evaluate(() => window.weldpathViewer.interlockArrows());
     const expected = best.interlocks.filter((l) => l.robot === busy && l.start === start).length;
-    assert.ok(a.table <= expected, `at most one arrow per interlock of the step (${a.table} > ${expected})`);
-    if (a.table > 0) {
-      shown = { start, arrows: a.table };
-      break;
-    }
+    assert.equal(a.table, expected, `one arrow per interlock of ${busy}'s step at ${start} s`);
+    shown += 1;
+    if (shown >= 5) break;
   }
-  assert.ok(shown, `the table shows ${busy}'s interlocks before one of its steps`);
+  assert.ok(shown > 0, `the table shows ${busy}'s interlocks before its steps`);
+  // The bow between close robots: it starts and ends on the squares' top edges and bulges above both.
+  const bow = await page.evaluate(async (url) => (await import(url)).bowArrow(100, 100, 108, 104, 15), `${base}/viewer/views/table.js`);
+  assert.deepEqual(bow, [92.5, 85, 104, 55, 115.5, 89]);
+  const loop = await page.evaluate(async (url) => (await import(url)).bowArrow(50, 50, 50, 50, 10), `${base}/viewer/views/table.js`);
+  assert.ok(loop[0] < loop[4] && loop[3] < loop[1], `robots at one spot get a loop: ${loop}`);
   await page.screenshot({ path: path.join(SHOTS, 'viewer-interlocks.png') });
   // None in focus: no arrows.
   await page.selectOption('#interlock-robot', '');
@@ -964,6 +992,8 @@ test(
     assert.equal(after.times[0], after.times[1], 'both sides at one time');
     assert.ok(Math.abs(after.times[0] - dl.time) < 1e-6, `at the deadlock (${after.times[0]} vs ${dl.time})`);
     await page.screenshot({ path: path.join(SHOTS, 'viewer-drift.png') });
+    // Frame time of the drift page (both executions drawn per frame) at 1366×768: a benchmark figure.
+    await sideBySideFrameTimes(page, 'drift');
     assert.deepEqual(errors, []);
     await page.close();
 
@@ -988,5 +1018,66 @@ test(
       assert.ok(text.includes('deadlock'), `the page says why there is no drift playback: ${text.slice(0, 300)}`);
     }
     await j.page.close();
+  },
+);
+
+/** Static mode: the mock drift document's interlocked side (the best plan's trace when given). */
+async function driftTrace() {
+  return JSON.parse(await readFile(path.resolve(process.env.WELDPATH_BEST_TRACE ?? process.env.WELDPATH_SAMPLE_TRACE), 'utf8'));
+}
+
+test(
+  'static mode: the quality panel computes the interlocked p95 of a front schedule from its drift route',
+  { skip: !STATIC && 'static mode only' },
+  async () => {
+    const { page, errors } = await open(`${base}/viewer#/jobs/${server.jobs.robust}/schedules/2/play`);
+    await page.locator('#interlocked-p95').waitFor({ timeout: 20_000 });
+    const asked = server.driftRequests.length;
+    await page.click('#interlocked-p95');
+    const figure = page.locator('[data-q=interlocked-p95]');
+    await figure.waitFor({ timeout: 20_000 });
+    await waitFor(page, () => /\d s$/.test(document.querySelector('[data-q=interlocked-p95]')?.textContent ?? ''));
+    // The mock's interlocked p95: the drift trace's makespan × 1.04.
+    const best = await driftTrace();
+    assert.equal(await figure.innerText(), `${(best.summary.makespan * 1.04).toFixed(1)} s`);
+    assert.match(await figure.getAttribute('title'), /interlocked execution .* over 500 drift scenarios of seed 1/);
+    const requests = server.driftRequests.slice(asked);
+    assert.equal(requests.length, 1, 'one drift request');
+    assert.match(requests[0], new RegExp(`^/v1/jobs/${server.jobs.robust}/schedules/2/drift\\?`));
+    assert.match(requests[0], /samples=500/);
+    assert.equal(await page.locator('#interlocked-p95').count(), 0, 'the button gives way to the figure');
+    assert.deepEqual(errors, []);
+    await page.close();
+  },
+);
+
+test(
+  'static mode: the drift page plays a job scenario on one clock and "Next scenario" asks for the next one',
+  { skip: !STATIC && 'static mode only' },
+  async () => {
+    const { page, errors } = await open(`${base}/viewer#/jobs/${server.jobs.done}/drift?scenario=2&samples=50`);
+    await waitFor(page, () => window.weldpathViewer.compareState()?.drift?.scenario === 2, null, 20_000);
+    const st = await page.evaluate(() => window.weldpathViewer.compareState());
+    assert.deepEqual(st.drift.executions, ['free', 'interlocked']);
+    assert.deepEqual(st.makespans, [trace.summary.makespan, (await driftTrace()).summary.makespan]);
+    assert.equal(await page.locator('[data-drift=deadlocks-free]').innerText(), String(trace.summary.deadlocks));
+    assert.equal(await page.locator('[data-drift=p-deadlock-interlocked]').innerText(), '0.0 %');
+    assert.equal(await page.locator('[data-drift=p-deadlock-free]').innerText(), '25.0 %');
+    assert.ok(server.driftRequests.at(-1).includes('scenario=2'), server.driftRequests.at(-1));
+    await page.click('#drift-next');
+    await waitFor(page, () => window.weldpathViewer.compareState()?.drift?.scenario === 3, null, 20_000);
+    assert.ok(server.driftRequests.at(-1).includes('scenario=3'), server.driftRequests.at(-1));
+    assert.ok(server.driftRequests.at(-1).startsWith(`/v1/jobs/${server.jobs.done}/drift?`));
+    // One clock: a seek moves both executions.
+    await page.evaluate(() => {
+      const s = document.getElementById('compare-slider');
+      s.value = '700';
+      s.dispatchEvent(new Event('input', { bubbles: true }));
+    });
+    await frames(page);
+    const after = await page.evaluate(() => window.weldpathViewer.compareState());
+    assert.deepEqual(after.times, [700, 700]);
+    assert.deepEqual(errors, []);
+    await page.close();
   },
 );

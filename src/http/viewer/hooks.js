@@ -4,14 +4,27 @@ import { applyDeadlocks, newState, robotStateAt } from './model/robot-state.js';
 import { route } from './router.js';
 import { upperBound } from './util/num.js';
 
-/** Loads a trace into file mode (switching to #/file first when needed). */
-function hookLoadTrace(trace) {
-  if (!appState.page?.player || location.hash !== '#/file') {
-    history.pushState(null, '', '#/file');
+/**
+ * The page on screen after switching to `hash` (when not there already).
+ *
+ * @param {string} hash
+ * @returns {import('./app-state.js').Page}
+ */
+function pageAt(hash) {
+  if (!appState.page || location.hash !== hash) {
+    history.pushState(null, '', hash);
     route();
   }
-  const s = appState.page.load ? appState.page.load(trace) : appState.page.player.load(trace);
-  appState.page.setName?.(`loaded by script · ${s.robots} robots · ${s.welds} welds · ${s.motions} motions`);
+  if (!appState.page) throw new Error(`no page is shown at ${hash}`);
+  return appState.page;
+}
+
+/** Loads a trace into file mode (switching to #/file first when needed). */
+function hookLoadTrace(trace) {
+  const page = pageAt('#/file');
+  const s = page.load ? page.load(trace) : page.player?.load(trace);
+  if (!s) throw new Error('the file page has no player');
+  page.setName?.(`loaded by script · ${s.robots} robots · ${s.welds} welds · ${s.motions} motions`);
   return s;
 }
 
@@ -98,33 +111,30 @@ function hookLoadTrace(trace) {
   paretoScreenPoints: () => (appState.jobView ? appState.jobView.finalPoints.map((p) => ({ x: p.x, y: p.y, index: p.point.index })) : []),
   /** Loads two traces into the file-mode compare page; resolves to its state. */
   loadCompare: async (a, b) => {
-    if (location.hash !== '#/file/compare') {
-      history.pushState(null, '', '#/file/compare');
-      route();
-    }
-    return appState.page.loadPair(a, b);
+    const page = pageAt('#/file/compare');
+    if (!page.loadPair) throw new Error('the compare page cannot load traces');
+    return page.loadPair(a, b);
   },
   /** Loads a drift document into the file-mode drift page; resolves to its state. */
   loadDrift: async (doc) => {
-    if (location.hash !== '#/file/drift') {
-      history.pushState(null, '', '#/file/drift');
-      route();
-    }
-    return appState.page.loadDrift(doc);
+    const page = pageAt('#/file/drift');
+    if (!page.loadDrift) throw new Error('the drift page cannot load documents');
+    return page.loadDrift(doc);
   },
   /** The compare page's state: shared time, both makespans, both players' times, the comparison, the drift playback. */
   compareState: () => (appState.page?.state ? appState.page.state() : null),
   /** The event list of the loaded trace: kind, time, robot, partners, duration. */
-  events: () =>
-    appState.player?.model
-      ? appState.player.model.events.map((e) => ({
-          kind: e.kind,
-          time: e.time,
-          robot: appState.player.model.robots[e.robot].id,
-          partners: e.partners,
-          duration: e.duration,
-        }))
-      : [],
+  events: () => {
+    const model = appState.player?.model;
+    if (!model) return [];
+    return model.events.map((e) => ({
+      kind: e.kind,
+      time: e.time,
+      robot: model.robots[e.robot].id,
+      partners: e.partners,
+      duration: e.duration,
+    }));
+  },
   /** The robot sheet's sections: robot id and weld count of each. */
   sheetSections: () =>
     [...document.querySelectorAll('#robot-sheets .sheet')].map((s) => ({

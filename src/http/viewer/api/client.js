@@ -4,6 +4,7 @@ import { appState } from '../app-state.js';
 import { fill, saveBlob } from '../util/dom.js';
 import { obj } from '../util/num.js';
 import { errorBox } from '../views/widgets.js';
+import { errorMessage, isAbort } from '../util/error.js';
 
 /** An HTTP error carrying the RFC 9457 problem details. */
 export class ApiError extends Error {
@@ -62,11 +63,11 @@ export async function api(path, { method = 'GET', body, headers = {}, raw = fals
     try {
       res = await fetch(path, { method, headers: h, body: payload, signal });
     } catch (err) {
-      if (err?.name === 'AbortError') throw err;
+      if (isAbort(err)) throw err;
       // fetch rejects only when no answer came at all.
       throw new ApiError(0, {
         title: 'The server cannot be reached',
-        detail: `No answer from ${location.host || 'the server'} (${err?.message ?? err}). Is weldpath serve running? The page retries by itself where it can.`,
+        detail: `No answer from ${location.host || 'the server'} (${errorMessage(err)}). Is weldpath serve running? The page retries by itself where it can.`,
       });
     }
     if (res.status === 401) {

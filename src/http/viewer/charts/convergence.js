@@ -34,7 +34,7 @@ export function drawConvergence(canvas, records, w, h, log) {
     y1: hi + pad,
     xLabel: 'generation',
     yLabel: 'J (s)',
-    yTransform: useLog ? Math.log : null,
+    yTransform: useLog ? Math.log : undefined,
   });
   c.save();
   c.beginPath();

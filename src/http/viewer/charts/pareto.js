@@ -91,8 +91,17 @@ export function drawPareto(canvas, w, h, genFront, finalFront, robustnessLabel, 
   return out;
 }
 
-/** The final-front point nearest to (x, y) within 10 px, or null. */
+/**
+ * The final-front point nearest to (x, y) within 10 px, or null.
+ *
+ * @template {{ x: number, y: number }} P
+ * @param {P[]} points
+ * @param {number} x
+ * @param {number} y
+ * @returns {P | null}
+ */
 export function nearest(points, x, y) {
+  /** @type {P | null} */
   let best = null;
   let bd = 100;
   for (const p of points) {

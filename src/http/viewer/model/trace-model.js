@@ -126,6 +126,7 @@ export function buildModel(input) {
   const weldIndex = new Map(welds.map((w, i) => [w.id, i]));
 
   // Per-robot motion arrays, sorted by start.
+  /** @type {Record<string, unknown>[][]} the trace's motion records of each robot */
   const per = robots.map(() => []);
   for (const m of trace.motions) if (m && m.robot != null) per[robotIndex.get(String(m.robot))].push(m);
   const weldSegs = [];
@@ -146,11 +147,15 @@ export function buildModel(input) {
     r.kind = new Array(n);
     r.weld = new Int32Array(n);
     r.motions = list;
-    if (!r.home) r.home = n ? pt(list[0].from) : [0, 0];
+    /** @type {number[]} */
+    const home = r.home ?? (n ? pt(list[0].from) : [0, 0]);
+    r.home = home;
     list.forEach((m, i) => {
       const s = numOr(m.start);
       const e = Math.max(s, numOr(m.end, s));
-      const f = pt(m.from, i ? [r.tx[i - 1], r.ty[i - 1]] : r.home);
+      /** @type {number[]} */
+      const previous = i ? [r.tx[i - 1], r.ty[i - 1]] : home;
+      const f = pt(m.from, previous);
       const t = pt(m.to, f);
       r.start[i] = s;
       r.end[i] = e;
@@ -160,14 +165,14 @@ export function buildModel(input) {
       r.ty[i] = t[1];
       r.wait[i] = Math.max(0, numOr(m.wait_before));
       r.kind[i] = typeof m.kind === 'string' ? m.kind : 'approach';
-      const wi = m.weld != null && weldIndex.has(String(m.weld)) ? weldIndex.get(String(m.weld)) : -1;
+      const wi = m.weld != null ? (weldIndex.get(String(m.weld)) ?? -1) : -1;
       r.weld[i] = wi;
       // The side the robot body sits on while the torch is down: perpendicular
       // to the weld, towards the robot's home.
       let nx = 0;
       let ny = 1;
-      const hx = r.home[0] - f[0];
-      const hy = r.home[1] - f[1];
+      const hx = home[0] - f[0];
+      const hy = home[1] - f[1];
       if (wi >= 0 && (welds[wi].dx || welds[wi].dy)) {
         nx = -welds[wi].dy;
         ny = welds[wi].dx;
@@ -208,6 +213,16 @@ export function buildModel(input) {
   };
   for (const b of arr(trace.boundary_regions)) if (b && b.id != null) addRegion(String(b.id), b);
   const declaredRegions = regions.length;
+  /**
+   * @typedef {object} Occupancy a robot's stay in a boundary region
+   * @property {number} region
+   * @property {number} robot
+   * @property {number} start
+   * @property {number} end
+   * @property {boolean} overlap another robot is in the region at the same time
+   * @property {{ start: number, end: number, partner: number }[]} overlapSegs
+   */
+  /** @type {Occupancy[]} */
   const occupancy = [];
   for (const o of arr(trace.occupancy)) {
     if (!o || o.robot == null) continue;
@@ -229,6 +244,7 @@ export function buildModel(input) {
         .map((b) => b.id)
         .join(', ')}.`,
     );
+  /** @type {Occupancy[][]} */
   const occByRobot = robots.map(() => []);
   occupancy.forEach((o) => occByRobot[o.robot].push(o));
   occByRobot.forEach((l) => l.sort((a, b) => a.start - b.start));
@@ -266,6 +282,7 @@ export function buildModel(input) {
     }
     gaps.push({ region: gi, earlier: a, later: b, gap: numOr(g.gap), from: numOr(g.from), to: numOr(g.to) });
   }
+  /** @type {typeof gaps[number] | null} */
   let minGap = null;
   for (const g of gaps) if (!minGap || g.gap < minGap.gap) minGap = g;
   const slack = isNum(trace.slack) ? trace.slack : null;

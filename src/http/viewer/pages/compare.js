@@ -223,7 +223,9 @@ export function comparePage(app, spec) {
       p.gantt.span = duration();
       p.gantt.fit();
     }
-    comparison = comparisonOf(players[0].model.summary, players[1].model.summary);
+    const [a, b] = players.map((p) => p.model);
+    if (!a || !b) throw new Error('the comparison needs two traces');
+    comparison = comparisonOf(a.summary, b.summary);
     if (doc) {
       driftDoc = doc;
       const go = (p) => {

@@ -1,5 +1,5 @@
 // @ts-check
-import { api } from '../api/client.js';
+import { ApiError, api } from '../api/client.js';
 import { readEventStream } from '../api/sse.js';
 import { appState } from '../app-state.js';
 import { drawConvergence, drawDeadlocks } from '../charts/convergence.js';
@@ -12,6 +12,7 @@ import { arr, clamp, fmt, fmtDate, int, isNum, lowerBound, obj, pct, shortId } f
 import { sleep } from '../util/sleep.js';
 import { badge, errorBox, pageHead } from '../views/widgets.js';
 import { frontTable, namedSchedules, RISKY_DEADLOCK, resultSummary } from '../views/job-result.js';
+import { isAbort } from '../util/error.js';
 
 /** The job page: live convergence over SSE, result summary, robust front. */
 export function jobPage(app, id) {
@@ -19,6 +20,22 @@ export function jobPage(app, id) {
   const signal = ctl.signal;
   let disposed = false;
   const enc = encodeURIComponent(id);
+  /** @typedef {import('../api/types.js').Job} Job */
+  /**
+   * @typedef {object} JobView the job page's state (read by the hooks)
+   * @property {import('../api/types.js').Job | null} job
+   * @property {import('../api/types.js').Generation[]} records
+   * @property {import('../api/types.js').JobResult | null} result
+   * @property {import('../api/types.js').FrontPoint[] | null} pareto the final front
+   * @property {boolean} robust
+   * @property {number} frontIdx
+   * @property {number} hover
+   * @property {{ x: number, y: number, point: import('../api/types.js').FrontPoint }[]} finalPoints
+   * @property {boolean} live
+   * @property {{ lo: number, hi: number, columns: number } | null} heat
+   * @property {boolean} failed
+   */
+  /** @type {JobView} */
   const st = {
     job: null,
     records: [],
@@ -82,7 +99,7 @@ export function jobPage(app, id) {
   });
   paretoCanvas.addEventListener('mousemove', (e) => {
     const hit = nearest(st.finalPoints, e.offsetX, e.offsetY);
-    const i = hit ? st.pareto.indexOf(hit.point) : -1;
+    const i = hit && st.pareto ? st.pareto.indexOf(hit.point) : -1;
     paretoCanvas.style.cursor = hit ? 'pointer' : '';
     paretoCanvas.title = hit ? pointTitle(hit.point) : '';
     if (i !== st.hover) {
@@ -92,7 +109,7 @@ export function jobPage(app, id) {
   });
   paretoCanvas.addEventListener('click', (e) => {
     const hit = nearest(st.finalPoints, e.offsetX, e.offsetY);
-    if (hit) playSchedule(hit.point.index ?? st.pareto.indexOf(hit.point));
+    if (hit) playSchedule(hit.point.index ?? st.pareto?.indexOf(hit.point) ?? 0);
   });
 
   /** The named schedules of the result: index → fastest, knee, most robust. */
@@ -274,7 +291,7 @@ export function jobPage(app, id) {
     if (atEnd) st.frontIdx = fronts.length - 1;
     frontSlider.value = String(Math.max(0, st.frontIdx));
     const rec = fronts[st.frontIdx];
-    frontLabel.textContent = rec
+    frontLabel.textContent = rec?.front
       ? `gen ${rec.generation} · ${rec.front.length} points${isNum(rec.hypervolume) ? ` · HV ${rec.hypervolume.toPrecision(4)}` : ''}`
       : 'no per-generation front';
     const measure = st.result?.robustness;
@@ -285,7 +302,7 @@ export function jobPage(app, id) {
           ? 'slack s (higher = robust)'
           : 'robustness';
     const w = Math.max(300, paretoCard.clientWidth - 24);
-    st.finalPoints = drawPareto(paretoCanvas, w, 300, rec ? rec.front : [], st.pareto || [], label, st.hover, roles());
+    st.finalPoints = drawPareto(paretoCanvas, w, 300, rec?.front ?? [], st.pareto || [], label, st.hover, roles());
   }
 
   /** Shows the result summary (single- or multi-objective). */
@@ -325,7 +342,7 @@ export function jobPage(app, id) {
       try {
         res = await api(`/v1/jobs/${enc}/generations?${q}`, { signal });
       } catch (err) {
-        if (pages === 0 && limit > 100 && (err.status === 400 || err.status === 422)) {
+        if (pages === 0 && limit > 100 && err instanceof ApiError && (err.status === 400 || err.status === 422)) {
           limit = 100;
           pages--;
           continue;
@@ -371,26 +388,30 @@ export function jobPage(app, id) {
             }
             if (ev.event === 'progress') {
               addRecord(data);
-              if (st.job.status === 'queued') st.job.status = 'running';
+              if (st.job?.status === 'queued') st.job.status = 'running';
               renderHead();
               schedule();
             } else if (ev.event === 'status') {
-              st.job = { ...st.job, ...obj(data) };
-              if (TERMINAL.has(st.job.status)) finished = true;
+              /** @type {Job} */
+              const job = { ...st.job, ...obj(data) };
+              st.job = job;
+              if (TERMINAL.has(job.status)) finished = true;
               renderHead();
             }
           },
         });
       } catch (err) {
-        if (disposed || err.name === 'AbortError') return;
+        if (disposed || isAbort(err)) return;
         st.live = false;
         fill(msg, errorBox(err, 'Live updates interrupted; retrying'));
       }
       st.live = false;
       if (!finished) {
         try {
-          st.job = await api(`/v1/jobs/${enc}`, { signal });
-          finished = TERMINAL.has(st.job.status);
+          /** @type {Job} */
+          const job = await api(`/v1/jobs/${enc}`, { signal });
+          st.job = job;
+          finished = TERMINAL.has(job.status);
         } catch {
           /* retried below */
         }
@@ -416,7 +437,7 @@ export function jobPage(app, id) {
     } catch (err) {
       if (!disposed) msg.append(errorBox(err, 'Cannot load the generation history'));
     }
-    if (st.job.status === 'failed') {
+    if (st.job?.status === 'failed') {
       renderHead();
       schedule();
       return;
@@ -426,7 +447,7 @@ export function jobPage(app, id) {
       if (st.result?.mode === 'robust' || st.result?.front_size != null) st.robust = true;
       renderResult();
     } catch (err) {
-      if (!disposed && err.name !== 'AbortError') msg.append(errorBox(err, 'Cannot load the result'));
+      if (!disposed && !isAbort(err)) msg.append(errorBox(err, 'Cannot load the result'));
     }
     if (st.robust) {
       try {
@@ -434,7 +455,7 @@ export function jobPage(app, id) {
         st.pareto = arr(res?.items ?? res).map((p, i) => ({ ...p, index: p.index ?? p.schedule_id ?? i }));
         renderParetoTable();
       } catch (err) {
-        if (!disposed && err.name !== 'AbortError') msg.append(errorBox(err, 'Cannot load the Pareto front'));
+        if (!disposed && !isAbort(err)) msg.append(errorBox(err, 'Cannot load the Pareto front'));
       }
     }
     renderHead();
@@ -443,10 +464,13 @@ export function jobPage(app, id) {
 
   /** Loads the job, then its history, then follows it live or loads the final result. */
   async function init() {
+    /** @type {Job} */
+    let job;
     try {
-      st.job = await api(`/v1/jobs/${enc}`, { signal });
+      job = await api(`/v1/jobs/${enc}`, { signal });
+      st.job = job;
     } catch (err) {
-      if (!disposed && err.name !== 'AbortError') {
+      if (!disposed && !isAbort(err)) {
         fill(msg, errorBox(err, `Cannot load job ${id}`));
         // Nothing is coming: the charts say so instead of waiting.
         st.failed = true;
@@ -455,12 +479,12 @@ export function jobPage(app, id) {
       }
       return;
     }
-    const p = obj(st.job.parameters);
-    st.robust = p.objective === 'robust' || isNum(obj(st.job.progress).front_size);
+    const p = obj(job.parameters);
+    st.robust = p.objective === 'robust' || isNum(obj(job.progress).front_size);
     renderHead();
     schedule();
     try {
-      if (TERMINAL.has(st.job.status)) {
+      if (TERMINAL.has(job.status)) {
         await loadFinal();
         return;
       }
@@ -468,7 +492,7 @@ export function jobPage(app, id) {
       renderHead();
       schedule();
     } catch (err) {
-      if (disposed || err.name === 'AbortError') return;
+      if (disposed || isAbort(err)) return;
       fill(msg, errorBox(err, 'Cannot load the generation history'));
     }
     follow();

@@ -4,12 +4,14 @@ import { POLL_MS } from '../constants.js';
 import { $, el, fill } from '../util/dom.js';
 import { arr, clamp, fmt, fmtDate, isNum, numOr, obj, shortId } from '../util/num.js';
 import { badge, errorBox, pageHead, progressCell, stopReason } from '../views/widgets.js';
+import { errorMessage, isAbort } from '../util/error.js';
 
 /** The jobs page: submission form, filterable list polled every 2 s, cancel. */
 export function jobsPage(app) {
   const ctl = new AbortController();
   let disposed = false;
   let pollTimer = 0;
+  /** @type {(string | null)[]} the page token of each page seen, null for the first */
   let tokens = [null];
   let page = 0;
   let nextToken = null;
@@ -146,7 +148,8 @@ export function jobsPage(app) {
     clearTimeout(pollTimer);
     try {
       const q = new URLSearchParams({ page_size: '20' });
-      if (tokens[page]) q.set('page_token', tokens[page]);
+      const token = tokens[page];
+      if (token) q.set('page_token', token);
       if (statusFilter) q.set('status', statusFilter);
       const res = await api(`/v1/jobs?${q}`, { signal: ctl.signal });
       if (disposed) return;
@@ -156,7 +159,7 @@ export function jobsPage(app) {
       fill(listMsg);
       updated.textContent = `updated ${new Date().toLocaleTimeString()}`;
     } catch (err) {
-      if (disposed || err.name === 'AbortError') return;
+      if (disposed || isAbort(err)) return;
       fill(listMsg, errorBox(err, 'Cannot list jobs'));
     }
     prevBtn.disabled = page === 0;
@@ -243,7 +246,7 @@ export function jobsPage(app) {
     try {
       layout = JSON.parse(await file.text());
     } catch (err) {
-      fill(formMsg, errorBox(new Error(`${file.name} is not valid JSON: ${err.message}`)));
+      fill(formMsg, errorBox(new Error(`${file.name} is not valid JSON: ${errorMessage(err)}`)));
       return;
     }
     const parameters = {};

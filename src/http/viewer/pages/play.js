@@ -10,6 +10,7 @@ import { Player } from '../views/player.js';
 import { errorBox } from '../views/widgets.js';
 import { DRIFT_DEFAULTS, driftPath } from './drift.js';
 import { fileStem, sourceName, sourceRoute, tracePath } from './source.js';
+import { errorMessage, isAbort } from '../util/error.js';
 
 /**
  * Buttons that download the plan the player shows and PNGs of its table and Gantt.
@@ -157,7 +158,7 @@ export function playPage(app, id, schedule) {
       if (isNum(quality.p95) && schedule !== 'baseline') quality.interlockedLoad = () => interlockedP95(quality, job);
       player.setQuality(quality);
     } catch (err) {
-      if (err.name !== 'AbortError') {
+      if (!isAbort(err)) {
         fill(msg, errorBox(err, 'Cannot load the trace'));
         // Nothing to download or open.
         for (const b of head.querySelectorAll('button')) /** @type {HTMLButtonElement} */ (b).disabled = true;
@@ -189,7 +190,7 @@ export function playPage(app, id, schedule) {
         interlockedNote: `p95 makespan of interlocked execution (it never deadlocks) over ${f.samples} drift scenarios of seed ${doc.seed}, from GET …/drift`,
       });
     } catch (err) {
-      if (err.name !== 'AbortError') player.setQuality({ ...quality, interlockedNote: `no interlocks: ${err.message}` });
+      if (!isAbort(err)) player.setQuality({ ...quality, interlockedNote: `no interlocks: ${errorMessage(err)}` });
     }
   }
   return {

@@ -86,6 +86,7 @@ export function sheetPage(app, source) {
   const body = el('div', null, el('p', { class: 'muted' }, 'Loading…'));
   const title =
     source.job == null ? 'Trace file' : `Job ${shortId(source.job)} · ${sourceName(source)}`;
+  /** @type {ReturnType<typeof buildModel> | null} */
   let model = null;
   const csvBtn = el(
     'button',
@@ -115,8 +116,9 @@ export function sheetPage(app, source) {
   );
   /** Shows the sheet of a loaded trace. */
   const show = (trace) => {
-    model = buildModel(trace);
-    fill(body, sheetOf(model, model.name));
+    const loaded = buildModel(trace);
+    model = loaded;
+    fill(body, sheetOf(loaded, loaded.name));
     csvBtn.disabled = false;
     printBtn.disabled = false;
   };

@@ -27,6 +27,19 @@ export function fill(node, ...kids) {
   node.replaceChildren(...kids.flat().filter((k) => k != null && k !== false));
 }
 
+/**
+ * The 2D context of a canvas. Throws when the browser gives none (the canvas
+ * is bound to another context type), instead of failing later on null.
+ *
+ * @param {HTMLCanvasElement} canvas
+ * @returns {CanvasRenderingContext2D}
+ */
+export function context2d(canvas) {
+  const ctx = canvas.getContext('2d');
+  if (!ctx) throw new Error('the browser gives no 2D context for a canvas');
+  return ctx;
+}
+
 /** Sizes a canvas to w×h CSS pixels (times devicePixelRatio) and returns its context in CSS pixels. */
 export function fitCanvas(canvas, w, h) {
   const dpr = window.devicePixelRatio || 1;
@@ -36,7 +49,7 @@ export function fitCanvas(canvas, w, h) {
   if (canvas.height !== ph) canvas.height = ph;
   canvas.style.width = `${w}px`;
   canvas.style.height = `${h}px`;
-  const ctx = canvas.getContext('2d');
+  const ctx = context2d(canvas);
   ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
   return ctx;
 }

@@ -1,5 +1,10 @@
 // @ts-check
-/** True for a finite number. */
+/**
+ * True for a finite number.
+ *
+ * @param {unknown} v
+ * @returns {v is number}
+ */
 export function isNum(v) {
   return typeof v === 'number' && Number.isFinite(v);
 }
@@ -75,7 +80,25 @@ export function tickLabel(v, ticks) {
   return v.toFixed(d);
 }
 
-/** An [x, y] pair of numbers from a JSON value, or the fallback. */
+/**
+ * An [x, y] pair of numbers from a JSON value, or the fallback ([0, 0] when not given).
+ *
+ * @overload
+ * @param {unknown} v
+ * @param {number[]} [fallback]
+ * @returns {number[]}
+ */
+/**
+ * @overload
+ * @param {unknown} v
+ * @param {null} fallback
+ * @returns {number[] | null}
+ */
+/**
+ * @param {unknown} v
+ * @param {number[] | null} [fallback]
+ * @returns {number[] | null}
+ */
 export function pt(v, fallback = [0, 0]) {
   return Array.isArray(v) && isNum(+v[0]) && isNum(+v[1]) ? [+v[0], +v[1]] : fallback;
 }

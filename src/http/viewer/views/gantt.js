@@ -1,6 +1,6 @@
 // @ts-check
 import { BOTTLENECK_COLOR, DEADLOCK_COLOR, INTERLOCK_COLOR, OVERLAP_COLOR, WAIT_COLOR } from '../constants.js';
-import { fitCanvas } from '../util/dom.js';
+import { context2d, fitCanvas } from '../util/dom.js';
 import { clamp, fmt, fmtClock, niceTicks, tickLabel } from '../util/num.js';
 
 /**
@@ -14,7 +14,7 @@ export class GanttView {
   /** Binds the view to its canvas, the tooltip element and the seek callback. */
   constructor(canvas, tip, onSeek) {
     this.canvas = canvas;
-    this.ctx = canvas.getContext('2d');
+    this.ctx = context2d(canvas);
     this.tip = tip;
     this.onSeek = onSeek;
     this.layer = document.createElement('canvas');
@@ -38,6 +38,12 @@ export class GanttView {
     this.focusRobot = null;
     /** Interlock arrows drawn in the last rebuild. */
     this.arrowCount = 0;
+    /**
+     * The arrows of the last rebuild in CSS px of the canvas, for their tooltips.
+     *
+     * @type {{ interlock: import('../model/trace-model.js').TraceInterlock, xa: number, ya: number, xb: number, yb: number }[]}
+     */
+    this.arrows = [];
     /** @type {(() => void) | null} called after a zoom or pan */
     this.onChange = null;
     canvas.addEventListener('wheel', (e) => this.onWheel(e), { passive: false });
@@ -116,11 +122,13 @@ export class GanttView {
     fitCanvas(this.canvas, this.w, this.h);
     this.layer.width = this.canvas.width;
     this.layer.height = this.canvas.height;
-    const c = this.layer.getContext('2d');
+    const c = context2d(this.layer);
     c.setTransform(dpr, 0, 0, dpr, 0, 0);
-    const overlapHatch = c.createPattern(hatchTile(OVERLAP_COLOR, 'rgba(224,64,251,0.35)'), 'repeat');
-    const waitHatch = c.createPattern(hatchTile(WAIT_COLOR, 'rgba(255,152,0,0.25)'), 'repeat');
-    const interlockHatch = c.createPattern(hatchTile(INTERLOCK_COLOR, 'rgba(24,255,255,0.2)'), 'repeat');
+    // Hatched fills; the plain colour where the browser gives no pattern.
+    const overlapHatch = c.createPattern(hatchTile(OVERLAP_COLOR, 'rgba(224,64,251,0.35)'), 'repeat') ?? OVERLAP_COLOR;
+    const waitHatch = c.createPattern(hatchTile(WAIT_COLOR, 'rgba(255,152,0,0.25)'), 'repeat') ?? WAIT_COLOR;
+    const interlockHatch =
+      c.createPattern(hatchTile(INTERLOCK_COLOR, 'rgba(24,255,255,0.2)'), 'repeat') ?? INTERLOCK_COLOR;
     const { L, R, top, rowH, w, h } = this;
     c.fillStyle = '#141a21';
     c.fillRect(0, 0, w, h);
@@ -283,6 +291,7 @@ export class GanttView {
     if (f == null || !m.interlocks.length) return 0;
     const { top, rowH } = this;
     let n = 0;
+    this.arrows = [];
     c.strokeStyle = INTERLOCK_COLOR;
     c.fillStyle = INTERLOCK_COLOR;
     for (const l of m.interlocks) {
@@ -308,6 +317,7 @@ export class GanttView {
       c.beginPath();
       c.arc(xa, ya, 1.8, 0, Math.PI * 2);
       c.fill();
+      this.arrows.push({ interlock: l, xa, ya, xb, yb });
       n++;
     }
     c.globalAlpha = 1;
@@ -385,6 +395,8 @@ export class GanttView {
   /** The tooltip text for the point (x, y) of the chart: an event, else a bar; null for nothing. */
   tipText(x, y) {
     const m = this.model;
+    const arrow = this.arrowAt(x, y);
+    if (arrow) return interlockText(m, arrow.interlock);
     const row = Math.floor((y - this.top) / this.rowH);
     const t = this.T(x);
     const tol = (3 / (this.w - this.L - this.R)) * (this.t1 - this.t0);
@@ -399,6 +411,30 @@ export class GanttView {
     return seg
       ? `${head}\noverlap: ${who} and ${m.robots[seg.partner].id} both in ${reg.id}, ${fmt(seg.start)}–${fmt(seg.end)} s`
       : head;
+  }
+
+  /**
+   * The interlock arrow within 4 px of (x, y), the nearest; null for none.
+   *
+   * @param {number} x
+   * @param {number} y
+   */
+  arrowAt(x, y) {
+    /** @type {typeof this.arrows[number] | null} */
+    let best = null;
+    let bd = 4;
+    for (const a of this.arrows) {
+      const dx = a.xb - a.xa;
+      const dy = a.yb - a.ya;
+      const len2 = dx * dx + dy * dy;
+      const f = len2 > 0 ? Math.min(1, Math.max(0, ((x - a.xa) * dx + (y - a.ya) * dy) / len2)) : 0;
+      const d = Math.hypot(x - (a.xa + f * dx), y - (a.ya + f * dy));
+      if (d <= bd) {
+        bd = d;
+        best = a;
+      }
+    }
+    return best;
   }
 
   /** Ends a drag; a click without movement seeks to that time. */
@@ -418,7 +454,7 @@ export class GanttView {
 function hatchTile(line, ground) {
   const p = document.createElement('canvas');
   p.width = p.height = 6;
-  const c = p.getContext('2d');
+  const c = context2d(p);
   c.fillStyle = ground;
   c.fillRect(0, 0, 6, 6);
   c.strokeStyle = line;
@@ -428,6 +464,23 @@ function hatchTile(line, ground) {
   c.lineTo(6, 0);
   c.stroke();
   return p;
+}
+
+/**
+ * The tooltip of an interlock arrow: who waits for whom, at which step and
+ * latch, when the latch held and when the step started, and whether the latch
+ * held it back.
+ *
+ * @param {any} m the trace model
+ * @param {import('../model/trace-model.js').TraceInterlock} l
+ */
+export function interlockText(m, l) {
+  const waiting = m.robots[l.robot].id;
+  const releasing = m.robots[l.from].id;
+  const held = l.held
+    ? 'this latch held the step back: the step started when it was released'
+    : 'released before the step was due: it did not hold the step back';
+  return `interlock: ${waiting} step ${l.step} waits for ${releasing} step ${l.fromStep} at ${fmt(l.progress * 100, 1)} %\nreleased ${fmtClock(l.released)} (${fmt(l.released, 1)} s) · ${waiting}'s step started ${fmtClock(l.start)} (${fmt(l.start, 1)} s)\n${held}`;
 }
 
 /**

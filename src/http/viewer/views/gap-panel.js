@@ -8,7 +8,7 @@ import { fmt, fmtClock } from '../util/num.js';
 /** The gap panel with its region selector. */
 export class GapPanel {
   /**
-   * @param {(region: number) => void} onFocus called when another region is chosen
+   * @param {(region: number | null) => void} onFocus called when another region (or none) is chosen
    * @param {(t: number) => void} onSeek
    */
   constructor(onFocus, onSeek) {

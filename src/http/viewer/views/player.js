@@ -34,7 +34,7 @@ export class Player {
    * keyboard handler and no controls of its own, and reports seeks to `onSeek`.
    *
    * @param {HTMLElement} host
-   * @param {{showGaps?: boolean, driven?: {requestDraw: () => void, onSeek: (t: number) => void}}} [options]
+   * @param {{showGaps?: boolean, driven?: {requestDraw: () => void, onSeek: (t: number) => void} | null}} [options]
    */
   constructor(host, { showGaps = false, driven = null } = {}) {
     this.driven = driven;
@@ -51,7 +51,21 @@ export class Player {
     this.states = [];
     this.rowCache = [];
     this.lastTimeText = '';
-    this.buildDom(host);
+    this.events = new EventList((t) => {
+      this.setTime(t);
+      this.announce(`at ${fmtClock(this.time)}`);
+    });
+    this.gapPanel = new GapPanel(
+      (region) => {
+        this.gantt.focusRegion = region;
+        this.gantt.rebuild();
+        this.requestDraw();
+      },
+      (t) => this.setTime(t),
+    );
+    const { tabs, tabBar } = this.buildDom(host);
+    this.tabs = tabs;
+    this.tabBar = tabBar;
     this.table = new TableView(this.tableCanvas);
     this.gantt = new GanttView(this.ganttCanvas, this.ganttTip, (t) => this.setTime(t));
     this.gantt.onChange = () => this.requestDraw();
@@ -65,7 +79,7 @@ export class Player {
     appState.player = this;
   }
 
-  /** Creates the controls, canvases, side panel and Gantt section. */
+  /** Creates the controls, canvases, side panel and Gantt section; returns the side panel's tabs and their bar. */
   buildDom(host) {
     this.slider = el('input', {
       id: 'time-slider',
@@ -159,10 +173,6 @@ export class Player {
         ` ${label}`,
       );
     const legend = motionLegend();
-    this.events = new EventList((t) => {
-      this.setTime(t);
-      this.announce(`at ${fmtClock(this.time)}`);
-    });
     this.robotsTab = el('div', { class: 'tab-body', id: 'tab-robots', hidden: true });
     const now = el(
       'div',
@@ -184,8 +194,8 @@ export class Player {
       ),
     );
     const eventsTab = el('div', { class: 'tab-body', id: 'tab-events', hidden: true }, this.events.root);
-    this.tabs = { now, events: eventsTab, robots: this.robotsTab };
-    this.tabBar = new TabBar(
+    const tabs = { now, events: eventsTab, robots: this.robotsTab };
+    const tabBar = new TabBar(
       [
         ['now', 'Now'],
         ['events', 'Events'],
@@ -193,7 +203,7 @@ export class Player {
       ],
       (k) => this.showTab(k),
     );
-    this.tabButtons = this.tabBar.root;
+    this.tabButtons = tabBar.root;
     this.warningsEl = el('div', { class: 'trace-warnings', id: 'trace-warnings', role: 'status' });
     this.side = el('aside', { class: 'pl-side' }, this.info, this.tabButtons, now, eventsTab, this.robotsTab);
     this.side.title = 'Press ? for the keyboard shortcuts';
@@ -205,14 +215,6 @@ export class Player {
     this.ganttTip = el('div', { class: 'tooltip', hidden: true });
     this.ganttWrap = el('div', { class: 'gantt-wrap' }, this.ganttCanvas, this.ganttTip);
     this.regionLegend = el('div', { class: 'legend regions' });
-    this.gapPanel = new GapPanel(
-      (region) => {
-        this.gantt.focusRegion = region;
-        this.gantt.rebuild();
-        this.requestDraw();
-      },
-      (t) => this.setTime(t),
-    );
     this.slackText = el('span', { class: 'slack' });
     this.gapsBox = el('input', {
       type: 'checkbox',
@@ -283,6 +285,7 @@ export class Player {
     );
     this.controls.after(this.warningsEl);
     host.append(this.root);
+    return { tabs, tabBar };
   }
 
   /** Loads a trace (object or JSON text); returns a short summary of it. */
@@ -322,20 +325,21 @@ export class Player {
           )
         : null,
     );
-    this.buildSide();
-    this.fillInterlockSelect();
+    this.buildSide(model);
+    this.fillInterlockSelect(model);
     this.time = 0;
     this.layout();
     this.requestDraw();
-    return this.summary();
+    return traceSummary(model);
   }
 
   /**
    * The robot-in-focus choice: shown when the trace has interlocks, the
    * bottleneck robot in focus at first.
+   *
+   * @param {ReturnType<typeof buildModel>} m the loaded trace
    */
-  fillInterlockSelect() {
-    const m = this.model;
+  fillInterlockSelect(m) {
     const has = m.interlocks.length > 0;
     this.interlockLabel.hidden = !has;
     const first = has ? (m.figures.find((f) => f.bottleneck)?.robot ?? m.interlocks[0].robot) : null;
@@ -371,30 +375,18 @@ export class Player {
       interlocks: this.model ? this.model.interlocks.length : 0,
       gantt: this.gantt.arrowCount,
       table: this.table.arrowCount,
+      /** The Gantt arrows' midpoints in CSS px of its canvas, with their tooltips. */
+      ganttTips: this.gantt.arrows.map((a) => {
+        const x = (a.xa + a.xb) / 2;
+        const y = (a.ya + a.yb) / 2;
+        return { x, y, text: this.gantt.tipText(x, y) };
+      }),
     };
   }
 
-  /** A short summary of the loaded trace (used by hooks and loadTrace). */
+  /** A short summary of the loaded trace (used by hooks and loadTrace); null before one is loaded. */
   summary() {
-    const m = this.model;
-    if (!m) return null;
-    return {
-      name: m.name,
-      robots: m.robots.length,
-      welds: m.welds.length,
-      motions: m.robots.reduce((n, r) => n + r.n, 0),
-      occupancy: m.occupancy.length,
-      regions: m.regions.length,
-      waits: m.waits.length,
-      deadlocks: m.deadlocks.length,
-      execution: m.execution,
-      interlocks: m.interlocks.length,
-      makespan: m.makespan,
-      duration: m.duration,
-      events: m.events.length,
-      bottleneck: m.figures.filter((f) => f.bottleneck).map((f) => f.id),
-      warnings: m.warnings.slice(),
-    };
+    return this.model ? traceSummary(this.model) : null;
   }
 
   /**
@@ -404,11 +396,12 @@ export class Player {
    */
   hoverWeld(e) {
     const i = this.table.weldAt(e.offsetX, e.offsetY);
-    if (i == null) {
+    const m = this.model;
+    if (i == null || !m) {
       this.tableTip.hidden = true;
       return;
     }
-    const w = this.model.welds[i];
+    const w = m.welds[i];
     const info = this.weldInfo.get(w.id);
     const lines = [
       `weld ${w.id}${w.workpiece ? ` (${w.workpiece})` : ''}`,
@@ -439,7 +432,7 @@ export class Player {
    */
   setQuality(q) {
     this.quality = q;
-    if (this.model) this.buildSide();
+    if (this.model) this.buildSide(this.model);
   }
 
   /**
@@ -451,9 +444,12 @@ export class Player {
     this.status.textContent = text;
   }
 
-  /** Fills the info block, the robot state rows and the region legend. */
-  buildSide() {
-    const m = this.model;
+  /**
+   * Fills the info block, the robot state rows and the region legend.
+   *
+   * @param {ReturnType<typeof buildModel>} m the loaded trace
+   */
+  buildSide(m) {
     const s = m.summary;
     this.weldsDoneText = el('span', null, '0');
     fill(
@@ -687,30 +683,36 @@ export class Player {
   /** Computes the robot states at the current time and draws table, Gantt and panel. */
   draw() {
     const m = this.model;
+    if (!m) return;
     const t = this.time;
     for (let i = 0; i < m.robots.length; i++) robotStateAt(m.robots[i], t, this.states[i]);
     applyDeadlocks(m, t, this.states);
     this.table.draw(t, this.states);
     this.gantt.draw(t, this.follow);
-    this.updateDom(t);
+    this.updateDom(m, t);
   }
 
-  /** Updates slider, time text and the robot state rows (only what changed). */
-  updateDom(t) {
+  /**
+   * Updates slider, time text and the robot state rows (only what changed).
+   *
+   * @param {ReturnType<typeof buildModel>} m the loaded trace
+   * @param {number} t
+   */
+  updateDom(m, t) {
     if (Math.abs(parseFloat(this.slider.value) - t) > 1e-9) this.slider.value = String(t);
-    const text = `${t.toFixed(1)} s / ${fmtClock(this.model.duration)}`;
+    const text = `${t.toFixed(1)} s / ${fmtClock(m.duration)}`;
     if (text !== this.lastTimeText) {
       this.timeText.textContent = text;
       this.lastTimeText = text;
-      this.weldsDoneText.textContent = String(upperBound(this.model.weldSegEnds, t));
+      this.weldsDoneText.textContent = String(upperBound(m.weldSegEnds, t));
       const clock = fmtClock(t);
-      this.slider.setAttribute('aria-valuetext', `${clock} of ${fmtClock(this.model.duration)}`);
+      this.slider.setAttribute('aria-valuetext', `${clock} of ${fmtClock(m.duration)}`);
       if (document.activeElement !== this.timeInput) this.timeInput.value = clock;
       this.events.setTime(t);
     }
     for (let i = 0; i < this.states.length; i++) {
       const s = this.states[i];
-      const r = this.model.robots[i];
+      const r = m.robots[i];
       const weld = s.motion >= 0 && r.motions[s.motion].weld != null ? String(r.motions[s.motion].weld) : '';
       const st = stateText(s);
       const key = `${st}|${weld}`;
@@ -745,4 +747,29 @@ export class Player {
     window.removeEventListener('keydown', this.onKey);
     if (appState.player === this) appState.player = null;
   }
+}
+
+/**
+ * A short summary of a trace model (used by hooks and loadTrace).
+ *
+ * @param {ReturnType<typeof buildModel>} m
+ */
+function traceSummary(m) {
+  return {
+    name: m.name,
+    robots: m.robots.length,
+    welds: m.welds.length,
+    motions: m.robots.reduce((n, r) => n + r.n, 0),
+    occupancy: m.occupancy.length,
+    regions: m.regions.length,
+    waits: m.waits.length,
+    deadlocks: m.deadlocks.length,
+    execution: m.execution,
+    interlocks: m.interlocks.length,
+    makespan: m.makespan,
+    duration: m.duration,
+    events: m.events.length,
+    bottleneck: m.figures.filter((f) => f.bottleneck).map((f) => f.id),
+    warnings: m.warnings.slice(),
+  };
 }

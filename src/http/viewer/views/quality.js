@@ -41,7 +41,7 @@ export function qualityBlock(model, q) {
     kv(
       'improvement',
       `vs ${base?.source ?? 'baseline'}`,
-      isNum(imp) ? `${imp >= 0 ? '−' : '+'}${pct(Math.abs(imp))} (${fmt(base.makespan)} s)` : '—',
+      isNum(imp) ? `${imp >= 0 ? '−' : '+'}${pct(Math.abs(imp))} (${fmt(base?.makespan)} s)` : '—',
       'makespan against the baseline plan (naive or warm start): − is faster',
     ),
   ];

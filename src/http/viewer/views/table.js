@@ -1,7 +1,7 @@
 // @ts-check
 import { BOTTLENECK_COLOR, DEADLOCK_COLOR, INTERLOCK_COLOR, OVERLAP_COLOR, WAIT_COLOR, WELD_ACTIVE_COLOR, WELD_DONE_COLOR, WELD_TODO_COLOR } from '../constants.js';
 import { frameColor } from '../model/robot-state.js';
-import { fitCanvas } from '../util/dom.js';
+import { context2d, fitCanvas } from '../util/dom.js';
 import { clamp, fmtClock, int, niceTicks, tickLabel, upperBound } from '../util/num.js';
 
 /**
@@ -14,7 +14,7 @@ export class TableView {
   /** Binds the view to its visible canvas. */
   constructor(canvas) {
     this.canvas = canvas;
-    this.ctx = canvas.getContext('2d');
+    this.ctx = context2d(canvas);
     this.staticLayer = document.createElement('canvas');
     this.doneLayer = document.createElement('canvas');
     this.doneCount = -1;
@@ -24,6 +24,15 @@ export class TableView {
     this.layers = { reach: true, regions: true, labels: true };
     this.w = 0;
     this.h = 0;
+    this.dpr = window.devicePixelRatio || 1;
+    // World → screen: scale (px per mm), origin, the table's height (mm), a robot square's side (px).
+    this.s = 1;
+    this.ox = 0;
+    this.oy = 0;
+    this.tableH = 0;
+    this.sq = 12;
+    /** Robots in each boundary region at the frame's time. */
+    this.regionCounts = new Int32Array(0);
     /** @type {number | null} the robot whose interlocks are drawn as arrows */
     this.focusRobot = null;
     /** Interlock arrows drawn in the last frame. */
@@ -62,6 +71,7 @@ export class TableView {
     const pt = 22;
     const pb = 22;
     this.s = Math.min((this.w - pl - pr) / m.W, (this.h - pt - pb) / m.H);
+    this.tableH = m.H;
     this.ox = pl + (this.w - pl - pr - m.W * this.s) / 2;
     this.oy = pt + (this.h - pt - pb - m.H * this.s) / 2;
     this.sq = clamp(360 * this.s, 12, 24);
@@ -80,13 +90,13 @@ export class TableView {
 
   /** Screen y of world y (y grows upwards on the table). */
   Y(y) {
-    return this.oy + (this.model.H - y) * this.s;
+    return this.oy + (this.tableH - y) * this.s;
   }
 
   /** Renders the static layer: table, grid, reach, regions, workpieces, welds to do. */
   drawStatic() {
     const m = this.model;
-    const c = this.staticLayer.getContext('2d');
+    const c = context2d(this.staticLayer);
     c.setTransform(this.dpr, 0, 0, this.dpr, 0, 0);
     c.clearRect(0, 0, this.w, this.h);
     const x0 = this.X(0);
@@ -265,7 +275,7 @@ export class TableView {
   ensureDone(count) {
     if (count === this.doneCount) return;
     const m = this.model;
-    const c = this.doneLayer.getContext('2d');
+    const c = context2d(this.doneLayer);
     c.setTransform(1, 0, 0, 1, 0, 0);
     c.clearRect(0, 0, this.doneLayer.width, this.doneLayer.height);
     c.drawImage(this.staticLayer, 0, 0);
@@ -435,22 +445,30 @@ export class TableView {
       if (l.robot !== f || l.start !== next) continue;
       const [xa, ya] = centre(l.from);
       const len = Math.hypot(xb - xa, yb - ya);
-      if (len < 2 * h) continue;
+      c.setLineDash(t < l.released ? [5, 4] : []);
+      if (len < 2 * h) {
+        // Closer than a robot square: a bow over both squares, from the top of
+        // the releasing robot's square to the top of the waiting robot's.
+        const [sx, sy, cx, cy, ex, ey] = bowArrow(xa, ya, xb, yb, h);
+        c.beginPath();
+        c.moveTo(sx, sy);
+        c.quadraticCurveTo(cx, cy, ex, ey);
+        c.stroke();
+        c.setLineDash([]);
+        arrowHead(c, ex, ey, ex - cx, ey - cy);
+        n++;
+        continue;
+      }
       const ux = (xb - xa) / len;
       const uy = (yb - ya) / len;
       const ex = xb - ux * h;
       const ey = yb - uy * h;
-      c.setLineDash(t < l.released ? [5, 4] : []);
       c.beginPath();
       c.moveTo(xa + ux * h, ya + uy * h);
       c.lineTo(ex, ey);
       c.stroke();
       c.setLineDash([]);
-      c.beginPath();
-      c.moveTo(ex, ey);
-      c.lineTo(ex - 8 * ux + 4 * uy, ey - 8 * uy - 4 * ux);
-      c.lineTo(ex - 8 * ux - 4 * uy, ey - 8 * uy + 4 * ux);
-      c.fill();
+      arrowHead(c, ex, ey, ux, uy);
       n++;
     }
     return n;
@@ -526,4 +544,47 @@ export class TableView {
     return best;
   }
 
+}
+
+/**
+ * The bow of an interlock arrow between two robots closer than a robot
+ * square (`h` is half a square plus a margin): from the top edge of the
+ * releasing robot's square (a) to the top edge of the waiting robot's (b),
+ * bulging above both. Robots at one spot get a loop from the left half of the
+ * top edge to its right half.
+ *
+ * @param {number} xa
+ * @param {number} ya
+ * @param {number} xb
+ * @param {number} yb
+ * @param {number} h
+ * @returns {number[]} start x, y; control point x, y; end x, y (screen px, y down)
+ */
+export function bowArrow(xa, ya, xb, yb, h) {
+  const side = xb >= xa ? 1 : -1;
+  const sx = xa - (side * h) / 2;
+  const ex = xb + (side * h) / 2;
+  const sy = ya - h;
+  const ey = yb - h;
+  return [sx, sy, (sx + ex) / 2, Math.min(sy, ey) - 2 * h, ex, ey];
+}
+
+/**
+ * A filled arrow head at (x, y) pointing along (dx, dy).
+ *
+ * @param {CanvasRenderingContext2D} c
+ * @param {number} x
+ * @param {number} y
+ * @param {number} dx
+ * @param {number} dy
+ */
+function arrowHead(c, x, y, dx, dy) {
+  const len = Math.hypot(dx, dy) || 1;
+  const ux = dx / len;
+  const uy = dy / len;
+  c.beginPath();
+  c.moveTo(x, y);
+  c.lineTo(x - 8 * ux + 4 * uy, y - 8 * uy - 4 * ux);
+  c.lineTo(x - 8 * ux - 4 * uy, y - 8 * uy + 4 * ux);
+  c.fill();
 }
