@@ -43,7 +43,6 @@ pub static ASSETS: &[Asset] = assets![
     "api/auth.js" => JS,
     "api/client.js" => JS,
     "api/sse.js" => JS,
-    "api/types.js" => JS,
     "charts/axes.js" => JS,
     "charts/convergence.js" => JS,
     "charts/heatmap.js" => JS,

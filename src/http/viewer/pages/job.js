@@ -20,17 +20,17 @@ export function jobPage(app, id) {
   const signal = ctl.signal;
   let disposed = false;
   const enc = encodeURIComponent(id);
-  /** @typedef {import('../api/types.js').Job} Job */
+  /** @typedef {import('../api/client.js').Job} Job */
   /**
    * @typedef {object} JobView the job page's state (read by the hooks)
-   * @property {import('../api/types.js').Job | null} job
-   * @property {import('../api/types.js').Generation[]} records
-   * @property {import('../api/types.js').JobResult | null} result
-   * @property {import('../api/types.js').FrontPoint[] | null} pareto the final front
+   * @property {import('../api/client.js').Job | null} job
+   * @property {import('../api/client.js').Generation[]} records
+   * @property {import('../api/client.js').JobResult | null} result
+   * @property {import('../api/client.js').FrontPoint[] | null} pareto the final front
    * @property {boolean} robust
    * @property {number} frontIdx
    * @property {number} hover
-   * @property {{ x: number, y: number, point: import('../api/types.js').FrontPoint }[]} finalPoints
+   * @property {{ x: number, y: number, point: import('../api/client.js').FrontPoint }[]} finalPoints
    * @property {boolean} live
    * @property {{ lo: number, hi: number, columns: number } | null} heat
    * @property {boolean} failed
