@@ -14,6 +14,7 @@ use weldpath::domain::layout::Layout;
 use weldpath::domain::optimizer::params::ParameterRequest;
 use weldpath::domain::optimizer::report::result_details;
 use weldpath::domain::optimizer::solver::{NoObserver, Solver};
+use weldpath::jobs::observer::ranked_stride;
 
 mod app;
 
@@ -165,4 +166,51 @@ async fn the_binary_takes_its_settings_from_the_environment_and_runs_the_demo() 
         Some(Layout::from_json_str(weldpath::service::DEMO_LAYOUT).unwrap().welds.len() as u64)
     );
     server.terminate();
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_killed_long_job_keeps_the_same_thinned_ranked_values_after_its_resume() {
+    // Long enough to be running still when its first checkpoint past generation 2000 is seen.
+    const LONG: u64 = 40_000;
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("weldpath.db");
+    let client = reqwest::Client::new();
+    let layout_doc: Value = serde_json::from_str(
+        &std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/tiny-wait.json")).unwrap(),
+    )
+    .unwrap();
+    let mut server = Server::start(&db, &[]);
+    let body = json!({"layout": layout_doc, "parameters": {"population": 4, "generations": LONG, "stagnation_generations": 10_000_000, "seed": 3}});
+    let r = client.post(format!("{}/v1/jobs", server.base)).json(&body).send().await.unwrap();
+    assert_eq!(r.status(), 202);
+    let id = r.json::<Value>().await.unwrap()["id"].as_str().unwrap().to_string();
+    // Killed past the first thinning (generation 2000), resumed from the checkpoint before the kill.
+    let at = wait_for_checkpoint(&client, &server, &db, &id, 2000).await;
+    server.kill();
+    assert!((at as u64) < LONG, "killed mid-run");
+    let server = Server::start(&db, &[]);
+    let started = Instant::now();
+    let done = loop {
+        let body = get(&client, format!("{}/v1/jobs/{id}", server.base)).await;
+        if body["status"] != "queued" && body["status"] != "running" {
+            break body;
+        }
+        assert!(started.elapsed() < Duration::from_secs(120), "the job did not finish: {body}");
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    };
+    assert_eq!(done["status"], "succeeded", "{done}");
+    let mut ranked = Vec::new();
+    let mut from = Some(0);
+    while let Some(f) = from {
+        let page = get(&client, format!("{}/v1/jobs/{id}/generations?from={f}&limit=1000", server.base)).await;
+        for g in page["items"].as_array().unwrap() {
+            if g["ranked"].is_array() {
+                ranked.push(g["generation"].as_u64().unwrap());
+            }
+        }
+        from = page["next_from"].as_u64();
+    }
+    // The stride doubled at 2000, 4000, … 32 000: 32 at the end, whatever the kill.
+    assert_eq!(ranked_stride(LONG), 32);
+    assert_eq!(ranked, (0..=LONG).step_by(32).collect::<Vec<_>>());
 }
