@@ -13,9 +13,16 @@
 //! Regions interfere when their penetration depth exceeds the simulator's
 //! 1e-6 mm threshold by more than [`ROUNDING_TOLERANCE`]: a latch's progress
 //! read back from drifted times differs from the program's by a few ulps,
-//! which near the threshold moves the depth by about 1e-13 mm.
+//! which near the threshold moves the depth by about 1e-13 mm. The depth is
+//! parry's cuboid contact, not the simulator's separating-axis code, so the
+//! check shares no geometry with what it checks either
+//! (`tests/geometry_oracle.rs` shows the two agree).
 
-use crate::domain::geometry::{INTERFERENCE_EPSILON, Region, Vec2, penetration_depth};
+use parry2d_f64::math::{Pose, Rotation, Vector};
+use parry2d_f64::query;
+use parry2d_f64::shape::Cuboid;
+
+use crate::domain::geometry::{INTERFERENCE_EPSILON, Region, Vec2};
 use crate::domain::layout::Layout;
 
 use super::executor::StepRun;
@@ -27,7 +34,23 @@ use super::program::{Interlock, ProgramStep};
 pub const ROUNDING_TOLERANCE: f64 = 1e-9;
 
 fn regions_interfere(a: &Region, b: &Region) -> bool {
-    penetration_depth(a, b) > INTERFERENCE_EPSILON + ROUNDING_TOLERANCE
+    depth(a, b) > INTERFERENCE_EPSILON + ROUNDING_TOLERANCE
+}
+
+/// The penetration depth of two regions by parry's contact query: minus the
+/// signed distance of their contact, −∞ when they are apart. parry supports
+/// every pair of cuboids; were one refused, it counts as interfering, so the
+/// check reports it rather than passing it.
+fn depth(a: &Region, b: &Region) -> f64 {
+    let pose = |r: &Region| {
+        Pose::from_parts(Vector::new(r.center.x, r.center.y), Rotation::from_cos_sin_unchecked(r.axis.x, r.axis.y))
+    };
+    let cuboid = |r: &Region| Cuboid::new(Vector::new(r.half_along, r.half_across));
+    match query::contact(&pose(a), &cuboid(a), &pose(b), &cuboid(b), 0.0) {
+        Ok(Some(contact)) => -contact.dist,
+        Ok(None) => f64::NEG_INFINITY,
+        Err(_) => f64::INFINITY,
+    }
 }
 
 /// Something an executed run did wrong.
