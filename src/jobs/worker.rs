@@ -101,6 +101,7 @@ fn run_assignment(a: Assignment, ctx: &WorkerContext) {
             WriteOp::Finish {
                 job_id: id.clone(),
                 status: JobStatus::Failed,
+                stop_reason: None,
                 result: None,
                 schedules: Vec::new(),
                 error: Some(error),
@@ -185,14 +186,7 @@ where
     let job_id = a.job.id.clone();
     let mut engine: Engine<'l, P> = open_engine(a, ctx, layout, warm)?;
     let s = engine.state();
-    let mut observer = JobObserver::new(
-        &job_id,
-        ctx.writes.clone(),
-        ctx.stats.clone(),
-        s.parameters.generations,
-        s.generation,
-        s.evaluations,
-    );
+    let mut observer = JobObserver::new(&job_id, ctx.writes.clone(), ctx.stats.clone(), s.generation, s.evaluations);
     let reason = engine.run_to_end(&mut observer, &a.control.stop).map_err(|e| e.to_string())?;
     if reason == StopReason::Cancelled && !a.control.is_cancelled() {
         observer.checkpoint(engine.checkpoint(), engine.state().generation);
@@ -203,5 +197,12 @@ where
     let result = document(&outcome.result).map_err(|e| e.to_string())?;
     let schedules = outcome.schedules.iter().map(document).collect::<Result<_, _>>().map_err(|e| e.to_string())?;
     let status = if reason == StopReason::Cancelled { JobStatus::Cancelled } else { JobStatus::Succeeded };
-    Ok(WriteOp::Finish { job_id, status, result: Some((plan, result)), schedules, error: None })
+    Ok(WriteOp::Finish {
+        job_id,
+        status,
+        stop_reason: Some(reason),
+        result: Some((plan, result)),
+        schedules,
+        error: None,
+    })
 }

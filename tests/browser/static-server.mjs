@@ -94,9 +94,12 @@ export async function startStaticServer({
   runningGenerations = 30,
   tickMs = 80,
   port: listenPort = 0,
+  driftTracePath = null,
 }) {
   const traceText = await readFile(tracePath, 'utf8');
   const trace = JSON.parse(traceText);
+  // The drift playback's interlocked side: a trace with interlocks (the best plan's), else the same trace.
+  const driftTrace = driftTracePath ? JSON.parse(await readFile(driftTracePath, 'utf8')) : trace;
   const makespan = trace.summary?.makespan ?? 3000;
   const now = Date.now();
   /** An ISO time dt ms from server start. */
@@ -120,15 +123,17 @@ export async function startStaticServer({
   /** Adds a mock job. */
   const add = (job) => jobs.set(job.id, job);
   const doneGens = makeGenerations(30, { seed: 1, base: makespan * 0.8 });
+  // Stopped by stagnation after 30 of 800 generations: listed as finished, with its stop reason.
   add({
     id: 'job-done-0001',
     status: 'succeeded',
     layout_id: 'lay-1',
-    parameters: params({}),
+    parameters: params({ generations: 800 }),
     created_at: iso(-600000),
     started_at: iso(-590000),
     finished_at: iso(-560000),
     gens: doneGens,
+    stop_reason: 'stagnation',
     error: null,
   });
   const robustGens = makeGenerations(30, { seed: 2, robust: true, base: makespan * 0.8 });
@@ -141,6 +146,7 @@ export async function startStaticServer({
     started_at: iso(-490000),
     finished_at: iso(-450000),
     gens: robustGens,
+    stop_reason: 'generations',
     error: null,
   });
   add({
@@ -171,6 +177,33 @@ export async function startStaticServer({
   add(running);
   let created = 0;
   const sseConnections = [];
+  /** The drift requests answered: path and query, in order. */
+  const driftRequests = [];
+  /**
+   * A `weldpath-drift` document: the mock has no simulator, so A is the sample
+   * trace run free, B the drift trace run interlocked, whatever the scenario;
+   * the Monte Carlo figures are made up from their makespans.
+   */
+  const driftDoc = (q) => {
+    const figures = (t, pDeadlock) => ({
+      samples: Number(q.get('samples') ?? 500),
+      p50_makespan: t.summary.makespan * 1.01,
+      mean_makespan: t.summary.makespan * 1.015,
+      p95_makespan: t.summary.makespan * 1.04,
+      deadlock_probability: pDeadlock,
+    });
+    return {
+      format: 'weldpath-drift',
+      version: 1,
+      seed: Number(q.get('seed') ?? 1),
+      scenario: Number(q.get('scenario') ?? 0),
+      distribution: q.get('distribution') ?? 'uniform',
+      perturbation: Number(q.get('perturbation') ?? 0.1),
+      free: { ...trace, execution: 'free' },
+      interlocked: { ...driftTrace, execution: 'interlocked' },
+      figures: { free: figures(trace, 0.25), interlocked: figures(driftTrace, 0) },
+    };
+  };
 
   /** How many generations of job are visible now (advances the running job). */
   const visible = (job) => {
@@ -183,6 +216,7 @@ export async function startStaticServer({
     }
     if (n === job.gens.length && job.status === 'running') {
       job.status = 'succeeded';
+      job.stop_reason = 'generations';
       job.finished_at = new Date().toISOString();
     }
     return n;
@@ -212,6 +246,7 @@ export async function startStaticServer({
       started_at: job.started_at,
       finished_at: job.finished_at,
       progress,
+      stop_reason: job.stop_reason ?? null,
       error: job.error,
     };
   };
@@ -246,7 +281,7 @@ export async function startStaticServer({
       evaluations: last.evaluations,
       elapsed_s: last.elapsed_s,
       seed: 42,
-      stop_reason: 'generations',
+      stop_reason: job.stop_reason ?? 'generations',
     };
     if (job.parameters.objective === 'robust') {
       /** A front point as the result's fastest/knee/most_robust. */
@@ -437,6 +472,7 @@ export async function startStaticServer({
       job.gens = job.gens.slice(0, Math.max(1, visible(job)));
       job.live = false;
       job.status = 'cancelled';
+      job.stop_reason = job.started_at ? 'cancelled' : null;
       job.finished_at = new Date().toISOString();
       return send(res, 202, body(job));
     }
@@ -461,6 +497,10 @@ export async function startStaticServer({
     }
     if (parts[2] === 'schedules' && parts[4] === 'trace' && Number(parts[3]) < pareto.length)
       return send(res, 200, traceText);
+    if (rest === 'drift' || (parts[2] === 'schedules' && parts[4] === 'drift' && Number(parts[3]) < pareto.length)) {
+      driftRequests.push(`${p}${url.search}`);
+      return send(res, 200, driftDoc(url.searchParams));
+    }
     return send(res, 404, problem(404, 'Not Found', `no route ${p}`));
   };
 
@@ -473,6 +513,7 @@ export async function startStaticServer({
     url: `http://127.0.0.1:${port}`,
     jobs: { done: 'job-done-0001', robust: 'job-robust-0002', failed: 'job-failed-0003', running: running.id },
     sseConnections,
+    driftRequests,
     close: () =>
       new Promise((resolve) => {
         server.closeAllConnections?.();

@@ -59,6 +59,7 @@ pub static ASSETS: &[Asset] = assets![
     "pages/sheet.js" => JS,
     "pages/source.js" => JS,
     "util/dom.js" => JS,
+    "util/error.js" => JS,
     "util/num.js" => JS,
     "util/sleep.js" => JS,
     "views/events.js" => JS,
