@@ -159,6 +159,9 @@ pub struct Layout {
     pub welds: Vec<Weld>,
     /// The validated input document, kept for storage and round trips.
     document: Value,
+    /// Where the simulation starts: `None` from home at time 0; a residual
+    /// layout of a start state (see [`crate::domain::start_state`]) carries it.
+    pub start: Option<std::sync::Arc<crate::domain::start_state::Start>>,
 }
 
 /// The largest layout a caller accepts. Everything that scales the work or
@@ -249,7 +252,17 @@ impl Layout {
         let (Some(table), Some(defaults), Some(interference)) = (table, defaults, interference) else {
             return Err(Problems::single("", "incomplete layout"));
         };
-        Ok(Layout { name, table, defaults, interference, robots, workpieces, welds, document: doc.clone() })
+        Ok(Layout {
+            name,
+            table,
+            defaults,
+            interference,
+            robots,
+            workpieces,
+            welds,
+            document: doc.clone(),
+            start: None,
+        })
     }
 
     /// The validated input document.

@@ -19,5 +19,6 @@ pub mod plan;
 pub mod robust;
 pub mod simulator;
 pub mod start_queue;
+pub mod start_state;
 pub mod trace;
 pub mod validation;

@@ -106,9 +106,23 @@ pub fn build_motions(layout: &Layout, r: RobotIndex, sequence: &[WeldIndex], out
     if sequence.is_empty() {
         return;
     }
+    append_motions(layout, r, layout.robots[r].home, sequence, true, out);
+}
+
+/// Appends to `out` robot `r`'s motions for `sequence` starting at `from`,
+/// and its return home after them when `finish` and the robot returns home.
+/// [`build_motions`] is this from home on a non-empty sequence.
+pub fn append_motions(
+    layout: &Layout,
+    r: RobotIndex,
+    from: Vec2,
+    sequence: &[WeldIndex],
+    finish: bool,
+    out: &mut Vec<Motion>,
+) {
     let robot = &layout.robots[r];
     let p = &robot.params;
-    let mut pos = robot.home;
+    let mut pos = from;
     for &w in sequence {
         let weld = &layout.welds[w];
         let id = w as u32;
@@ -122,7 +136,7 @@ pub fn build_motions(layout: &Layout, r: RobotIndex, sequence: &[WeldIndex], out
         }
         push_static(out, MotionKind::Service, id, pos, p.service_time);
     }
-    if robot.return_home {
+    if finish && robot.return_home {
         push_move(out, MotionKind::Return, NO_WELD, pos, robot.home, p.travel_speed);
     }
 }
@@ -132,7 +146,18 @@ pub fn build_motions(layout: &Layout, r: RobotIndex, sequence: &[WeldIndex], out
 /// before it (+x before any move). Every later region of the motion, and the
 /// robot's standing region after it, lies inside.
 pub fn start_regions(motions: &[Motion], delta_along: f64, delta_across: f64) -> impl Iterator<Item = Region> + '_ {
-    let mut heading = Vec2::UNIT_X;
+    start_regions_from(Vec2::UNIT_X, motions, delta_along, delta_across)
+}
+
+/// [`start_regions`] for a robot whose last move before these motions had
+/// direction `heading`.
+pub fn start_regions_from(
+    heading: Vec2,
+    motions: &[Motion],
+    delta_along: f64,
+    delta_across: f64,
+) -> impl Iterator<Item = Region> + '_ {
+    let mut heading = heading;
     motions.iter().map(move |m| {
         if m.is_move() {
             heading = m.axis;

@@ -101,6 +101,9 @@ struct RobotState {
     /// until the next start, so it covers every region the robot occupies
     /// until then, parked or not.
     envelope: Aabb,
+    /// Down (standing in place) until then: a block by it is a deadlock, as a
+    /// parked robot's. −∞ for a robot that was never down.
+    down_until: f64,
 }
 
 impl RobotState {
@@ -118,6 +121,7 @@ impl RobotState {
             completion: 0.0,
             wait: 0.0,
             envelope: Aabb { min: home, max: home },
+            down_until: f64::NEG_INFINITY,
         }
     }
 
@@ -127,10 +131,10 @@ impl RobotState {
         t < self.cur_end
     }
 
-    /// Finished and parked at `t`.
+    /// Finished and parked, or down in place, at `t`.
     #[inline]
     fn parked(&self, t: f64) -> bool {
-        self.finished && t >= self.cur_end
+        (self.finished && t >= self.cur_end) || t < self.down_until
     }
 }
 
@@ -284,6 +288,9 @@ pub struct Simulator<'l> {
     /// spans its whole segment; a static motion's uses the heading of the last
     /// move before it. Both are known once the plan is loaded.
     regions: Vec<Vec<(Region, Aabb)>>,
+    /// The earliest start of every motion (a late workpiece's `not_before`
+    /// holds back its approach); empty without a start state.
+    earliest: Vec<Vec<f64>>,
     last_deadlocks: u32,
     /// Queue events (starts and blocked attempts) of the last simulation.
     last_events: u64,
@@ -333,6 +340,7 @@ impl<'l> Simulator<'l> {
             neighbours,
             motions: vec![Vec::new(); n],
             regions: vec![Vec::new(); n],
+            earliest: vec![Vec::new(); n],
             last_deadlocks: 0,
             last_events: 0,
             last_resumed_at: 0,
@@ -482,6 +490,11 @@ impl<'l> Simulator<'l> {
         if plan.sequences.len() != n {
             return Err(SimulationError::PlanShape { plan: plan.sequences.len(), layout: n });
         }
+        let layout = self.layout;
+        if let Some(start) = &layout.start {
+            self.load_from(start, plan);
+            return Ok(());
+        }
         let (d1, d2) = (self.delta_along, self.delta_across);
         for (r, seq) in plan.sequences.iter().enumerate() {
             build_motions(self.layout, r, seq, &mut self.motions[r]);
@@ -536,6 +549,10 @@ impl Simulator<'_> {
 
     /// Puts every robot at home and queues those with motions.
     fn begin(&mut self) -> Cursor {
+        let layout = self.layout;
+        if let Some(start) = &layout.start {
+            return self.begin_from(start);
+        }
         let mut order: u64 = 0;
         self.queue.clear();
         for (r, robot) in self.layout.robots.iter().enumerate() {
@@ -712,7 +729,8 @@ impl Simulator<'_> {
         s.waiting_for = NOBODY;
         s.next += 1;
         if s.next < self.motions[k].len() {
-            self.queue.requeue_first(end, *order);
+            let at = self.earliest[k].get(s.next).map_or(end, |&e| end.max(e));
+            self.queue.requeue_first(at, *order);
             *order += 1;
         } else {
             s.finished = true;
@@ -730,6 +748,10 @@ mod scenarios;
 #[path = "simulator_snapshot.rs"]
 mod snapshot;
 pub use snapshot::Snapshots;
+
+#[path = "simulator_start.rs"]
+mod from_start;
+pub use from_start::StateError;
 
 #[cfg(test)]
 mod scale {

@@ -130,6 +130,19 @@ impl StartQueue {
         self.pending[r]
     }
 
+    /// The insertion number of robot `r`'s pending start, if it has one.
+    /// Not on the hot path: the heap is searched.
+    pub fn order(&self, r: RobotIndex) -> Option<u64> {
+        if self.pending[r] == f64::INFINITY {
+            return None;
+        }
+        let k = match self.kind {
+            QueueKind::Scan => self.keys[r],
+            QueueKind::Heap => self.heap.iter().find(|&&(_, m)| m == r)?.0,
+        };
+        Some((k & u128::from(u64::MAX)) as u64)
+    }
+
     /// Re-queues the first robot at `t` with insertion number `order`.
     #[inline]
     pub fn requeue_first(&mut self, t: f64, order: u64) {

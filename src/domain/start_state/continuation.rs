@@ -1,0 +1,144 @@
+//! Keeping the program against re-planning: the greedy continuation of the
+//! current plan from a start state, the lower bound from `t0`, and the
+//! comparison of the two.
+
+use serde::Serialize;
+use serde_json::Value;
+
+use super::Residual;
+use crate::domain::layout::Layout;
+use crate::domain::optimizer::bound::lower_bound;
+use crate::domain::optimizer::proxy::Proxy;
+use crate::domain::plan::Plan;
+use crate::domain::simulator::Outcome;
+
+/// The continuation of `current` (a plan of the full layout or of the
+/// remaining welds) from the state: its remaining part, with each weld of a
+/// robot down for good given to the reachable robot where its cheapest
+/// insertion (on the travel-time proxy) is, in that robot's order.
+pub fn continuation_plan(residual: &Residual, current: &Plan) -> Plan {
+    let mut plan = current.clone();
+    let start = residual.start();
+    let proxy = Proxy::new(&residual.layout);
+    let mut orphans = Vec::new();
+    for (r, seq) in plan.sequences.iter_mut().enumerate() {
+        if start.never_available(r) {
+            orphans.append(seq);
+        }
+    }
+    for w in orphans {
+        let mut best: Option<(f64, usize, usize)> = None;
+        for &r in residual.layout.welds[w].candidates() {
+            let (i, cost) = proxy.cheapest_insertion(r, &plan.sequences[r], w);
+            if best.is_none_or(|(c, _, _)| cost < c) {
+                best = Some((cost, r, i));
+            }
+        }
+        // Validation guarantees a candidate; without one the weld stays out
+        // and the plan fails its own validation.
+        if let Some((_, r, i)) = best {
+            plan.sequences[r].insert(i, w);
+        }
+    }
+    plan
+}
+
+/// A lower bound on the remaining makespan from `t0`: the optimizer's bound
+/// on the remaining welds with every robot starting where its cycle under
+/// way leaves it and no return home, and no less than the longest rest of a
+/// cycle under way.
+pub fn lower_bound_from_t0(residual: &Residual) -> f64 {
+    let start = residual.start();
+    let t0 = start.t0();
+    let floor = (0..residual.layout.robots.len())
+        .filter(|&r| !start.remainder(r).is_empty() && !start.never_available(r))
+        .map(|r| start.free_time(r) - t0)
+        .fold(0.0, f64::max);
+    let mut doc = residual.layout.document().clone();
+    if let Some(Value::Array(robots)) = doc.get_mut("robots") {
+        for (r, robot) in robots.iter_mut().enumerate() {
+            let p = start.free_position(r);
+            if let Value::Object(map) = robot {
+                map.insert("home".into(), serde_json::json!([p.x, p.y]));
+                map.insert("return_home".into(), Value::Bool(false));
+            }
+        }
+    }
+    let limits = crate::domain::layout::LayoutLimits {
+        max_robots: usize::MAX,
+        max_welds: usize::MAX,
+        max_workpieces: usize::MAX,
+    };
+    let Ok(mut layout) = Layout::from_value_within(&doc, &limits) else { return floor };
+    for weld in &mut layout.welds {
+        weld.reachable.retain(|&r| !start.never_available(r));
+    }
+    if layout.welds.is_empty() {
+        return floor;
+    }
+    floor.max(lower_bound(&layout, &Proxy::new(&layout)))
+}
+
+/// One plan's figures from `t0`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ReplanFigures {
+    /// Remaining makespan: the last completion − t0, s.
+    pub makespan: f64,
+    /// The last completion, s.
+    pub end: f64,
+    /// Deadlocks after t0.
+    pub deadlocks: u32,
+    /// Remaining makespan + λ·deadlocks.
+    pub objective: f64,
+}
+
+impl ReplanFigures {
+    /// The figures of a simulation from the state at `t0` with penalty `lambda`.
+    pub fn of(outcome: &Outcome, t0: f64, lambda: f64) -> ReplanFigures {
+        let makespan = (outcome.makespan - t0).max(0.0);
+        ReplanFigures {
+            makespan,
+            end: outcome.makespan.max(t0),
+            deadlocks: outcome.deadlocks,
+            objective: makespan + lambda * f64::from(outcome.deadlocks),
+        }
+    }
+}
+
+/// Keeping the program against re-planning, from `t0`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Replan {
+    /// The state's time, s.
+    pub t0: f64,
+    /// The greedy continuation of the current plan.
+    pub continuation: ReplanFigures,
+    /// The re-optimised plan.
+    pub replanned: ReplanFigures,
+    /// continuation − re-planned remaining makespan, s (what re-planning gains).
+    pub difference: f64,
+    /// Lower bound on the remaining makespan from t0, s.
+    pub lower_bound: f64,
+    /// Search time until the best plan first beat the continuation's J, s;
+    /// null when it never did.
+    pub beat_continuation_after_s: Option<f64>,
+}
+
+impl Replan {
+    /// The comparison of the two plans' figures.
+    pub fn new(
+        t0: f64,
+        continuation: ReplanFigures,
+        replanned: ReplanFigures,
+        lower_bound: f64,
+        beat_continuation_after_s: Option<f64>,
+    ) -> Replan {
+        Replan {
+            t0,
+            continuation,
+            replanned,
+            difference: continuation.makespan - replanned.makespan,
+            lower_bound,
+            beat_continuation_after_s,
+        }
+    }
+}

@@ -1,0 +1,114 @@
+//! A start state: where the shop floor stands at a time `t0` (the welds done,
+//! every robot's position, motion in progress, pending start and
+//! availability), for re-planning the remaining work from there.
+//!
+//! It is the simulator's snapshot written as a document: [`StartState::residual`]
+//! validates it against a layout and turns it into a [`Residual`] layout of the
+//! remaining welds that carries the snapshot ([`Start`]), from which every
+//! simulator built on that layout starts; `Simulator::state_at` takes one from
+//! a nominal simulation. With the pending starts and their ranks, simulating
+//! the rest of a plan from its state at T reproduces the original run from T.
+
+mod continuation;
+mod document;
+mod resolve;
+
+pub use continuation::{Replan, ReplanFigures, continuation_plan, lower_bound_from_t0};
+pub use document::{Availability, InProgress, Pending, RobotAt, StartState, WhenDown};
+pub use resolve::Residual;
+
+use super::geometry::{Aabb, Vec2};
+use super::layout::RobotIndex;
+use super::motion::Motion;
+
+/// A start state resolved against a layout: what the simulator needs to
+/// begin from it. Carried by a residual layout (`Layout::start`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Start {
+    /// The time the state describes, s.
+    pub(crate) t0: f64,
+    /// Every robot, in layout order.
+    pub(crate) robots: Vec<RobotStart>,
+    /// The earliest approach of every weld of the residual layout (−∞ when
+    /// free); empty when no weld is held back.
+    pub(crate) not_before: Vec<f64>,
+}
+
+impl Start {
+    /// The time the state describes, s.
+    pub fn t0(&self) -> f64 {
+        self.t0
+    }
+
+    /// Robot `r`'s motions before its remaining sequence: the rest of the weld
+    /// cycle under way at `t0`.
+    pub fn remainder(&self, r: RobotIndex) -> &[Motion] {
+        &self.robots[r].remainder
+    }
+
+    /// The weld whose cycle robot `r` finishes first, by id.
+    pub fn carried(&self, r: RobotIndex) -> Option<&str> {
+        self.robots[r].carried.as_deref()
+    }
+
+    /// Whether robot `r` is down for good.
+    pub fn never_available(&self, r: RobotIndex) -> bool {
+        self.robots[r].down_until == f64::INFINITY
+    }
+
+    /// Where robot `r` is once the rest of its cycle is done: where its
+    /// remaining sequence starts.
+    pub fn free_position(&self, r: RobotIndex) -> Vec2 {
+        let s = &self.robots[r];
+        s.remainder.last().map_or(s.to, |m| m.to)
+    }
+
+    /// The earliest time robot `r` can start its remaining sequence.
+    pub fn free_time(&self, r: RobotIndex) -> f64 {
+        let s = &self.robots[r];
+        let first = s.pending.map_or(self.t0.max(s.end), |(t, _)| t).max(s.down_until.max(self.t0));
+        first + s.remainder.iter().map(|m| m.duration).sum::<f64>()
+    }
+}
+
+/// Whether a robot whose last started motion of a weld cycle (`cycle`) is of
+/// `kind` has finished welding: its weld motion (a spot weld's sense) ended.
+pub(crate) fn weld_finished(cycle: &[Motion], kind: super::motion::MotionKind, ended: bool) -> bool {
+    use super::motion::MotionKind;
+    let Some(i) = cycle.iter().position(|m| m.kind == kind) else { return true };
+    match cycle.iter().rposition(|m| m.kind as u8 <= MotionKind::Weld as u8) {
+        Some(j) => i > j || (i == j && ended),
+        None => true,
+    }
+}
+
+/// One robot's part of a [`Start`]: the simulator's robot state at `t0`.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct RobotStart {
+    /// The current (or last) motion: start point, end point, times, whether it
+    /// moves; a robot without one stands at `to` with `start = end = t0`.
+    pub(crate) from: Vec2,
+    pub(crate) to: Vec2,
+    pub(crate) start: f64,
+    pub(crate) end: f64,
+    pub(crate) moving: bool,
+    /// Direction of the last move started.
+    pub(crate) heading: Vec2,
+    /// Bounding box of the region at the current motion's start.
+    pub(crate) envelope: Aabb,
+    /// The rest of the cycle under way, done before the remaining sequence.
+    pub(crate) remainder: Vec<Motion>,
+    /// The id of that cycle's weld.
+    pub(crate) carried: Option<String>,
+    /// The pending start: time and queue rank.
+    pub(crate) pending: Option<(f64, u64)>,
+    /// The robot it waits for.
+    pub(crate) waiting_for: Option<RobotIndex>,
+    /// Down until then (−∞: available; +∞: never).
+    pub(crate) down_until: f64,
+    /// Lifted out of the way while down.
+    pub(crate) absent: bool,
+}
+
+#[cfg(test)]
+mod tests;
