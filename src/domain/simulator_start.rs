@@ -199,7 +199,7 @@ impl Simulator<'_> {
                 if let (Some(ip), Some(l)) = (&in_progress, last) {
                     let cycle: Vec<Motion> = ms.iter().filter(|m| m.weld == l.weld).copied().collect();
                     if !weld_finished(&cycle, ip.kind, ip.end <= at) {
-                        committed.pop_if(|w| Some(&*w) == ip.weld.as_ref());
+                        committed.retain(|w| Some(w) != ip.weld.as_ref());
                         in_progress = None;
                     }
                 }
