@@ -27,6 +27,9 @@ pub struct InterlocksArgs {
     pub layout: PathBuf,
     /// The plan JSON file (a `weldpath solve` result is accepted too).
     pub plan: PathBuf,
+    /// The program from this start state (`weldpath state`): steps count from 0 at t0.
+    #[arg(long, env = "WELDPATH_FROM")]
+    pub from: Option<PathBuf>,
     /// Output format.
     #[arg(long, value_enum, default_value_t = ProgramFormat::Json, env = "WELDPATH_FORMAT")]
     pub format: ProgramFormat,
@@ -54,18 +57,22 @@ pub fn build_graph(layout: &Layout, plan: &Plan) -> Result<DependencyGraph, CliE
 
 /// Runs `weldpath interlocks`.
 pub fn run(args: InterlocksArgs) -> Result<(), CliError> {
-    let layout = read_layout(&args.layout)?;
-    let plan = read_plan(&layout, &args.plan)?;
-    let graph = build_graph(&layout, &plan)?;
+    let full = read_layout(&args.layout)?;
+    let residual = args.from.as_ref().map(|p| super::state::read_residual(&full, p)).transpose()?;
+    let (layout, plan) = match &residual {
+        Some(res) => (&res.layout, super::state::read_plan_from(&full, res, &args.plan)?),
+        None => (&full, read_plan(&full, &args.plan)?),
+    };
+    let graph = build_graph(layout, &plan)?;
     let text = match args.format {
         ProgramFormat::Json => {
-            let program = Interlock::new(&layout, &graph);
+            let program = Interlock::new(layout, &graph);
             serde_json::to_string_pretty(&program).map_err(|e| CliError::Internal(e.to_string()))? + "\n"
         }
         ProgramFormat::Csv => {
             let mut executor = Executor::new();
             executor.run(&graph, &mut |_, _| 1.0).map_err(|e| CliError::Internal(e.to_string()))?;
-            interlocks_csv(&layout, &graph, executor.runs())
+            interlocks_csv(layout, &graph, executor.runs())
         }
     };
     match &args.out {

@@ -9,6 +9,7 @@ pub mod robustness;
 pub mod serve;
 pub mod simulate;
 pub mod solve;
+pub mod state;
 pub mod viewer;
 
 use clap::{Parser, Subcommand, ValueEnum};
@@ -46,6 +47,8 @@ pub enum Command {
     Robustness(robustness::RobustnessArgs),
     /// The controller program of a plan: every step and the interlocks it waits for.
     Interlocks(interlocks::InterlocksArgs),
+    /// The start state a plan's nominal simulation has at a time T, for re-planning.
+    State(state::StateArgs),
     /// Print the naive baseline plan of a layout as JSON.
     Naive(naive::NaiveArgs),
     /// Run the HTTP service: layouts, optimization jobs, simulation.
@@ -107,6 +110,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Robustness(args) => robustness::run(args),
         Command::Interlocks(args) => interlocks::run(args),
         Command::Naive(args) => naive::run(args),
+        Command::State(args) => state::run(args),
         Command::Serve(args) => serve::run(args),
         Command::Viewer(args) => viewer::run(args),
         Command::Openapi => input::write_stdout(&crate::http::openapi_json()),

@@ -26,6 +26,10 @@ pub struct SimulateArgs {
     /// Format of the trace file: json (native), chrome (Perfetto / chrome://tracing) or csv.
     #[arg(long, default_value = "json", value_parser = |s: &str| s.parse::<TraceFormat>(), env = "WELDPATH_TRACE_FORMAT")]
     pub trace_format: TraceFormat,
+    /// Simulate from this start state (`weldpath state`): PLAN sequences the
+    /// remaining welds, or is a full plan whose done welds are skipped.
+    #[arg(long, env = "WELDPATH_FROM")]
+    pub from: Option<PathBuf>,
     /// Run the evaluation this many times, for timing; the summary is the same.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..), env = "WELDPATH_REPEAT")]
     pub repeat: u64,
@@ -41,9 +45,13 @@ pub fn parse_lambda(s: &str) -> Result<f64, String> {
 
 /// Runs `weldpath simulate`.
 pub fn run(args: SimulateArgs) -> Result<(), CliError> {
-    let layout = read_layout(&args.layout)?;
-    let plan = read_plan(&layout, &args.plan)?;
-    let mut sim = Simulator::new(&layout, args.lambda);
+    let full = read_layout(&args.layout)?;
+    let residual = args.from.as_ref().map(|p| super::state::read_residual(&full, p)).transpose()?;
+    let (layout, plan) = match &residual {
+        Some(res) => (&res.layout, super::state::read_plan_from(&full, res, &args.plan)?),
+        None => (&full, read_plan(&full, &args.plan)?),
+    };
+    let mut sim = Simulator::new(layout, args.lambda);
     let internal = |e: crate::domain::simulator::SimulationError| CliError::Internal(e.to_string());
     let started = Instant::now();
     for _ in 0..args.repeat {
@@ -60,9 +68,18 @@ pub fn run(args: SimulateArgs) -> Result<(), CliError> {
     }
     let summary = sim.summary();
     if let Some(path) = &args.trace {
-        let text = render_trace(&layout, &plan, args.lambda, args.trace_format)
+        let text = render_trace(layout, &plan, args.lambda, args.trace_format)
             .map_err(|e| CliError::Internal(e.to_string()))?;
         std::fs::write(path, text).map_err(|e| CliError::Internal(format!("cannot write {}: {e}", path.display())))?;
     }
-    print_json(&summary)
+    match layout.start.as_deref() {
+        // From a state: the same summary, with the state's time and the remaining makespan.
+        Some(start) => {
+            let mut value = serde_json::to_value(&summary).map_err(|e| CliError::Internal(e.to_string()))?;
+            value["t0"] = serde_json::json!(start.t0());
+            value["remaining_makespan"] = serde_json::json!((summary.makespan - start.t0()).max(0.0));
+            print_json(&value)
+        }
+        None => print_json(&summary),
+    }
 }

@@ -22,9 +22,14 @@ use crate::domain::robust::solver::{RobustObserver, RobustRecord, RobustSolver, 
 pub struct SolveArgs {
     /// The layout JSON file.
     pub layout: PathBuf,
-    /// A plan to warm-start from; the result is reported against it.
+    /// A plan to warm-start from; the result is reported against it. With
+    /// `--from`, the current plan (full or of the remaining welds) whose
+    /// greedy continuation is the warm start.
     #[arg(long, env = "WELDPATH_PLAN")]
     pub plan: Option<PathBuf>,
+    /// Re-plan the remaining work from this start state (`weldpath state`).
+    #[arg(long, env = "WELDPATH_FROM")]
+    pub from: Option<PathBuf>,
     /// Seed of every random choice (random when omitted, and reported).
     #[arg(long, env = "WELDPATH_SEED")]
     pub seed: Option<u64>,
@@ -185,7 +190,21 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
         CliError::Invalid(errors.iter().map(|e| format!("--{}: {}", flag_name(e.name), e.message)).collect())
     })?;
     let layout = read_layout(&args.layout)?;
-    let warm = args.plan.as_ref().map(|p| read_plan(&layout, p)).transpose()?;
+    let residual = args.from.as_ref().map(|p| super::state::read_residual(&layout, p)).transpose()?;
+    if residual.is_some() && params.objective == Objective::Robust {
+        return Err(CliError::Invalid(vec!["--from: re-planning optimises the makespan objective only".into()]));
+    }
+    let current = match &residual {
+        Some(res) => Some(match &args.plan {
+            Some(p) => super::state::read_plan_from(&layout, res, p)?,
+            None => crate::domain::naive::naive_plan(&res.layout),
+        }),
+        None => None,
+    };
+    let warm = match &residual {
+        Some(_) => None,
+        None => args.plan.as_ref().map(|p| read_plan(&layout, p)).transpose()?,
+    };
     let history = match &args.history {
         Some(path) => {
             let mut w = BufWriter::new(
@@ -211,19 +230,26 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
     if params.objective == Objective::Robust {
         return run_robust(&layout, params, warm, bar, args.out.as_deref());
     }
-    let mut solver = Solver::new(&layout, params, warm).map_err(internal)?;
     let mut progress = Progress { bar, history, last_log: Instant::now(), error: None };
     let cancel = cancel_on_interrupt();
+    if let (Some(residual), Some(current)) = (&residual, &current) {
+        let (result, replan) =
+            crate::domain::start_state::replan(residual, current, params, &mut progress, &cancel).map_err(internal)?;
+        finish_progress(&mut progress)?;
+        let rl = &residual.layout;
+        let mut summary = result_summary(rl, &result).map_err(|e| CliError::Internal(e.to_string()))?;
+        let figures = serde_json::to_value(replan).map_err(|e| CliError::Internal(e.to_string()))?;
+        summary["replan"] = figures.clone();
+        if let Some(path) = &args.out {
+            let mut details = result_details(rl, &result).map_err(|e| CliError::Internal(e.to_string()))?;
+            details["replan"] = figures;
+            write_json(path, &details)?;
+        }
+        return print_json(&summary);
+    }
+    let mut solver = Solver::new(&layout, params, warm).map_err(internal)?;
     let reason = solver.run(&mut progress, &cancel).map_err(internal)?;
-    if let Some(bar) = &progress.bar {
-        bar.finish_and_clear();
-    }
-    if let Some(mut w) = progress.history.take() {
-        w.flush().map_err(|e| CliError::Internal(format!("cannot write history: {e}")))?;
-    }
-    if let Some(e) = progress.error {
-        return Err(CliError::Internal(format!("cannot write history: {e}")));
-    }
+    finish_progress(&mut progress)?;
     let result = solver.result(reason).map_err(internal)?;
     tracing::info!(
         stop_reason = reason.as_str(),
@@ -235,6 +261,20 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
         write_json(path, &result_details(&layout, &result).map_err(|e| CliError::Internal(e.to_string()))?)?;
     }
     print_json(&result_summary(&layout, &result).map_err(|e| CliError::Internal(e.to_string()))?)
+}
+
+/// Clears the bar and flushes the history.
+fn finish_progress(progress: &mut Progress) -> Result<(), CliError> {
+    if let Some(bar) = &progress.bar {
+        bar.finish_and_clear();
+    }
+    if let Some(mut w) = progress.history.take() {
+        w.flush().map_err(|e| CliError::Internal(format!("cannot write history: {e}")))?;
+    }
+    if let Some(e) = progress.error.take() {
+        return Err(CliError::Internal(format!("cannot write history: {e}")));
+    }
+    Ok(())
 }
 
 /// The command-line flag for a parameter name.

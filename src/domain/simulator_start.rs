@@ -8,7 +8,7 @@ use super::{
     Aabb, Cursor, Layout, Motion, NOBODY, Plan, Recorder, RobotIndex, RobotState, SimulationError, Simulator,
     StartQueue, Trace, Vec2, position_on_move,
 };
-use crate::domain::motion::{MotionKind, NO_WELD, append_motions, start_regions_from};
+use crate::domain::motion::{MotionKind, NO_WELD, start_regions_from};
 use crate::domain::start_state::{
     Availability, InProgress, Pending, RobotAt, Start, StartState, WhenDown, weld_finished,
 };
@@ -64,15 +64,7 @@ impl Simulator<'_> {
         for (r, seq) in plan.sequences.iter().enumerate() {
             let s = &start.robots[r];
             let motions = &mut self.motions[r];
-            motions.clear();
-            if s.down_until != f64::INFINITY {
-                motions.extend_from_slice(&s.remainder);
-                let from = s.remainder.last().map_or(s.to, |m| m.to);
-                // Anything left to do, or a pending start away from home, ends with the return.
-                let finish = !(s.remainder.is_empty() && seq.is_empty())
-                    || (s.pending.is_some() && from != layout.robots[r].home);
-                append_motions(layout, r, from, seq, finish, motions);
-            }
+            start.motions(layout, r, seq, motions);
             let regions = &mut self.regions[r];
             regions.clear();
             regions.extend(start_regions_from(s.heading, motions, d1, d2).map(|region| (region, region.aabb())));

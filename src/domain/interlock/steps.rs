@@ -10,7 +10,7 @@
 
 use crate::domain::geometry::{Aabb, Region, Vec2, regions_interfere, sweep_clear_fraction};
 use crate::domain::layout::{Layout, RobotIndex};
-use crate::domain::motion::{Motion, build_motions, start_regions};
+use crate::domain::motion::{Motion, build_motions, start_regions_from};
 use crate::domain::plan::Plan;
 
 /// One step: a motion with its region at its start.
@@ -45,15 +45,30 @@ impl Steps {
         let robots = (0..layout.robots.len())
             .map(|r| {
                 let sequence = plan.sequences.get(r).map_or(&[][..], Vec::as_slice);
-                build_motions(layout, r, sequence, &mut motions);
+                // From a start state, the simulator's motions from t0 (steps count from 0 there).
+                let heading = match &layout.start {
+                    Some(start) => {
+                        start.motions(layout, r, sequence, &mut motions);
+                        start.heading(r)
+                    }
+                    None => {
+                        build_motions(layout, r, sequence, &mut motions);
+                        Vec2::UNIT_X
+                    }
+                };
                 motions
                     .iter()
-                    .zip(start_regions(&motions, d1, d2))
+                    .zip(start_regions_from(heading, &motions, d1, d2))
                     .map(|(&motion, region)| Step { motion, region, bounds: region.aabb() })
                     .collect()
             })
             .collect();
-        let homes = layout.robots.iter().map(|r| Region::stationary(r.home, Vec2::UNIT_X, d1, d2)).collect();
+        let homes = (0..layout.robots.len())
+            .map(|r| match &layout.start {
+                Some(start) => start.region_at_t0(r, d1, d2),
+                None => Region::stationary(layout.robots[r].home, Vec2::UNIT_X, d1, d2),
+            })
+            .collect();
         Steps { robots, homes, delta_along: d1, delta_across: d2 }
     }
 

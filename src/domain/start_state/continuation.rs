@@ -8,9 +8,12 @@ use serde_json::Value;
 use super::Residual;
 use crate::domain::layout::Layout;
 use crate::domain::optimizer::bound::lower_bound;
+use crate::domain::optimizer::params::Parameters;
 use crate::domain::optimizer::proxy::Proxy;
+use crate::domain::optimizer::solver::{GenerationRecord, Observer, SolveResult, Solver, SolverError, SolverState};
 use crate::domain::plan::Plan;
-use crate::domain::simulator::Outcome;
+use crate::domain::simulator::{Outcome, Simulator};
+use std::sync::atomic::AtomicBool;
 
 /// The continuation of `current` (a plan of the full layout or of the
 /// remaining welds) from the state: its remaining part, with each weld of a
@@ -141,4 +144,51 @@ impl Replan {
             beat_continuation_after_s,
         }
     }
+}
+
+/// Passes every generation on and notes when the best J first fell below `target`.
+struct BeatObserver<'a> {
+    inner: &'a mut dyn Observer,
+    target: f64,
+    beaten_after: Option<f64>,
+}
+
+impl Observer for BeatObserver<'_> {
+    fn on_generation(&mut self, record: &GenerationRecord, state: &SolverState) {
+        if self.beaten_after.is_none() && record.best_objective < self.target - 1e-9 {
+            self.beaten_after = Some(record.elapsed_s);
+        }
+        self.inner.on_generation(record, state);
+    }
+}
+
+/// Re-optimises the remaining work of a start state: the greedy continuation
+/// of `current` (a plan of the remaining welds) warm-starts the search, so it
+/// is in the initial population and J_replan ≤ J_continuation; returns the
+/// search's result and the comparison from `t0`.
+pub fn replan(
+    residual: &Residual,
+    current: &Plan,
+    params: Parameters,
+    observer: &mut dyn Observer,
+    cancel: &AtomicBool,
+) -> Result<(SolveResult, Replan), SolverError> {
+    let t0 = residual.start().t0();
+    let lambda = params.lambda;
+    let continuation = continuation_plan(residual, current);
+    continuation.validate(&residual.layout).map_err(|e| SolverError::InvalidPlan(e.to_string()))?;
+    let cont = Simulator::new(&residual.layout, lambda).evaluate(&continuation)?;
+    let mut solver = Solver::new(&residual.layout, params, Some(continuation))?;
+    let mut beat = BeatObserver { inner: observer, target: cont.objective, beaten_after: None };
+    let reason = solver.run(&mut beat, cancel)?;
+    let result = solver.result(reason)?;
+    let best = Simulator::new(&residual.layout, lambda).evaluate(&result.plan)?;
+    let figures = Replan::new(
+        t0,
+        ReplanFigures::of(&cont, t0, lambda),
+        ReplanFigures::of(&best, t0, lambda),
+        lower_bound_from_t0(residual),
+        beat.beaten_after,
+    );
+    Ok((result, figures))
 }

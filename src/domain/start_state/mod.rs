@@ -13,13 +13,13 @@ mod continuation;
 mod document;
 mod resolve;
 
-pub use continuation::{Replan, ReplanFigures, continuation_plan, lower_bound_from_t0};
+pub use continuation::{Replan, ReplanFigures, continuation_plan, lower_bound_from_t0, replan};
 pub use document::{Availability, InProgress, Pending, RobotAt, StartState, WhenDown};
 pub use resolve::Residual;
 
-use super::geometry::{Aabb, Vec2};
-use super::layout::RobotIndex;
-use super::motion::Motion;
+use super::geometry::{Aabb, Region, Vec2};
+use super::layout::{Layout, RobotIndex, WeldIndex};
+use super::motion::{Motion, append_motions};
 
 /// A start state resolved against a layout: what the simulator needs to
 /// begin from it. Carried by a residual layout (`Layout::start`).
@@ -49,6 +49,43 @@ impl Start {
     /// The weld whose cycle robot `r` finishes first, by id.
     pub fn carried(&self, r: RobotIndex) -> Option<&str> {
         self.robots[r].carried.as_deref()
+    }
+
+    /// Robot `r`'s motions from `t0` for its remaining `sequence`, replacing
+    /// `out`: the rest of its cycle under way, the sequence from where that
+    /// leaves it, and the return home when anything is left to do (or a
+    /// start is pending away from home). None for a robot down for good.
+    pub fn motions(&self, layout: &Layout, r: RobotIndex, sequence: &[WeldIndex], out: &mut Vec<Motion>) {
+        out.clear();
+        let s = &self.robots[r];
+        if s.down_until == f64::INFINITY {
+            return;
+        }
+        out.extend_from_slice(&s.remainder);
+        let from = self.free_position(r);
+        let finish =
+            !(s.remainder.is_empty() && sequence.is_empty()) || (s.pending.is_some() && from != layout.robots[r].home);
+        append_motions(layout, r, from, sequence, finish, out);
+    }
+
+    /// The direction of robot `r`'s last move before `t0`.
+    pub fn heading(&self, r: RobotIndex) -> Vec2 {
+        self.robots[r].heading
+    }
+
+    /// The region robot `r` occupies from `t0` until its first start: the
+    /// rest of its move's sweep, or its standing rectangle; nothing while absent.
+    pub fn region_at_t0(&self, r: RobotIndex, delta_along: f64, delta_across: f64) -> Region {
+        let s = &self.robots[r];
+        if s.absent {
+            return Region::stationary(s.to, s.heading, 0.0, 0.0);
+        }
+        if s.moving && s.end > self.t0 {
+            let f = ((self.t0 - s.start) / (s.end - s.start)).clamp(0.0, 1.0);
+            Region::sweep(s.from.lerp(s.to, f), s.to, s.heading, delta_along, delta_across)
+        } else {
+            Region::stationary(s.to, s.heading, delta_along, delta_across)
+        }
     }
 
     /// Whether robot `r` is down for good.
