@@ -605,6 +605,10 @@ pub struct SimulateRequest {
     pub plan: Value,
     /// Deadlock penalty λ in seconds, >= 0 (default 1000).
     pub lambda: Option<f64>,
+    /// Simulate from this start state (`POST /v1/states`): the plan sequences the
+    /// remaining welds, or is a full plan whose done welds are skipped.
+    #[schema(value_type = Option<super::states::StartStateDocument>)]
+    pub start_state: Option<Value>,
 }
 
 /// `POST /v1/interlocks`: a layout (stored or inline) and a plan.

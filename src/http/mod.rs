@@ -20,6 +20,7 @@ pub mod progress;
 pub mod robust;
 pub mod security;
 pub mod simulate;
+pub mod states;
 pub mod trace;
 pub mod viewer;
 
@@ -113,6 +114,7 @@ fn api_router() -> OpenApiRouter<AppState> {
         .routes(routes!(drift::job_schedule_drift))
         .routes(routes!(simulate::simulate))
         .routes(routes!(simulate::compare))
+        .routes(routes!(states::create_state))
         .routes(routes!(health::healthz))
         .routes(routes!(health::readyz))
         .routes(routes!(health::metrics))

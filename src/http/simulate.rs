@@ -74,8 +74,16 @@ pub async fn simulate(
 ) -> Result<Response, ApiError> {
     let trace = query.trace.as_deref().map(|f| parse_format(Some(f), "trace")).transpose()?;
     let lambda = lambda(request.lambda)?;
-    let layout = request_layout(&state, request.layout_id.as_deref(), request.layout.as_ref()).await?;
-    let p = plan(&layout, &request.plan, "/plan")?;
+    let mut layout = request_layout(&state, request.layout_id.as_deref(), request.layout.as_ref()).await?;
+    let p = match &request.start_state {
+        Some(doc) => {
+            let residual = super::states::residual(&layout, doc, "/start_state")?;
+            let p = residual.read_plan(&layout, &request.plan).map_err(|e| ApiError::problems("/plan", e))?;
+            layout = residual.layout;
+            p
+        }
+        None => plan(&layout, &request.plan, "/plan")?,
+    };
     if let Some(format) = trace {
         return trace_response(layout, p, lambda, format).await;
     }
