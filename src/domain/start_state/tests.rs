@@ -201,3 +201,17 @@ fn the_continuation_gives_a_robot_down_for_good_its_welds_by_cheapest_insertion(
     // R2 can weld nothing in the residual layout.
     assert!(residual.layout.welds.iter().all(|w| !w.candidates().contains(&1)));
 }
+
+#[test]
+fn availability_is_null_a_time_or_never_and_the_down_flag_parses_both_forms() {
+    for (text, want) in
+        [("null", Availability::Available), ("1800", Availability::Until(1800.0)), ("\"never\"", Availability::Never)]
+    {
+        let a: Availability = serde_json::from_str(text).unwrap();
+        assert_eq!(a, want);
+        assert_eq!(serde_json::to_string(&a).unwrap().replace(".0", ""), text);
+    }
+    assert_eq!(Availability::parse_down("R3"), Ok(("R3".into(), Availability::Never)));
+    assert_eq!(Availability::parse_down("R3:1800"), Ok(("R3".into(), Availability::Until(1800.0))));
+    assert!(Availability::parse_down("R3:soon").is_err());
+}
