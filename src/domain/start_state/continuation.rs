@@ -48,14 +48,25 @@ pub fn continuation_plan(residual: &Residual, current: &Plan) -> Plan {
 
 /// A lower bound on the remaining makespan from `t0`: the optimizer's bound
 /// on the remaining welds with every robot starting where its cycle under
-/// way leaves it and no return home, and no less than the longest rest of a
-/// cycle under way.
+/// way leaves it and no return home, and no less than any robot's free time
+/// (the rest of its cycle under way, its outage) plus the work, without
+/// travel, of the welds only it can do.
 pub fn lower_bound_from_t0(residual: &Residual) -> f64 {
     let start = residual.start();
     let t0 = start.t0();
+    // Each available robot: from its free time (after the rest of its cycle,
+    // and its outage), at least the work of the welds only it can do.
+    let proxy = Proxy::new(&residual.layout);
     let floor = (0..residual.layout.robots.len())
-        .filter(|&r| !start.remainder(r).is_empty() && !start.never_available(r))
-        .map(|r| start.free_time(r) - t0)
+        .filter(|&r| !start.never_available(r))
+        .map(|r| {
+            let own: f64 = (0..residual.layout.welds.len())
+                .filter(|&w| residual.layout.welds[w].candidates() == [r])
+                .map(|w| proxy.fixed(r, w))
+                .sum();
+            let busy = !start.remainder(r).is_empty() || own > 0.0;
+            if busy { start.free_time(r) - t0 + own } else { 0.0 }
+        })
         .fold(0.0, f64::max);
     let mut doc = residual.layout.document().clone();
     if let Some(Value::Array(robots)) = doc.get_mut("robots") {
@@ -124,6 +135,8 @@ pub struct Replan {
     /// Search time until the best plan first beat the continuation's J, s;
     /// null when it never did.
     pub beat_continuation_after_s: Option<f64>,
+    /// The generation in which it did (0: the initial population); null when it never did.
+    pub beat_continuation_generation: Option<u64>,
 }
 
 impl Replan {
@@ -133,7 +146,7 @@ impl Replan {
         continuation: ReplanFigures,
         replanned: ReplanFigures,
         lower_bound: f64,
-        beat_continuation_after_s: Option<f64>,
+        beat: Option<(f64, u64)>,
     ) -> Replan {
         Replan {
             t0,
@@ -141,7 +154,8 @@ impl Replan {
             replanned,
             difference: continuation.makespan - replanned.makespan,
             lower_bound,
-            beat_continuation_after_s,
+            beat_continuation_after_s: beat.map(|b| b.0),
+            beat_continuation_generation: beat.map(|b| b.1),
         }
     }
 }
@@ -150,13 +164,13 @@ impl Replan {
 struct BeatObserver<'a> {
     inner: &'a mut dyn Observer,
     target: f64,
-    beaten_after: Option<f64>,
+    beaten_after: Option<(f64, u64)>,
 }
 
 impl Observer for BeatObserver<'_> {
     fn on_generation(&mut self, record: &GenerationRecord, state: &SolverState) {
         if self.beaten_after.is_none() && record.best_objective < self.target - 1e-9 {
-            self.beaten_after = Some(record.elapsed_s);
+            self.beaten_after = Some((record.elapsed_s, record.generation));
         }
         self.inner.on_generation(record, state);
     }
