@@ -143,3 +143,18 @@ pub async fn create_state(
     .map_err(|e| ApiError::internal(&e))?;
     Ok(Json(doc))
 }
+
+#[cfg(test)]
+mod tests {
+    use utoipa::PartialSchema;
+
+    #[test]
+    fn the_state_schema_is_the_documented_literal_not_an_empty_fallback() {
+        let schema = serde_json::to_value(super::StartStateDocument::schema()).unwrap();
+        assert_eq!(schema["required"], serde_json::json!(["t0", "robots"]));
+        let robot = &schema["properties"]["robots"]["items"]["properties"];
+        for key in ["id", "position", "heading", "in_progress", "pending", "available_from", "when_down"] {
+            assert!(robot.get(key).is_some(), "{key}");
+        }
+    }
+}
