@@ -73,8 +73,7 @@ impl StartState {
         let mut c = Collector::default();
         let t0 = self.t0;
         if !(t0.is_finite() && t0 >= 0.0) {
-            c.push("/t0", "must be a finite time ≥ 0 s");
-            return Err(c.into_result().err().unwrap_or_else(|| Problems::single("/t0", "invalid")));
+            return Err(Problems::single("/t0", "must be a finite time ≥ 0 s"));
         }
         let weld_of: HashMap<&str, WeldIndex> =
             layout.welds.iter().enumerate().map(|(i, w)| (w.id.as_str(), i)).collect();
