@@ -21,6 +21,7 @@ pub mod progress;
 pub mod robust;
 pub mod security;
 pub mod simulate;
+pub mod states;
 pub mod trace;
 pub mod viewer;
 
@@ -126,6 +127,7 @@ fn api_router() -> OpenApiRouter<AppState> {
         .routes(routes!(simulate::simulate_trace_chrome))
         .routes(routes!(simulate::simulate_trace_csv))
         .routes(routes!(simulate::compare))
+        .routes(routes!(states::create_state))
         .routes(routes!(health::healthz))
         .routes(routes!(health::readyz))
         .routes(routes!(health::metrics))

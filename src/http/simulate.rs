@@ -54,8 +54,16 @@ pub struct SimulateQuery {
 /// The layout, plan and λ of a simulate request, checked.
 async fn simulation(state: &AppState, request: &SimulateRequest) -> Result<(Layout, Plan, f64), ApiError> {
     let lambda = lambda(request.lambda)?;
-    let layout = request_layout(state, request.layout_id.as_deref(), request.layout.as_ref()).await?;
-    let p = plan(&layout, &request.plan, "/plan")?;
+    let mut layout = request_layout(state, request.layout_id.as_deref(), request.layout.as_ref()).await?;
+    let p = match &request.start_state {
+        Some(doc) => {
+            let residual = super::states::residual(&layout, doc, "/start_state")?;
+            let p = residual.read_plan(&layout, &request.plan).map_err(|e| ApiError::problems("/plan", e))?;
+            layout = residual.layout;
+            p
+        }
+        None => plan(&layout, &request.plan, "/plan")?,
+    };
     Ok((layout, p, lambda))
 }
 
