@@ -3,7 +3,6 @@
 //! `weldpath serve` and by the integration tests.
 
 use std::net::SocketAddr;
-use std::path::PathBuf;
 use std::sync::Arc;
 
 use tokio::net::TcpListener;
@@ -11,7 +10,7 @@ use tokio::sync::watch;
 
 use crate::db::jobs::{NewJob, Submitted};
 use crate::db::layouts::NewLayout;
-use crate::db::{Db, DbError, OpenOptions};
+use crate::db::{Db, DbError, LeaseSettings, Location, OpenOptions};
 use crate::domain::layout::Layout;
 use crate::domain::optimizer::params::ParameterRequest;
 use crate::http::live::LiveProgress;
@@ -27,8 +26,8 @@ pub const DEMO_LAYOUT: &str = include_str!("../examples/trans-panel.json");
 pub struct Config {
     /// Address to listen on; port 0 picks a free one.
     pub addr: String,
-    /// The SQLite database file, created if missing.
-    pub db: PathBuf,
+    /// The job store: a SQLite file (created if missing) or a PostgreSQL URL.
+    pub db: Location,
     /// Worker slots (threads).
     pub workers: usize,
     /// The API's limits.
@@ -39,6 +38,24 @@ pub struct Config {
     pub demo: bool,
     /// Open a database that fails its integrity check anyway.
     pub allow_corrupt: bool,
+    /// This node's identity and leases.
+    pub node: NodeConfig,
+}
+
+/// A node's identity and lease timing.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct NodeConfig {
+    /// The node id, shown on the jobs it claims and in metrics.
+    pub id: String,
+    /// Lease timing (PostgreSQL).
+    pub lease: LeaseSettings,
+}
+
+impl Default for NodeConfig {
+    /// A fresh UUID and the default leases.
+    fn default() -> NodeConfig {
+        NodeConfig { id: uuid::Uuid::new_v4().to_string(), lease: LeaseSettings::default() }
+    }
 }
 
 /// Why the service could not start.
@@ -76,7 +93,10 @@ pub struct Service {
 impl Service {
     /// Opens the database, recovers and starts the worker pool, binds and serves.
     pub async fn start(config: Config) -> Result<Service, StartError> {
-        let db = Db::open(&config.db, OpenOptions { allow_corrupt: config.allow_corrupt }).await?;
+        let options =
+            OpenOptions { allow_corrupt: config.allow_corrupt, node: config.node.id.clone(), lease: config.node.lease };
+        let db = Db::open(&config.db, &options).await?;
+        tracing::info!(node = %options.node, db = %db.location(), "job store open");
         let pool = JobPool::start(db.clone(), config.workers, config.limits.layout).await?;
         if config.demo {
             let id = start_demo(&db, &pool).await?;

@@ -882,12 +882,13 @@ async fn a_queued_job_wider_than_the_pool_still_runs_after_a_restart_with_fewer_
     let dir = tempfile::tempdir().unwrap();
     let config = |workers| Config {
         addr: "127.0.0.1:0".into(),
-        db: dir.path().join("w.db"),
+        db: dir.path().join("w.db").into(),
         workers,
         limits: Limits::default(),
         token: None,
         demo: false,
         allow_corrupt: false,
+        node: Default::default(),
     };
     let client = reqwest::Client::new();
     let wide = Service::start(config(2)).await.unwrap();

@@ -322,12 +322,13 @@ async fn bad_robust_parameters_are_422_with_their_paths() {
 async fn start(db: &Path) -> (Service, String) {
     let config = Config {
         addr: "127.0.0.1:0".into(),
-        db: db.to_path_buf(),
+        db: db.to_path_buf().into(),
         workers: 1,
         limits: Limits::default(),
         token: None,
         demo: false,
         allow_corrupt: false,
+        node: Default::default(),
     };
     let service = Service::start(config).await.expect("the service starts");
     let base = format!("http://{}", service.addr());

@@ -2,13 +2,14 @@
 
 use clap::Args;
 use clap::builder::TypedValueParser;
-use std::path::PathBuf;
+use std::time::Duration;
 
 use super::CliError;
 use super::solve::available_cores;
+use crate::db::{LeaseSettings, Location};
 use crate::domain::layout::LayoutLimits;
 use crate::http::Limits;
-use crate::service::{Config, Service};
+use crate::service::{Config, NodeConfig, Service};
 
 /// Arguments of `weldpath serve`; each can also be set through the environment.
 #[derive(Debug, Args)]
@@ -16,9 +17,19 @@ pub struct ServeArgs {
     /// Address to listen on.
     #[arg(long, env = "WELDPATH_ADDR", default_value = "127.0.0.1:8080")]
     pub addr: String,
-    /// SQLite database file, created on first start.
+    /// The job store: a SQLite database file, created on first start, or a
+    /// `postgres://user:password@host:port/database` URL shared by any number of nodes.
     #[arg(long, env = "WELDPATH_DB", default_value = "weldpath.db")]
-    pub db: PathBuf,
+    pub db: String,
+    /// This node's id, shown on the jobs it runs and in metrics (default: a fresh UUID per process).
+    #[arg(long, env = "WELDPATH_NODE_ID")]
+    pub node_id: Option<String>,
+    /// PostgreSQL: seconds a job's lease lasts without renewal, on the database's clock.
+    #[arg(long, env = "WELDPATH_LEASE_TTL", default_value_t = 30.0, value_parser = seconds)]
+    pub lease_ttl: f64,
+    /// PostgreSQL: seconds between renewals of this node's leases; less than --lease-ttl.
+    #[arg(long, env = "WELDPATH_LEASE_RENEW", default_value_t = 5.0, value_parser = seconds)]
+    pub lease_renew: f64,
     /// Worker slots: the service's total CPU parallelism (default: available cores).
     #[arg(long, env = "WELDPATH_WORKERS", value_parser = clap::value_parser!(u64).range(1..=1024))]
     pub workers: Option<u64>,
@@ -52,12 +63,33 @@ pub struct ServeArgs {
     pub allow_corrupt: bool,
 }
 
+/// A positive, finite number of seconds (at most a day).
+fn seconds(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(s) if s > 0.0 && s <= 86_400.0 => Ok(s),
+        _ => Err(format!("{text:?} is not a number of seconds between 0 (exclusive) and 86400")),
+    }
+}
+
 /// Runs `weldpath serve`.
 pub fn run(args: ServeArgs) -> Result<(), CliError> {
+    if args.lease_renew >= args.lease_ttl {
+        return Err(CliError::Invalid(vec![format!(
+            "--lease-renew: {} s must be less than --lease-ttl ({} s), or leases expire between renewals",
+            args.lease_renew, args.lease_ttl
+        )]));
+    }
+    let node = NodeConfig {
+        id: args.node_id.filter(|id| !id.trim().is_empty()).unwrap_or_else(|| uuid::Uuid::new_v4().to_string()),
+        lease: LeaseSettings {
+            ttl: Duration::from_secs_f64(args.lease_ttl),
+            renew: Duration::from_secs_f64(args.lease_renew),
+        },
+    };
     let token = std::env::var("WELDPATH_API_TOKEN").ok().filter(|t| !t.is_empty());
     let config = Config {
         addr: args.addr,
-        db: args.db,
+        db: Location::parse(&args.db),
         workers: args.workers.map_or_else(available_cores, |w| w as usize),
         limits: Limits {
             max_body_bytes: args.max_body_bytes,
@@ -72,6 +104,7 @@ pub fn run(args: ServeArgs) -> Result<(), CliError> {
         token,
         demo: args.demo,
         allow_corrupt: args.allow_corrupt,
+        node,
     };
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()

@@ -2,8 +2,6 @@
 
 use sqlx::FromRow;
 
-use super::{Db, DbError};
-
 /// One generation's record as stored.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GenerationRow {
@@ -35,7 +33,7 @@ pub struct GenerationRow {
 
 /// The stored form of [`GenerationRow`].
 #[derive(FromRow)]
-struct Row {
+pub(crate) struct Row {
     generation: i64,
     elapsed_s: f64,
     evaluations: i64,
@@ -96,36 +94,6 @@ macro_rules! generation_columns {
         "generation, elapsed_s, evaluations, best_objective, best_makespan, best_deadlocks, \
          mean_objective, worst_objective, ranked, front, front_size, hypervolume"
     };
-}
-
-impl Db {
-    /// Up to `limit` generations of a job from generation `from` on, in order.
-    pub async fn generations(&self, job_id: &str, from: u64, limit: u32) -> Result<Vec<GenerationRow>, DbError> {
-        let rows = sqlx::query_as::<_, Row>(concat!(
-            "SELECT ",
-            generation_columns!(),
-            " FROM generations WHERE job_id = ? AND generation >= ? ORDER BY generation LIMIT ?"
-        ))
-        .bind(job_id)
-        .bind(i64::try_from(from).unwrap_or(i64::MAX))
-        .bind(i64::from(limit))
-        .fetch_all(self.reader())
-        .await?;
-        Ok(rows.into_iter().map(GenerationRow::from).collect())
-    }
-
-    /// The latest stored generation of a job.
-    pub async fn latest_generation(&self, job_id: &str) -> Result<Option<GenerationRow>, DbError> {
-        let row = sqlx::query_as::<_, Row>(concat!(
-            "SELECT ",
-            generation_columns!(),
-            " FROM generations WHERE job_id = ? ORDER BY generation DESC LIMIT 1"
-        ))
-        .bind(job_id)
-        .fetch_optional(self.reader())
-        .await?;
-        Ok(row.map(GenerationRow::from))
-    }
 }
 
 #[cfg(test)]

@@ -1,31 +1,37 @@
-//! The SQLite job store: connection set-up, migrations and one repository
-//! module per table. Only this module speaks SQL.
-//!
-//! Writes go through a single writer connection, so write transactions never
-//! fight over the database lock; reads use a separate pool of connections
-//! that WAL mode lets run concurrently with the writer.
+//! The job store: one interface, [`Db`], that the worker pool and the HTTP
+//! layer use, over two backends. SQLite ([`sqlite`]) is the default: one
+//! file, one node. PostgreSQL ([`postgres`]) is the shared store of any
+//! number of nodes: claims with `FOR UPDATE SKIP LOCKED`, leases timed on
+//! the database's clock, and every write of a job conditional on its lease.
+//! Only this module speaks SQL, and each backend's SQL stays in its module.
 
-pub mod checkpoints;
+#[macro_use]
 pub mod generations;
+#[macro_use]
 pub mod jobs;
 pub mod layouts;
-pub mod results;
+pub mod postgres;
+pub mod sqlite;
 pub mod writes;
 
-use sqlx::SqlitePool;
-use sqlx::sqlite::{SqliteConnectOptions, SqliteJournalMode, SqlitePoolOptions, SqliteSynchronous};
-use std::path::{Path, PathBuf};
+#[cfg(test)]
+mod tests;
+
+use serde_json::Value;
+use std::path::PathBuf;
 use std::time::Duration;
 
-/// How long a connection waits for a lock before failing.
-const BUSY_TIMEOUT: Duration = Duration::from_secs(10);
-/// Reader connections.
-const READERS: u32 = 4;
+use self::generations::GenerationRow;
+use self::jobs::{BodyHash, CancelOutcome, ClaimedJob, JobRecord, JobStatus, NewJob, Recovered, Submitted};
+use self::layouts::{LayoutRecord, NewLayout};
+use self::postgres::PgStore;
+use self::sqlite::SqliteStore;
+use self::writes::WriteOp;
 
 /// Why a database operation failed.
 #[derive(Debug, thiserror::Error)]
 pub enum DbError {
-    /// SQLite or the driver failed.
+    /// The database or the driver failed.
     #[error("database error: {0}")]
     Sqlx(#[from] sqlx::Error),
     /// A migration failed.
@@ -42,11 +48,11 @@ pub enum DbError {
         /// The decoding error.
         cause: String,
     },
-    /// The database file could not be opened; says which file and why.
-    #[error("cannot open the database {}: {cause}", path.display())]
+    /// The database could not be opened; says which one and why.
+    #[error("cannot open the database {location}: {cause}")]
     Open {
-        /// The database file.
-        path: PathBuf,
+        /// The database file, or the URL without its password.
+        location: String,
         /// Why, in plain words.
         cause: String,
     },
@@ -56,7 +62,7 @@ impl DbError {
     /// Whether SQLite reports the file as corrupt (`SQLITE_CORRUPT`, `SQLITE_NOTADB`).
     pub fn is_corrupt(&self) -> bool {
         match self {
-            DbError::Sqlx(sqlx::Error::Database(e)) => {
+            DbError::Sqlx(sqlx::Error::Database(e)) if e.try_downcast_ref::<sqlx::sqlite::SqliteError>().is_some() => {
                 let code = e.code();
                 let primary = code.as_deref().and_then(|c| c.parse::<i32>().ok()).map(|c| c & 0xff);
                 matches!(primary, Some(11 | 26))
@@ -66,181 +72,304 @@ impl DbError {
     }
 }
 
-/// How to open the job store.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct OpenOptions {
-    /// Open a file that fails `PRAGMA quick_check` anyway (to rescue what can be read).
-    pub allow_corrupt: bool,
+/// Where the job store is: a SQLite file or a PostgreSQL server.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Location {
+    /// A SQLite database file, created if missing.
+    Sqlite(PathBuf),
+    /// A `postgres://` (or `postgresql://`) URL.
+    Postgres(String),
 }
 
-/// The job store: one writer connection and a pool of readers.
+impl Location {
+    /// A `postgres://` or `postgresql://` URL is a PostgreSQL server; anything else a SQLite path.
+    pub fn parse(text: &str) -> Location {
+        if text.starts_with("postgres://") || text.starts_with("postgresql://") {
+            Location::Postgres(text.to_string())
+        } else {
+            Location::Sqlite(PathBuf::from(text))
+        }
+    }
+}
+
+impl From<PathBuf> for Location {
+    fn from(path: PathBuf) -> Location {
+        Location::Sqlite(path)
+    }
+}
+
+impl std::fmt::Display for Location {
+    /// The path, or the URL with its password replaced by `***`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Location::Sqlite(path) => write!(f, "{}", path.display()),
+            Location::Postgres(url) => f.write_str(&postgres::redact(url)),
+        }
+    }
+}
+
+/// How long a node's claim on a job lasts, and how often it is renewed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LeaseSettings {
+    /// A lease not renewed for this long has expired (on the database's clock).
+    pub ttl: Duration,
+    /// How often a node renews the leases of its running jobs.
+    pub renew: Duration,
+}
+
+impl Default for LeaseSettings {
+    fn default() -> LeaseSettings {
+        LeaseSettings { ttl: Duration::from_secs(30), renew: Duration::from_secs(5) }
+    }
+}
+
+/// How to open the job store.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct OpenOptions {
+    /// SQLite: open a file that fails `PRAGMA quick_check` anyway (to rescue what can be read).
+    pub allow_corrupt: bool,
+    /// This node's id, recorded on the jobs it claims.
+    pub node: String,
+    /// PostgreSQL: the lease settings.
+    pub lease: LeaseSettings,
+}
+
+impl Default for OpenOptions {
+    /// A fresh node id, the default leases, no corrupt files.
+    fn default() -> OpenOptions {
+        OpenOptions { allow_corrupt: false, node: uuid::Uuid::new_v4().to_string(), lease: LeaseSettings::default() }
+    }
+}
+
+/// What one pass of lease upkeep found (see [`Db::lease_tick`]).
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct LeaseTick {
+    /// Jobs this node runs whose lease it lost: they must stop without writing.
+    pub lost: Vec<String>,
+    /// Jobs this node runs that a user cancelled (through any node).
+    pub cancelled: Vec<String>,
+    /// Jobs whose expired lease was cleared, back in the queue (or failed for crashing too often).
+    pub recovered: Recovered,
+}
+
+/// The backend behind a [`Db`].
+#[derive(Debug, Clone)]
+enum Backend {
+    /// One SQLite file.
+    Sqlite(SqliteStore),
+    /// A PostgreSQL server shared by many nodes.
+    Postgres(PgStore),
+}
+
+/// The job store.
 #[derive(Debug, Clone)]
 pub struct Db {
-    /// The single connection every write goes through.
-    writer: SqlitePool,
-    /// Connections for reads.
-    reader: SqlitePool,
-    /// The database file.
-    path: PathBuf,
-    /// The file's identity when it was opened, to notice it being deleted or replaced.
-    identity: Option<FileIdentity>,
+    /// The backend.
+    backend: Backend,
 }
 
-/// A file's device and inode.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct FileIdentity {
-    /// Device.
-    dev: u64,
-    /// Inode.
-    ino: u64,
-}
-
-impl FileIdentity {
-    /// The identity of the file at `path`, if it exists.
-    fn of(path: &Path) -> Option<FileIdentity> {
-        #[cfg(unix)]
-        {
-            use std::os::unix::fs::MetadataExt;
-            std::fs::metadata(path).ok().map(|m| FileIdentity { dev: m.dev(), ino: m.ino() })
+/// Calls the same method on whichever backend this is.
+macro_rules! dispatch {
+    ($self:ident . $method:ident ( $($arg:expr),* )) => {
+        match &$self.backend {
+            Backend::Sqlite(s) => s.$method($($arg),*).await,
+            Backend::Postgres(p) => p.$method($($arg),*).await,
         }
-        #[cfg(not(unix))]
-        {
-            std::fs::metadata(path).ok().map(|_| FileIdentity { dev: 0, ino: 0 })
-        }
-    }
-}
-
-/// Checks, before SQLite sees the path, the causes SQLite reports only as
-/// "unable to open database file".
-fn check_path(path: &Path) -> Result<(), String> {
-    let parent = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
     };
-    match std::fs::metadata(&parent) {
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            return Err(format!("the directory {} does not exist", parent.display()));
-        }
-        Err(e) => return Err(format!("cannot read the directory {}: {e}", parent.display())),
-        Ok(m) if !m.is_dir() => return Err(format!("{} is not a directory", parent.display())),
-        Ok(_) => {}
-    }
-    match std::fs::metadata(path) {
-        Ok(m) if m.is_dir() => return Err("it is a directory, not a file".into()),
-        Ok(m) if !m.is_file() => return Err("it is not a regular file".into()),
-        _ => {}
-    }
-    // Opening for writing tells a read-only mount or a missing permission apart.
-    let exists = path.exists();
-    let opened = std::fs::OpenOptions::new().read(true).write(true).create(!exists).truncate(false).open(path);
-    let result = match opened {
-        Ok(_) => Ok(()),
-        Err(e) if e.raw_os_error() == Some(30) => Err("the file system is read-only".to_string()),
-        Err(e) if e.kind() == std::io::ErrorKind::PermissionDenied => Err(format!("permission denied ({e})")),
-        Err(e) => Err(e.to_string()),
-    };
-    if !exists && result.is_err() {
-        let _ = std::fs::remove_file(path);
-    }
-    result
 }
 
 impl Db {
-    /// Opens (creating if missing) the database file, checks its integrity
-    /// with `PRAGMA quick_check` and applies migrations. Every failure names
-    /// the file and the cause.
-    pub async fn open(path: &Path, open: OpenOptions) -> Result<Db, DbError> {
-        let fail = |cause: String| DbError::Open { path: path.to_path_buf(), cause };
-        check_path(path).map_err(fail)?;
-        let options = SqliteConnectOptions::new()
-            .filename(path)
-            .create_if_missing(true)
-            .journal_mode(SqliteJournalMode::Wal)
-            .synchronous(SqliteSynchronous::Normal)
-            .foreign_keys(true)
-            .busy_timeout(BUSY_TIMEOUT);
-        let writer = SqlitePoolOptions::new()
-            .max_connections(1)
-            .min_connections(1)
-            .acquire_timeout(Duration::from_secs(30))
-            .connect_with(options.clone())
-            .await
-            .map_err(|e| fail(describe(&DbError::Sqlx(e))))?;
-        let checked: Result<Vec<(String,)>, DbError> =
-            sqlx::query_as("PRAGMA quick_check").fetch_all(&writer).await.map_err(DbError::from);
-        let problem = match checked {
-            Ok(rows) if rows.first().map(|(s,)| s.as_str()) == Some("ok") => None,
-            Ok(rows) => Some(rows.first().map_or("no answer".to_string(), |(s,)| s.clone())),
-            // SQLite may refuse to read a damaged page at all.
-            Err(e) if e.is_corrupt() => Some(e.to_string()),
-            Err(e) => return Err(fail(describe(&e))),
+    /// Opens the store and applies its migrations. SQLite creates a missing
+    /// file and checks its integrity; PostgreSQL must answer within a few
+    /// seconds. Every failure names the file or URL (without its password)
+    /// and the cause.
+    pub async fn open(location: &Location, options: &OpenOptions) -> Result<Db, DbError> {
+        let backend = match location {
+            Location::Sqlite(path) => Backend::Sqlite(SqliteStore::open(path, options).await?),
+            Location::Postgres(url) => Backend::Postgres(PgStore::open(url, options).await?),
         };
-        if let Some(first) = problem.as_deref() {
-            if open.allow_corrupt {
-                tracing::error!(path = %path.display(), problem = first, "the database fails its integrity check; opened anyway (--allow-corrupt)");
-            } else {
-                return Err(fail(format!(
-                    "the file is corrupt (PRAGMA quick_check: {first}); restore a backup, or start with --allow-corrupt to read what is left"
-                )));
-            }
+        Ok(Db { backend })
+    }
+
+    /// Where the store is: the SQLite file, or the URL without its password.
+    pub fn location(&self) -> String {
+        match &self.backend {
+            Backend::Sqlite(s) => s.path().display().to_string(),
+            Backend::Postgres(p) => p.location().to_string(),
         }
-        sqlx::migrate!("./migrations").run(&writer).await.map_err(|e| match e {
-            sqlx::migrate::MigrateError::VersionMissing(v) => fail(format!(
-                "its schema is newer than this weldpath (migration {v} is unknown here); run the weldpath version that wrote it"
-            )),
-            other => fail(format!("migration failed: {other}")),
-        })?;
-        let reader = SqlitePoolOptions::new()
-            .max_connections(READERS)
-            .acquire_timeout(Duration::from_secs(30))
-            .connect_with(options)
-            .await
-            .map_err(|e| fail(describe(&DbError::Sqlx(e))))?;
-        Ok(Db { writer, reader, path: path.to_path_buf(), identity: FileIdentity::of(path) })
     }
 
-    /// The database file.
-    pub fn path(&self) -> &Path {
-        &self.path
+    /// Whether the store is shared by several nodes (PostgreSQL).
+    pub fn is_shared(&self) -> bool {
+        matches!(self.backend, Backend::Postgres(_))
     }
 
-    /// Whether the file at the database's path is still the one opened.
+    /// This node's id.
+    pub fn node(&self) -> &str {
+        match &self.backend {
+            Backend::Sqlite(s) => s.node(),
+            Backend::Postgres(p) => p.node(),
+        }
+    }
+
+    /// SQLite: whether the file at the database's path is still the one
+    /// opened. A server cannot be swapped under the service: always true.
     pub fn is_same_file(&self) -> bool {
-        self.identity.is_some() && FileIdentity::of(&self.path) == self.identity
+        match &self.backend {
+            Backend::Sqlite(s) => s.is_same_file(),
+            Backend::Postgres(_) => true,
+        }
     }
 
-    /// The writer connection's pool.
-    pub(crate) fn writer(&self) -> &SqlitePool {
-        &self.writer
-    }
-
-    /// The readers' pool.
-    pub(crate) fn reader(&self) -> &SqlitePool {
-        &self.reader
-    }
-
-    /// The readiness probe: one row written and committed through the writer.
+    /// The readiness probe: one row written and committed.
     pub async fn probe_write(&self) -> Result<(), DbError> {
-        sqlx::query("INSERT INTO probe (id, at) VALUES (1, ?) ON CONFLICT (id) DO UPDATE SET at = excluded.at")
-            .bind(now())
-            .execute(self.writer())
-            .await?;
-        Ok(())
+        dispatch!(self.probe_write())
     }
 
-    /// Closes every connection, flushing the WAL.
+    /// Closes every connection.
     pub async fn close(&self) {
-        self.reader.close().await;
-        self.writer.close().await;
+        dispatch!(self.close())
     }
-}
 
-/// A database error in plain words: the causes SQLite names by code.
-fn describe(e: &DbError) -> String {
-    if e.is_corrupt() {
-        return format!("it is not a weldpath database or it is corrupt ({e})");
+    /// Queues a job, honouring its idempotency key and the queue limit
+    /// (cluster-wide on PostgreSQL), atomically.
+    pub async fn submit_job(&self, job: NewJob<'_>, max_queued: u64) -> Result<Submitted, DbError> {
+        dispatch!(self.submit_job(job, max_queued))
     }
-    e.to_string()
+
+    /// The job submitted with this idempotency key, and whether `hash` is its body's.
+    pub async fn job_by_idempotency_key(
+        &self,
+        key: &str,
+        hash: &BodyHash,
+    ) -> Result<Option<(JobRecord, bool)>, DbError> {
+        dispatch!(self.job_by_idempotency_key(key, hash))
+    }
+
+    /// The job with this id. A stored row that cannot be read back is
+    /// [`DbError::Undecodable`], naming the job.
+    pub async fn job(&self, id: &str) -> Result<Option<JobRecord>, DbError> {
+        dispatch!(self.job(id))
+    }
+
+    /// Up to `limit` jobs, newest first, older than `before` (a `seq`) when
+    /// given, with this status when given. A row that cannot be read back is
+    /// skipped and logged.
+    pub async fn jobs(
+        &self,
+        status: Option<JobStatus>,
+        before: Option<i64>,
+        limit: u32,
+    ) -> Result<Vec<JobRecord>, DbError> {
+        dispatch!(self.jobs(status, before, limit))
+    }
+
+    /// Cancels a queued job, or reports where the job is. A running job on
+    /// PostgreSQL gets `cancel_requested`, which its owning node polls.
+    pub async fn cancel_job(&self, id: &str) -> Result<CancelOutcome, DbError> {
+        dispatch!(self.cancel_job(id))
+    }
+
+    /// Crash recovery at start-up. SQLite: every job still `running` was
+    /// left by a crash of this node. PostgreSQL: only jobs whose lease has
+    /// expired, since live nodes hold the others. Each goes back to the
+    /// queue and resumes from its checkpoint; its crash counts when no
+    /// checkpoint was written since its claim, and the
+    /// [`jobs::MAX_CRASHES`]th counted crash fails it instead.
+    pub async fn recover_crashed(&self) -> Result<Recovered, DbError> {
+        dispatch!(self.recover_crashed())
+    }
+
+    /// Claims the oldest queued job if it needs at most `free_slots` worker
+    /// slots, marks it running on this node (with a fresh lease on
+    /// PostgreSQL). The claim is returned only once committed.
+    pub async fn claim_job(&self, free_slots: usize) -> Result<Option<ClaimedJob>, DbError> {
+        dispatch!(self.claim_job(free_slots))
+    }
+
+    /// Lease upkeep, called about every 250 ms by the worker pool:
+    /// PostgreSQL renews this node's leases when due, re-queues jobs whose
+    /// lease expired, and reports the jobs this node lost or must cancel.
+    /// SQLite has no leases: nothing to do.
+    pub async fn lease_tick(&self) -> Result<LeaseTick, DbError> {
+        match &self.backend {
+            Backend::Sqlite(_) => Ok(LeaseTick::default()),
+            Backend::Postgres(p) => p.lease_tick().await,
+        }
+    }
+
+    /// The number of jobs in each status.
+    pub async fn job_counts(&self) -> Result<Vec<(JobStatus, i64)>, DbError> {
+        dispatch!(self.job_counts())
+    }
+
+    /// The job's own copy of its layout document, if the job exists.
+    pub async fn job_layout(&self, id: &str) -> Result<Option<Value>, DbError> {
+        dispatch!(self.job_layout(id))
+    }
+
+    /// The job's warm-start plan document: `None` when the job does not exist,
+    /// `Some(None)` when it has none.
+    pub async fn job_warm_start_plan(&self, id: &str) -> Result<Option<Option<Value>>, DbError> {
+        dispatch!(self.job_warm_start_plan(id))
+    }
+
+    /// The job's status, if the job exists.
+    pub async fn job_status(&self, id: &str) -> Result<Option<JobStatus>, DbError> {
+        dispatch!(self.job_status(id))
+    }
+
+    /// Up to `limit` generations of a job from generation `from` on, in order.
+    pub async fn generations(&self, job_id: &str, from: u64, limit: u32) -> Result<Vec<GenerationRow>, DbError> {
+        dispatch!(self.generations(job_id, from, limit))
+    }
+
+    /// The latest stored generation of a job.
+    pub async fn latest_generation(&self, job_id: &str) -> Result<Option<GenerationRow>, DbError> {
+        dispatch!(self.latest_generation(job_id))
+    }
+
+    /// Stores a layout and returns its record.
+    pub async fn insert_layout(&self, layout: NewLayout<'_>) -> Result<LayoutRecord, DbError> {
+        dispatch!(self.insert_layout(layout))
+    }
+
+    /// The layout with this id and its document.
+    pub async fn layout(&self, id: &str) -> Result<Option<(LayoutRecord, Value)>, DbError> {
+        dispatch!(self.layout(id))
+    }
+
+    /// Up to `limit` layouts, newest first, older than `before` (a `seq`) when given.
+    pub async fn layouts(&self, before: Option<i64>, limit: u32) -> Result<Vec<LayoutRecord>, DbError> {
+        dispatch!(self.layouts(before, limit))
+    }
+
+    /// Deletes a layout; false when there was none.
+    pub async fn delete_layout(&self, id: &str) -> Result<bool, DbError> {
+        dispatch!(self.delete_layout(id))
+    }
+
+    /// The stored result summary of a job.
+    pub async fn result(&self, job_id: &str) -> Result<Option<Value>, DbError> {
+        dispatch!(self.result(job_id))
+    }
+
+    /// Schedule `n` of a finished robust job's final front: the point JSON with its plan.
+    pub async fn schedule(&self, job_id: &str, n: u64) -> Result<Option<Value>, DbError> {
+        dispatch!(self.schedule(job_id, n))
+    }
+
+    /// The latest checkpoint of a job: its generation and the serialised state.
+    pub async fn checkpoint(&self, job_id: &str) -> Result<Option<(u64, String)>, DbError> {
+        dispatch!(self.checkpoint(job_id))
+    }
+
+    /// Applies a batch of writes in order, in one transaction. On PostgreSQL
+    /// the writes of a job whose lease this node no longer holds are dropped
+    /// (and the job is reported lost by the next [`Db::lease_tick`]).
+    pub async fn apply(&self, batch: &[WriteOp]) -> Result<(), DbError> {
+        dispatch!(self.apply(batch))
+    }
 }
 
 /// The current time as RFC 3339 text in UTC, the format of every stored timestamp.

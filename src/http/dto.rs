@@ -380,6 +380,10 @@ pub struct Job {
     pub started_at: Option<String>,
     /// When it finished.
     pub finished_at: Option<String>,
+    /// The id of the node (`--node-id`) that claimed it last: the one running it while it runs;
+    /// null before its first claim.
+    #[serde(default)]
+    pub node: Option<String>,
     /// The latest generation's figures; null before the first generation.
     pub progress: Option<JobProgress>,
     /// Why it failed.
@@ -397,6 +401,7 @@ impl From<JobRecord> for Job {
             created_at: r.created_at,
             started_at: r.started_at,
             finished_at: r.finished_at,
+            node: r.node,
             progress: r.progress.map(|p| p.0.into()),
             error: r.error,
         }

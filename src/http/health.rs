@@ -74,6 +74,12 @@ pub async fn metrics(State(state): State<AppState>) -> Result<Response, ApiError
     );
     let _ = writeln!(
         out,
+        "# HELP weldpath_node_info This node's id (--node-id).\n# TYPE weldpath_node_info gauge\n\
+         weldpath_node_info{{node=\"{}\"}} 1",
+        state.pool.node().replace('\\', "\\\\").replace('"', "\\\"")
+    );
+    let _ = writeln!(
+        out,
         "# HELP weldpath_worker_slots Worker slots.\n# TYPE weldpath_worker_slots gauge\nweldpath_worker_slots {}",
         state.pool.workers()
     );

@@ -47,6 +47,13 @@ impl Controls {
         control
     }
 
+    /// Acts on a job's flags if this node holds the job; never creates them.
+    pub fn if_present(&self, id: &str, act: impl FnOnce(&JobControl)) {
+        if let Some(control) = self.map.lock().unwrap_or_else(PoisonError::into_inner).get(id) {
+            act(control);
+        }
+    }
+
     /// Forgets a job that ended.
     pub fn remove(&self, id: &str) {
         self.map.lock().unwrap_or_else(PoisonError::into_inner).remove(id);

@@ -5,6 +5,7 @@
 //! graceful shutdown checkpoints them and puts them back in the queue.
 
 pub mod control;
+pub mod leases;
 pub mod observer;
 pub mod scheduler;
 pub mod stats;
@@ -18,7 +19,7 @@ use std::time::Instant;
 
 use tokio::sync::{Notify, Semaphore, watch};
 
-use self::control::Controls;
+use self::control::{Controls, JobControl};
 use self::scheduler::Scheduler;
 use self::stats::{SAMPLE_EVERY, Stats};
 use self::storage::StorageHealth;
@@ -46,6 +47,10 @@ struct Running {
     writer: tokio::task::JoinHandle<()>,
     /// The worker threads.
     workers: Vec<std::thread::JoinHandle<()>>,
+    /// Stops the lease keeper, once every write is stored.
+    stop_leases: watch::Sender<bool>,
+    /// The lease keeper task.
+    leases: tokio::task::JoinHandle<()>,
 }
 
 /// The running worker pool.
@@ -113,6 +118,8 @@ impl JobPool {
         let scheduler = tokio::spawn(scheduler.run());
         tokio::spawn(storage::watch(storage.clone(), shutdown_rx.clone()));
         tokio::spawn(sample_rate(stats.clone(), shutdown_rx));
+        let (stop_leases, leases_rx) = watch::channel(false);
+        let leases = tokio::spawn(leases::keep(db.clone(), controls.clone(), wake.clone(), leases_rx));
         tracing::info!(workers, "worker pool started");
         Ok(Arc::new(JobPool {
             db,
@@ -122,8 +129,13 @@ impl JobPool {
             storage,
             wake,
             shutdown,
-            running: Mutex::new(Some(Running { scheduler, writer, workers: threads })),
+            running: Mutex::new(Some(Running { scheduler, writer, workers: threads, stop_leases, leases })),
         }))
+    }
+
+    /// This node's id.
+    pub fn node(&self) -> &str {
+        self.db.node()
     }
 
     /// The number of worker slots.
@@ -150,7 +162,12 @@ impl JobPool {
     pub async fn cancel(&self, id: &str) -> Result<CancelOutcome, DbError> {
         let outcome = self.db.cancel_job(id).await?;
         if outcome == CancelOutcome::Running {
-            self.controls.get(id).cancel();
+            if self.db.is_shared() {
+                // The owning node, this one or another, polls `cancel_requested`.
+                self.controls.if_present(id, JobControl::cancel);
+            } else {
+                self.controls.get(id).cancel();
+            }
         }
         Ok(outcome)
     }
@@ -190,6 +207,11 @@ impl JobPool {
         }
         if let Err(e) = running.writer.await {
             tracing::error!(error = %e, "the writer task failed");
+        }
+        // Leases were renewed until the last write; the requeues released them.
+        running.stop_leases.send_replace(true);
+        if running.leases.await.is_err() {
+            tracing::error!("the lease keeper task failed");
         }
         tracing::info!("worker pool stopped");
     }

@@ -120,7 +120,7 @@ impl StorageHealth {
             let e = format!(
                 "the database file {} was deleted or replaced while the service ran; nothing written now is kept: \
                  restore the file and restart",
-                self.db.path().display()
+                self.db.location()
             );
             tracing::error!("{e}");
             return Err(e);

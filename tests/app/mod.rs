@@ -49,12 +49,13 @@ pub async fn spawn_app_with(options: Options) -> TestApp {
     let dir = tempfile::tempdir().expect("a temporary directory");
     let config = Config {
         addr: "127.0.0.1:0".into(),
-        db: dir.path().join("weldpath.db"),
+        db: dir.path().join("weldpath.db").into(),
         workers: options.workers,
         limits: options.limits,
         token: options.token,
         demo: false,
         allow_corrupt: false,
+        node: Default::default(),
     };
     let service = Service::start(config).await.expect("the service starts");
     let base = format!("http://{}", service.addr());

@@ -1,12 +1,13 @@
-//! The `results` table: each finished job's best plan and summary; the
-//! `schedules` table: every schedule of a robust job's final front.
+//! The `results` and `schedules` tables on SQLite: each finished job's best
+//! plan and summary, and every schedule of a robust job's final front.
 
 use serde_json::Value;
 use sqlx::types::Json;
 
-use super::{Db, DbError};
+use super::SqliteStore;
+use crate::db::DbError;
 
-impl Db {
+impl SqliteStore {
     /// The stored result summary of a job.
     pub async fn result(&self, job_id: &str) -> Result<Option<Value>, DbError> {
         let row: Option<(Json<Value>,)> = sqlx::query_as("SELECT summary FROM results WHERE job_id = ?")
