@@ -54,6 +54,7 @@ impl PgStore {
     /// re-queued the job) is lost, as is one whose writes were refused.
     pub async fn lease_tick(&self) -> Result<LeaseTick, DbError> {
         let mut tick = LeaseTick::default();
+        let writing = self.writing.lock().await;
         let (due, held) = {
             let leases = self.leases();
             let due = leases.renewed.is_none_or(|at| at.elapsed() >= self.lease.renew);
@@ -82,6 +83,7 @@ impl PgStore {
                 }
             }
         }
+        drop(writing);
         if due {
             tick.recovered = self.recover_crashed().await?;
             self.leases().renewed = Some(Instant::now());

@@ -58,6 +58,9 @@ pub struct PgStore {
     lease: LeaseSettings,
     /// The leases this node holds.
     leases: Arc<Mutex<Leases>>,
+    /// Held by a batch of writes and by a renewal, so that a renewal never
+    /// sees a job this node just finished as a lease it lost.
+    writing: Arc<tokio::sync::Mutex<()>>,
 }
 
 /// The URL with the password of its user info replaced by `***`.
@@ -102,6 +105,7 @@ impl PgStore {
             node: open.node.clone(),
             lease: open.lease,
             leases: Arc::new(Mutex::new(Leases::default())),
+            writing: Arc::new(tokio::sync::Mutex::new(())),
         })
     }
 

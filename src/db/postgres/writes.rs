@@ -4,7 +4,7 @@
 use std::collections::{HashMap, HashSet};
 
 use super::PgStore;
-use crate::db::generations::{encode_f32, encode_pairs};
+use crate::db::generations::{GenerationRow, encode_f32, encode_pairs};
 use crate::db::jobs::Progress;
 use crate::db::writes::WriteOp;
 use crate::db::{DbError, now};
@@ -19,12 +19,108 @@ fn job_of(op: &WriteOp) -> &str {
     }
 }
 
+/// A batch's generation rows as columns, inserted by one statement.
+#[derive(Default)]
+struct GenerationColumns {
+    /// Each row's (job, generation), to keep only the last of duplicates.
+    keys: HashMap<(String, i64), usize>,
+    job_id: Vec<String>,
+    generation: Vec<i64>,
+    elapsed_s: Vec<f64>,
+    evaluations: Vec<i64>,
+    best_objective: Vec<f64>,
+    best_makespan: Vec<f64>,
+    best_deadlocks: Vec<i64>,
+    mean_objective: Vec<f64>,
+    worst_objective: Vec<f64>,
+    ranked: Vec<Option<Vec<u8>>>,
+    front: Vec<Option<Vec<u8>>>,
+    front_size: Vec<Option<i64>>,
+    hypervolume: Vec<Option<f64>>,
+}
+
+impl GenerationColumns {
+    /// Adds a row; a later row of the same job and generation replaces an earlier one.
+    fn push(&mut self, job_id: &str, row: &GenerationRow) {
+        let generation = i64::try_from(row.generation).unwrap_or(i64::MAX);
+        let values = (
+            i64::try_from(row.evaluations).unwrap_or(i64::MAX),
+            row.ranked.as_deref().map(encode_f32),
+            row.front.as_deref().map(encode_pairs),
+        );
+        if let Some(&at) = self.keys.get(&(job_id.to_string(), generation)) {
+            self.elapsed_s[at] = row.elapsed_s;
+            self.evaluations[at] = values.0;
+            self.best_objective[at] = row.best_objective;
+            self.best_makespan[at] = row.best_makespan;
+            self.best_deadlocks[at] = i64::from(row.best_deadlocks);
+            self.mean_objective[at] = row.mean_objective;
+            self.worst_objective[at] = row.worst_objective;
+            self.ranked[at] = values.1;
+            self.front[at] = values.2;
+            self.front_size[at] = row.front_size.map(i64::from);
+            self.hypervolume[at] = row.hypervolume;
+            return;
+        }
+        self.keys.insert((job_id.to_string(), generation), self.job_id.len());
+        self.job_id.push(job_id.to_string());
+        self.generation.push(generation);
+        self.elapsed_s.push(row.elapsed_s);
+        self.evaluations.push(values.0);
+        self.best_objective.push(row.best_objective);
+        self.best_makespan.push(row.best_makespan);
+        self.best_deadlocks.push(i64::from(row.best_deadlocks));
+        self.mean_objective.push(row.mean_objective);
+        self.worst_objective.push(row.worst_objective);
+        self.ranked.push(values.1);
+        self.front.push(values.2);
+        self.front_size.push(row.front_size.map(i64::from));
+        self.hypervolume.push(row.hypervolume);
+    }
+
+    /// Inserts (or, for a resumed run, replaces) every row in one statement.
+    async fn insert(self, tx: &mut sqlx::PgConnection) -> Result<(), DbError> {
+        if self.job_id.is_empty() {
+            return Ok(());
+        }
+        sqlx::query(
+            "INSERT INTO generations (job_id, generation, elapsed_s, evaluations, best_objective, best_makespan, \
+             best_deadlocks, mean_objective, worst_objective, ranked, front, front_size, hypervolume) \
+             SELECT * FROM unnest($1::text[], $2::bigint[], $3::float8[], $4::bigint[], $5::float8[], $6::float8[], \
+             $7::bigint[], $8::float8[], $9::float8[], $10::bytea[], $11::bytea[], $12::bigint[], $13::float8[]) \
+             ON CONFLICT (job_id, generation) DO UPDATE SET elapsed_s = excluded.elapsed_s, \
+             evaluations = excluded.evaluations, best_objective = excluded.best_objective, \
+             best_makespan = excluded.best_makespan, best_deadlocks = excluded.best_deadlocks, \
+             mean_objective = excluded.mean_objective, worst_objective = excluded.worst_objective, \
+             ranked = excluded.ranked, front = excluded.front, front_size = excluded.front_size, \
+             hypervolume = excluded.hypervolume",
+        )
+        .bind(self.job_id)
+        .bind(self.generation)
+        .bind(self.elapsed_s)
+        .bind(self.evaluations)
+        .bind(self.best_objective)
+        .bind(self.best_makespan)
+        .bind(self.best_deadlocks)
+        .bind(self.mean_objective)
+        .bind(self.worst_objective)
+        .bind(self.ranked)
+        .bind(self.front)
+        .bind(self.front_size)
+        .bind(self.hypervolume)
+        .execute(tx)
+        .await?;
+        Ok(())
+    }
+}
+
 impl PgStore {
     /// Applies a batch in order in one transaction. The rows of the batch's
     /// jobs are first locked where this node still holds their lease (its
     /// `lease_owner` and `lease_epoch`); the writes of any other job are
     /// dropped, and the job is reported lost by the next lease tick.
     pub async fn apply(&self, batch: &[WriteOp]) -> Result<(), DbError> {
+        let _writing = self.writing.lock().await;
         let mut jobs: Vec<&str> = batch.iter().map(job_of).collect();
         jobs.sort_unstable();
         jobs.dedup();
@@ -47,35 +143,11 @@ impl PgStore {
         let held: HashSet<String> = held.into_iter().map(|(id,)| id).collect();
         let mut latest: HashMap<&str, Progress> = HashMap::new();
         let mut released = Vec::new();
+        let mut rows = GenerationColumns::default();
         for op in batch.iter().filter(|op| held.contains(job_of(op))) {
             match op {
                 WriteOp::Generation { job_id, row } => {
-                    sqlx::query(
-                        "INSERT INTO generations (job_id, generation, elapsed_s, evaluations, best_objective, \
-                         best_makespan, best_deadlocks, mean_objective, worst_objective, ranked, front, front_size, \
-                         hypervolume) VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11, $12, $13) \
-                         ON CONFLICT (job_id, generation) DO UPDATE SET elapsed_s = excluded.elapsed_s, \
-                         evaluations = excluded.evaluations, best_objective = excluded.best_objective, \
-                         best_makespan = excluded.best_makespan, best_deadlocks = excluded.best_deadlocks, \
-                         mean_objective = excluded.mean_objective, worst_objective = excluded.worst_objective, \
-                         ranked = excluded.ranked, front = excluded.front, front_size = excluded.front_size, \
-                         hypervolume = excluded.hypervolume",
-                    )
-                    .bind(job_id)
-                    .bind(i64::try_from(row.generation).unwrap_or(i64::MAX))
-                    .bind(row.elapsed_s)
-                    .bind(i64::try_from(row.evaluations).unwrap_or(i64::MAX))
-                    .bind(row.best_objective)
-                    .bind(row.best_makespan)
-                    .bind(i64::from(row.best_deadlocks))
-                    .bind(row.mean_objective)
-                    .bind(row.worst_objective)
-                    .bind(row.ranked.as_deref().map(encode_f32))
-                    .bind(row.front.as_deref().map(encode_pairs))
-                    .bind(row.front_size.map(i64::from))
-                    .bind(row.hypervolume)
-                    .execute(&mut *tx)
-                    .await?;
+                    rows.push(job_id, row);
                     let progress = Progress {
                         generation: row.generation,
                         best_objective: row.best_objective,
@@ -152,6 +224,7 @@ impl PgStore {
                 }
             }
         }
+        rows.insert(&mut tx).await?;
         for (job_id, progress) in &latest {
             sqlx::query("UPDATE jobs SET progress = $1 WHERE id = $2")
                 .bind(serde_json::to_string(progress)?)
