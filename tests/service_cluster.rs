@@ -26,11 +26,16 @@ fn node(url: &str, name: &str) -> Server {
     node_with(url, name, 1)
 }
 
-/// A node `name` with `workers` workers on the database `url`.
+/// A node `name` with `workers` workers and the test's short leases on the database `url`.
 fn node_with(url: &str, name: &str, workers: usize) -> Server {
+    node_leased(url, name, workers, &LEASES)
+}
+
+/// A node `name` with `workers` workers and lease arguments `leases` on the database `url`.
+fn node_leased(url: &str, name: &str, workers: usize, leases: &[&str]) -> Server {
     let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_weldpath"));
     command.args(["serve", "--addr", "127.0.0.1:0", "--db", url, "--node-id", name, "--workers"]);
-    command.arg(workers.to_string()).args(LEASES);
+    command.arg(workers.to_string()).args(leases);
     Server::spawn(command, &[])
 }
 
@@ -294,4 +299,124 @@ fn an_unreachable_or_wrong_url_fails_start_up_at_once_with_exit_1() {
     let (code, stderr, _) = serve_fails("postgres://db:notaport/weldpath");
     assert_eq!(code, Some(1), "{stderr}");
     assert!(stderr.contains("it is not a valid PostgreSQL URL"), "{stderr}");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+#[ignore = "needs PostgreSQL: WELDPATH_TEST_POSTGRES_URL (.ci/run)"]
+async fn a_graceful_shutdown_releases_the_lease_so_another_node_resumes_at_once() {
+    let url = app::postgres::fresh_database().await;
+    let client = reqwest::Client::new();
+    // The default 30 s leases: only a released lease explains a quick resume.
+    let mut a = node_leased(&url, "node-a", 1, &[]);
+    let id = submit(
+        &client,
+        &a,
+        json!({"population": 6, "generations": 1000000, "stagnation_generations": 10000000, "seed": 4}),
+    )
+    .await;
+    wait_for(&client, &a, &id, Duration::from_secs(60), |j| {
+        j["node"] == "node-a" && j["progress"]["generation"].as_u64().is_some_and(|g| g > 300)
+    })
+    .await;
+    a.terminate();
+    let stopped = Instant::now();
+    let b = node_leased(&url, "node-b", 1, &[]);
+    let job =
+        wait_for(&client, &b, &id, Duration::from_secs(20), |j| j["node"] == "node-b" && j["status"] == "running")
+            .await;
+    let took = stopped.elapsed();
+    eprintln!("SIGTERM to resumed on node b: {:.2} s (lease TTL 30 s)", took.as_secs_f64());
+    assert!(took < Duration::from_secs(20), "resumed long before the 30 s lease would have expired: {took:?}");
+    let generation = job["progress"]["generation"].as_u64().unwrap();
+    assert!(generation > 300, "resumed from the checkpoint taken at shutdown, not from scratch: {job}");
+    let r = client.post(format!("{}/v1/jobs/{id}/cancel", b.base)).json(&json!({})).send().await.unwrap();
+    assert_eq!(r.status(), 202);
+    wait_for(&client, &b, &id, Duration::from_secs(10), |j| j["status"] == "cancelled").await;
+    let pool = sqlx::PgPool::connect(&url).await.unwrap();
+    let claims: Vec<(String, bool)> =
+        sqlx::query_as("SELECT node, ended_at IS NOT NULL FROM claims ORDER BY epoch").fetch_all(&pool).await.unwrap();
+    assert_eq!(claims, vec![("node-a".to_string(), true), ("node-b".to_string(), true)]);
+}
+
+/// A PostgreSQL server of the test's own, which it can stop and start.
+struct OwnServer {
+    /// Its data directory.
+    dir: std::path::PathBuf,
+    /// Its port.
+    port: u16,
+}
+
+impl OwnServer {
+    fn script(args: &[&str]) {
+        let status = std::process::Command::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.ci/postgres"))
+            .args(args)
+            .status()
+            .expect(".ci/postgres runs");
+        assert!(status.success(), ".ci/postgres {args:?}");
+    }
+
+    fn start(port: u16) -> OwnServer {
+        let dir = std::env::temp_dir().join(format!("weldpath-own-pg-{}", uuid::Uuid::new_v4().simple()));
+        let server = OwnServer { dir, port };
+        Self::script(&["start", server.dir.to_str().unwrap(), &port.to_string()]);
+        server
+    }
+
+    fn url(&self) -> String {
+        format!("postgres://postgres@127.0.0.1:{}/postgres", self.port)
+    }
+
+    fn halt(&self) {
+        Self::script(&["halt", self.dir.to_str().unwrap()]);
+    }
+
+    fn resume(&self) {
+        Self::script(&["resume", self.dir.to_str().unwrap(), &self.port.to_string()]);
+    }
+}
+
+impl Drop for OwnServer {
+    fn drop(&mut self) {
+        Self::script(&["stop", self.dir.to_str().unwrap()]);
+    }
+}
+
+/// `GET /readyz`'s status code.
+async fn readyz(client: &reqwest::Client, server: &Server) -> u16 {
+    client.get(format!("{}/readyz", server.base)).send().await.unwrap().status().as_u16()
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+#[ignore = "needs PostgreSQL: WELDPATH_TEST_POSTGRES_URL (.ci/run)"]
+async fn a_lost_connection_is_retried_and_readyz_is_not_ready_meanwhile() {
+    let pg = OwnServer::start(55433);
+    let client = reqwest::Client::new();
+    let a = node(&pg.url(), "node-a");
+    assert_eq!(readyz(&client, &a).await, 200);
+    let i = 19;
+    let reference = tokio::task::spawn_blocking(move || reference(i));
+    let id = submit(&client, &a, parameters(i)).await;
+    wait_for(&client, &a, &id, Duration::from_secs(60), |j| j["status"] == "running").await;
+    pg.halt();
+    let started = Instant::now();
+    while readyz(&client, &a).await != 503 {
+        assert!(started.elapsed() < Duration::from_secs(30), "/readyz never noticed the lost server");
+        tokio::time::sleep(Duration::from_millis(200)).await;
+    }
+    tokio::time::sleep(Duration::from_secs(3)).await;
+    pg.resume();
+    let started = Instant::now();
+    while readyz(&client, &a).await != 200 {
+        assert!(started.elapsed() < Duration::from_secs(60), "/readyz never recovered");
+        tokio::time::sleep(Duration::from_millis(200)).await;
+    }
+    let done =
+        wait_for(&client, &a, &id, Duration::from_secs(300), |j| j["status"] != "running" && j["status"] != "queued")
+            .await;
+    assert_eq!(done["status"], "succeeded", "{done}");
+    let result = get(&client, format!("{}/v1/jobs/{id}/result", a.base)).await;
+    let reference = reference.await.unwrap();
+    for key in ["plan", "objective", "makespan", "generations", "evaluations"] {
+        assert_eq!(result[key], reference[key], "{key}");
+    }
 }
