@@ -3,6 +3,7 @@
 #
 #   benches/load.sh            # 500 requests/s for 30 s
 #   RATE=1000 DURATION=10s benches/load.sh
+#   DB=postgres://user:password@host/database benches/load.sh   # against PostgreSQL
 #
 # Builds the release binary, starts the service on a fresh database on
 # 127.0.0.1, fills every worker slot with long optimization jobs (plus a queue
@@ -23,7 +24,7 @@ command -v oha >/dev/null || cargo install oha --locked
 cargo build --release --locked --bin weldpath
 
 work="$(mktemp -d)"
-./target/release/weldpath serve --addr "127.0.0.1:${PORT}" --db "${work}/bench.db" --workers "${WORKERS}" \
+./target/release/weldpath serve --addr "127.0.0.1:${PORT}" --db "${DB:-${work}/bench.db}" --workers "${WORKERS}" \
   >"${work}/server.log" 2>&1 &
 server=$!
 cleanup() {

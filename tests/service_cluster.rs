@@ -420,3 +420,66 @@ async fn a_lost_connection_is_retried_and_readyz_is_not_ready_meanwhile() {
         assert_eq!(result[key], reference[key], "{key}");
     }
 }
+
+/// Sends `signal` (`STOP`, `CONT`) to a node.
+fn signal(server: &Server, signal: &str) {
+    let status = std::process::Command::new("kill")
+        .args([&format!("-{signal}"), &server.child.id().to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(status.success());
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+#[ignore = "needs PostgreSQL: WELDPATH_TEST_POSTGRES_URL (.ci/run)"]
+async fn a_node_that_lost_its_lease_stops_the_job_without_writing() {
+    let url = app::postgres::fresh_database().await;
+    let client = reqwest::Client::new();
+    let parameters = json!({"population": 6, "generations": 30000, "stagnation_generations": 1000000, "seed": 9});
+    let reference = tokio::task::spawn_blocking({
+        let parameters = parameters.clone();
+        move || {
+            let layout = Layout::from_value(&tiny_wait()).unwrap();
+            let request: ParameterRequest = serde_json::from_value(parameters).unwrap();
+            let params = ParameterRequest { threads: Some(1), ..request }.resolve(0, 1).unwrap();
+            let mut solver = Solver::new(&layout, params, None).unwrap();
+            let reason = solver.run(&mut NoObserver, &AtomicBool::new(false)).unwrap();
+            result_details(&layout, &solver.result(reason).unwrap()).unwrap()
+        }
+    });
+    let a = node(&url, "node-a");
+    let id = submit(&client, &a, parameters).await;
+    wait_for(&client, &a, &id, Duration::from_secs(60), |j| {
+        j["node"] == "node-a" && j["progress"]["generation"].as_u64().is_some_and(|g| g > 300)
+    })
+    .await;
+    // Node a freezes past its lease; node b takes the job over.
+    signal(&a, "STOP");
+    let b = node(&url, "node-b");
+    wait_for(&client, &b, &id, Duration::from_secs(30), |j| j["node"] == "node-b").await;
+    signal(&a, "CONT");
+    let started = Instant::now();
+    while a.log_count(&["lost the job's lease"]) == 0 {
+        assert!(started.elapsed() < Duration::from_secs(20), "node a never noticed its lost lease");
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    let done = wait_for(&client, &b, &id, Duration::from_secs(300), |j| j["status"] != "running").await;
+    assert_eq!((&done["status"], &done["node"]), (&json!("succeeded"), &json!("node-b")), "{done}");
+    assert_eq!(a.log_count(&["job stopped before its end"]), 1, "node a stopped the job");
+    assert_eq!(a.log_count(&["job ended"]), 0, "node a never finished it");
+    let result = get(&client, format!("{}/v1/jobs/{id}/result", a.base)).await;
+    let reference = reference.await.unwrap();
+    for key in ["plan", "objective", "makespan", "generations", "evaluations", "stop_reason"] {
+        assert_eq!(result[key], reference[key], "{key}");
+    }
+    let pool = sqlx::PgPool::connect(&url).await.unwrap();
+    let claims: Vec<(String, f64, Option<f64>)> = sqlx::query_as(
+        "SELECT node, EXTRACT(EPOCH FROM claimed_at)::float8, EXTRACT(EPOCH FROM ended_at)::float8 \
+         FROM claims ORDER BY epoch",
+    )
+    .fetch_all(&pool)
+    .await
+    .unwrap();
+    assert_eq!(claims.iter().map(|c| c.0.as_str()).collect::<Vec<_>>(), ["node-a", "node-b"]);
+    assert!(claims[0].2.is_some_and(|ended| ended <= claims[1].1), "no overlap: {claims:?}");
+}

@@ -111,7 +111,7 @@ fn run_assignment(a: Assignment, ctx: &WorkerContext) {
     if let WriteOp::Finish { status, .. } = &op {
         tracing::info!(job = %id, status = status.as_str(), "job ended");
     } else {
-        tracing::info!(job = %id, "job stopped for shutdown; back in the queue");
+        tracing::info!(job = %id, "job stopped before its end (shutdown or lost lease); it resumes from its checkpoint");
     }
     ctx.writes.send(op);
     ctx.controls.remove(&id);

@@ -14,34 +14,45 @@ impl PgStore {
     /// fails the job. Jobs with a live lease are left to their nodes.
     pub async fn recover_crashed(&self) -> Result<Recovered, DbError> {
         let mut tx = self.pool().begin().await?;
-        let expired = "status = 'running' AND lease_expires < now()";
+        // Rows another transaction holds are left for the next pass, so this never waits on a frozen node.
+        let expired: Vec<(String,)> = sqlx::query_as(
+            "SELECT id FROM jobs WHERE status = 'running' AND lease_expires < now() FOR UPDATE SKIP LOCKED",
+        )
+        .fetch_all(&mut *tx)
+        .await?;
+        let expired: Vec<String> = expired.into_iter().map(|(id,)| id).collect();
+        if expired.is_empty() {
+            return Ok(Recovered::default());
+        }
         sqlx::query(
             "UPDATE claims c SET ended_at = j.lease_expires FROM jobs j \
-             WHERE j.id = c.job_id AND c.epoch = j.lease_epoch AND c.ended_at IS NULL \
-             AND j.status = 'running' AND j.lease_expires < now()",
+             WHERE j.id = ANY($1) AND j.id = c.job_id AND c.epoch = j.lease_epoch AND c.ended_at IS NULL",
         )
+        .bind(&expired)
         .execute(&mut *tx)
         .await?;
-        sqlx::query(sqlx::AssertSqlSafe(format!(
-            "UPDATE jobs SET crashes = crashes + 1 WHERE {expired} AND NOT checkpointed_since_claim"
-        )))
-        .execute(&mut *tx)
-        .await?;
-        let failed: Vec<(String,)> = sqlx::query_as(sqlx::AssertSqlSafe(format!(
+        sqlx::query("UPDATE jobs SET crashes = crashes + 1 WHERE id = ANY($1) AND NOT checkpointed_since_claim")
+            .bind(&expired)
+            .execute(&mut *tx)
+            .await?;
+        let failed: Vec<(String,)> = sqlx::query_as(
             "UPDATE jobs SET status = 'failed', finished_at = $1, error = $2, lease_owner = NULL, lease_expires = NULL \
-             WHERE {expired} AND crashes >= $3 RETURNING id"
-        )))
+             WHERE id = ANY($3) AND crashes >= $4 RETURNING id",
+        )
         .bind(now())
         .bind(format!(
             "the node running this job stopped abnormally {MAX_CRASHES} times before the job wrote a checkpoint; \
              it is not retried"
         ))
+        .bind(&expired)
         .bind(MAX_CRASHES)
         .fetch_all(&mut *tx)
         .await?;
-        let requeued = sqlx::query(sqlx::AssertSqlSafe(format!(
-            "UPDATE jobs SET status = 'queued', lease_owner = NULL, lease_expires = NULL WHERE {expired}"
-        )))
+        let requeued = sqlx::query(
+            "UPDATE jobs SET status = 'queued', lease_owner = NULL, lease_expires = NULL \
+             WHERE id = ANY($1) AND status = 'running'",
+        )
+        .bind(&expired)
         .execute(&mut *tx)
         .await?;
         tx.commit().await?;

@@ -87,6 +87,10 @@ impl PgStore {
         let fail = |cause: String| DbError::Open { location: location.clone(), cause };
         let options =
             PgConnectOptions::from_str(url).map_err(|e| fail(format!("it is not a valid PostgreSQL URL: {e}")))?;
+        // A node frozen inside a transaction (a stopped process, a suspended VM) must not hold
+        // its rows for longer than half a lease: the server ends such a session.
+        let idle = (open.lease.ttl / 2).max(Duration::from_millis(500));
+        let options = options.options([("idle_in_transaction_session_timeout", format!("{}ms", idle.as_millis()))]);
         let pool = PgPoolOptions::new()
             .max_connections(CONNECTIONS)
             .acquire_timeout(CONNECT_TIMEOUT)
