@@ -222,6 +222,10 @@ pub struct Job {
     /// When it finished (RFC 3339).
     #[schema(format = DateTime)]
     pub finished_at: Option<String>,
+    /// The id of the node (`--node-id`) that claimed it last: the one running it while it runs;
+    /// null before its first claim.
+    #[serde(default)]
+    pub node: Option<String>,
     /// The latest generation's figures; null before the first generation.
     pub progress: Option<JobProgress>,
     /// Why its run stopped: generations, time_limit, stagnation, target or
@@ -244,6 +248,7 @@ impl From<JobRecord> for Job {
             created_at: r.created_at,
             started_at: r.started_at,
             finished_at: r.finished_at,
+            node: r.node,
             progress: r.progress.map(|p| p.0.into()),
             stop_reason: r.stop_reason,
             error: r.error,

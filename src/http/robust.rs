@@ -101,7 +101,7 @@ pub async fn job_pareto(
         items,
         hypervolume: result.hypervolume,
         reference: result.reference,
-        robustness: result.robustness.into(),
+        robustness: result.robustness,
         fastest,
         knee,
         most_robust,
