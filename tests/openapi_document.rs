@@ -203,3 +203,29 @@ fn a_created_job_or_layout_links_to_the_operations_on_it() {
     let links = &doc["paths"]["/v1/layouts"]["post"]["responses"]["201"]["links"];
     assert_eq!(links["delete_layout"]["parameters"]["id"], "$response.body#/id");
 }
+
+/// One schema per concept: the plan in a result is the request's `Plan`, so
+/// a client passes a result's plan back without converting it.
+#[test]
+fn results_carry_the_one_plan_schema() {
+    let doc = document();
+    let schemas = doc["components"]["schemas"].as_object().expect("schemas");
+    assert!(schemas.contains_key("Plan"));
+    assert!(!schemas.contains_key("PlanDocument"), "the twin plan schema is gone");
+    for name in ["SolveResult", "RobustResult", "FrontSchedule"] {
+        let text = serde_json::to_string(&schemas[name]).expect("a schema");
+        assert!(text.contains("\"#/components/schemas/Plan\""), "{name} refers to Plan: {text}");
+    }
+}
+
+/// An unsigned integer the server reads as a u64 has its exact range, also
+/// where the field names its own minimum: a client may send 2^63 and the
+/// server takes it (schemathesis found `stagnation_generations` left at int64).
+#[test]
+fn unsigned_integers_with_a_minimum_keep_the_u64_range() {
+    let doc = document();
+    let field = &doc["components"]["schemas"]["JobParameters"]["properties"]["stagnation_generations"];
+    assert_eq!(field["minimum"], 1, "{field}");
+    assert_eq!(field["maximum"].as_u64(), Some(u64::MAX), "{field}");
+    assert!(field.get("format").is_none(), "int64 would cap it at 2^63 - 1: {field}");
+}

@@ -153,6 +153,7 @@ const SIGNED_PARAMETERS: [(&str, &str); 2] = [("/v1/jobs/{id}/generations", "fro
 ///   reads it): with a `layout_id`, no `layout`; without one, a `layout`.
 pub fn add_constraints(doc: &mut serde_json::Value) {
     unsigned_ranges(doc);
+    one_plan_schema(doc);
     add_links(doc, "/v1/jobs", "post", &["200", "202"], "/v1/jobs/{id}");
     add_links(doc, "/v1/layouts", "post", &["201"], "/v1/layouts/{id}");
     for (path, name) in SIGNED_PARAMETERS {
@@ -183,6 +184,34 @@ pub fn add_constraints(doc: &mut serde_json::Value) {
     }
 }
 
+/// One schema per concept: the plans in results are the domain's
+/// `PlanDocument`, the same document as a request's `Plan`, so every
+/// reference to it names `Plan` (with its constraints) and the twin schema
+/// is dropped; a generated client then has one plan type to pass back.
+fn one_plan_schema(doc: &mut serde_json::Value) {
+    const TWIN: &str = "#/components/schemas/PlanDocument";
+    fn rename(v: &mut serde_json::Value) {
+        match v {
+            serde_json::Value::Object(map) => {
+                if map.get("$ref").and_then(serde_json::Value::as_str) == Some(TWIN) {
+                    map.insert("$ref".into(), "#/components/schemas/Plan".into());
+                }
+                map.values_mut().for_each(rename);
+            }
+            serde_json::Value::Array(items) => items.iter_mut().for_each(rename),
+            _ => {}
+        }
+    }
+    let has_plan = doc.pointer("/components/schemas/Plan").is_some();
+    if !has_plan {
+        return;
+    }
+    rename(doc);
+    if let Some(schemas) = doc.pointer_mut("/components/schemas").and_then(serde_json::Value::as_object_mut) {
+        schemas.remove("PlanDocument");
+    }
+}
+
 /// Gives every unsigned integer schema its exact range (see [`add_constraints`]).
 fn unsigned_ranges(v: &mut serde_json::Value) {
     match v {
@@ -192,8 +221,10 @@ fn unsigned_ranges(v: &mut serde_json::Value) {
                 Some(serde_json::Value::Array(ts)) => ts.iter().any(|t| t == "integer"),
                 _ => false,
             };
-            let unsigned = map.get("minimum").and_then(serde_json::Value::as_f64) == Some(0.0);
-            if integer && unsigned {
+            // A Rust unsigned integer: utoipa writes `minimum: 0`, or the
+            // field's own `minimum` (>= 0) where it names one.
+            let minimum = map.get("minimum").and_then(serde_json::Value::as_f64).filter(|m| *m >= 0.0);
+            if let (true, Some(minimum)) = (integer, minimum) {
                 let max = match map.get("format").and_then(serde_json::Value::as_str) {
                     Some("int64") => Some(serde_json::Value::from(u64::MAX)),
                     Some("int32") => Some(serde_json::Value::from(u32::MAX)),
@@ -201,7 +232,7 @@ fn unsigned_ranges(v: &mut serde_json::Value) {
                 };
                 if let Some(max) = max {
                     map.remove("format");
-                    map.insert("minimum".into(), 0.into());
+                    map.insert("minimum".into(), (minimum as u64).into());
                     let fits = map.get("maximum").and_then(serde_json::Value::as_f64).is_some_and(|m| m < 9.0e15);
                     if fits {
                         let m = map.get("maximum").and_then(serde_json::Value::as_f64).unwrap_or(0.0);

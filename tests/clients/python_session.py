@@ -34,7 +34,7 @@ from weldpath_client.models import (
     Job,
     JobPage,
     JobParameters,
-    JobResult,
+    SolveResult,
     JobStatus,
     Layout,
     LayoutDetail,
@@ -45,7 +45,7 @@ from weldpath_client.models import (
     Plan,
     Problem,
     ProblemType,
-    RobustJobResult,
+    RobustResult,
     Robustness,
     Schedule,
     SimulateRequest,
@@ -110,7 +110,7 @@ def main(base_url, examples):
     assert [g.generation for g in generations.items] == [0, 1, 2], generations
     rest = expect(list_generations.sync(job.id, client=client, from_=generations.next_from), GenerationPage)
     assert rest.items and rest.items[0].generation == 3
-    result = expect(job_result.sync(job.id, client=client), JobResult)
+    result = expect(job_result.sync(job.id, client=client), SolveResult)
     assert isinstance(result.plan, Plan) and result.seed == 3 and result.robots
 
     # Traces: native, Chrome and CSV, for the job, its baseline and any plan.
@@ -159,7 +159,7 @@ def main(base_url, examples):
     assert rjob.status == JobStatus.SUCCEEDED, rjob
     front = expect(job_pareto.sync(rjob.id, client=client), ParetoFront)
     assert front.items and front.robustness == Robustness.SLACK
-    rresult = expect(job_result.sync(rjob.id, client=client), RobustJobResult)
+    rresult = expect(job_result.sync(rjob.id, client=client), RobustResult)
     assert rresult.front_size == len(front.items)
     schedule = expect(job_schedule.sync(rjob.id, 0, client=client), Schedule)
     assert isinstance(schedule.plan, Plan)

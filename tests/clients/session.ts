@@ -10,8 +10,8 @@ type Plan = Schemas["Plan"];
 type SubmitJob = Schemas["SubmitJob"];
 type Job = Schemas["Job"];
 type JobPage = Schemas["JobPage"];
-type JobResult = Schemas["JobResult"];
-type RobustJobResult = Schemas["RobustJobResult"];
+type SolveResult = Schemas["SolveResult"];
+type RobustResult = Schemas["RobustResult"];
 type Summary = Schemas["Summary"];
 type TraceFile = Schemas["TraceFile"];
 type ChromeTrace = Schemas["ChromeTrace"];
@@ -51,7 +51,7 @@ const layout: Layout = {
 };
 const plan: Plan = { sequences: { R1: ["W1"] } };
 
-function isRobust(r: JobResult | RobustJobResult): r is RobustJobResult {
+function isRobust(r: SolveResult | RobustResult): r is RobustResult {
   return "mode" in r && r.mode === "robust";
 }
 
@@ -69,7 +69,8 @@ async function main(): Promise<void> {
   const done = await finished(job.id);
   const page = await call<JobPage>("GET", "/v1/jobs?page_size=1");
   const first: Job | undefined = page.items[0];
-  const result = await call<JobResult | RobustJobResult>("GET", `/v1/jobs/${done.id}/result`);
+  const result = await call<SolveResult | RobustResult>("GET", `/v1/jobs/${done.id}/result`);
+  if (isRobust(result)) throw new Error("a makespan job answered a robust result");
   const best: Plan = result.plan;
   const summary = await call<Summary>("POST", "/v1/simulate", { layout, plan: best });
   const trace = await call<TraceFile>("POST", "/v1/simulate/trace.json", { layout, plan: best });
@@ -80,7 +81,7 @@ async function main(): Promise<void> {
   } satisfies SubmitJob);
   await finished(robust.id);
   const front = await call<ParetoFront>("GET", `/v1/jobs/${robust.id}/pareto`);
-  const robustResult = await call<JobResult | RobustJobResult>("GET", `/v1/jobs/${robust.id}/result`);
+  const robustResult = await call<SolveResult | RobustResult>("GET", `/v1/jobs/${robust.id}/result`);
   const frontSize: number = isRobust(robustResult) ? robustResult.front_size : 0;
   console.log(
     `${done.status} ${first?.id ?? "-"}: makespan ${summary.makespan}, ${trace.motions.length} motions, ` +
