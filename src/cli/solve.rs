@@ -232,11 +232,10 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
     let mut progress = Progress { bar, history, last_log: Instant::now(), error: None };
     let cancel = cancel_on_interrupt();
     if let (Some(residual), Some(current)) = (&residual, &current) {
-        let (result, replan) =
+        let result =
             crate::domain::start_state::replan(residual, current, params, &mut progress, &cancel).map_err(internal)?;
         finish_progress(&mut progress)?;
         let mut details = serde_json::to_value(&result).map_err(|e| CliError::Internal(e.to_string()))?;
-        details["replan"] = serde_json::to_value(replan).map_err(|e| CliError::Internal(e.to_string()))?;
         if let Some(path) = &args.out {
             write_json(path, &details)?;
         }

@@ -254,6 +254,11 @@ pub struct EngineState<P: Policy> {
     pub baseline: Baseline,
     /// The makespan lower bound.
     pub lower_bound: f64,
+    /// When the best first beat the baseline's J: (wall time, s; generation,
+    /// 0 for the initial population). Kept in the state so a resumed run
+    /// reports it as an uninterrupted one; absent until it happens.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub beat_baseline: Option<(f64, u64)>,
     /// The policy's own state.
     #[serde(flatten)]
     pub policy: P::State,
@@ -413,10 +418,12 @@ impl<'l, P: Policy> Engine<'l, P> {
                     deadlocks: base.deadlocks,
                 },
                 lower_bound,
+                beat_baseline: None,
                 policy,
             },
         };
         engine.state.elapsed_s = engine.elapsed();
+        engine.note_beat();
         Ok(engine)
     }
 
@@ -551,7 +558,16 @@ impl<'l, P: Policy> Engine<'l, P> {
         self.state.population = next;
         self.state.generation = g;
         self.state.elapsed_s = self.elapsed();
+        self.note_beat();
         Ok(self.record())
+    }
+
+    /// Notes the first generation whose best beats the baseline's J.
+    fn note_beat(&mut self) {
+        let s = &self.state;
+        if s.beat_baseline.is_none() && P::best_objective(s) < s.baseline.objective - 1e-9 {
+            self.state.beat_baseline = Some((s.elapsed_s, s.generation));
+        }
     }
 
     /// Why the run should stop now, if it should.
@@ -676,6 +692,27 @@ mod tests {
         let mut short = back.clone();
         short.population.pop();
         assert!(matches!(Solver::resume(&layout, short), Err(SolverError::BadState(_))));
+    }
+
+    #[test]
+    fn the_first_beat_of_the_baseline_is_kept_across_a_resume() {
+        let (layout, warm) = example("trans-panel.json", "trans-panel.plan.json");
+        let mut s = Solver::new(&layout, params(8, 40), Some(warm)).unwrap();
+        while s.state().beat_baseline.is_none() && s.state().generation < 40 {
+            s.step().unwrap();
+        }
+        let (at, g) = s.state().beat_baseline.expect("the search beats the warm start");
+        assert!(s.state().policy.best.objective < s.state().baseline.objective);
+        assert!(g <= s.state().generation && at <= s.state().elapsed_s);
+        let back: SolverState = serde_json::from_str(&serde_json::to_string(s.state()).unwrap()).unwrap();
+        let mut resumed = Solver::resume(&layout, back).unwrap();
+        resumed.step().unwrap();
+        assert_eq!(resumed.state().beat_baseline, Some((at, g)));
+        // A state written before the field existed resumes without a beat.
+        let mut v = serde_json::to_value(s.state()).unwrap();
+        v.as_object_mut().unwrap().remove("beat_baseline");
+        let old: SolverState = serde_json::from_value(v).unwrap();
+        assert_eq!(old.beat_baseline, None);
     }
 
     #[test]

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use super::solver::{Baseline, StopReason};
 use crate::domain::finite::{self, NonFinite};
 use crate::domain::plan::PlanDocument;
+use crate::domain::start_state::Replan;
 
 /// Per-robot figures of the final plan.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -65,6 +66,10 @@ pub struct SolveResult {
     pub plan: PlanDocument,
     /// Per-robot figures of the best plan, in layout order.
     pub robots: Vec<RobotResult>,
+    /// A re-plan from a start state: the continuation of the current plan
+    /// against the re-planned one, from `t0`; absent for a plan from scratch.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub replan: Option<Replan>,
 }
 
 impl SolveResult {
@@ -81,6 +86,17 @@ impl SolveResult {
             ("improvement", self.improvement.unwrap_or(0.0)),
             ("elapsed_s", self.elapsed_s),
         ])?;
+        if let Some(r) = &self.replan {
+            for (name, f) in [("replan.continuation", &r.continuation), ("replan.replanned", &r.replanned)] {
+                finite::check(&[(name, f.makespan), (name, f.end), (name, f.objective)])?;
+            }
+            finite::check(&[
+                ("replan.t0", r.t0),
+                ("replan.difference", r.difference),
+                ("replan.lower_bound", r.lower_bound),
+                ("replan.beat_continuation_after_s", r.beat_continuation_after_s.unwrap_or(0.0)),
+            ])?;
+        }
         for robot in &self.robots {
             finite::check(&[
                 ("robots.completion_time", robot.completion_time),

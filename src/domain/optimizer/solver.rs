@@ -243,6 +243,7 @@ impl Solver<'_> {
             stop_reason,
             plan: plan.document(layout),
             robots,
+            replan: None,
         };
         result.check_finite()?;
         Ok(result)

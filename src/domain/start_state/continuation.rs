@@ -2,7 +2,7 @@
 //! current plan from a start state, the lower bound from `t0`, and the
 //! comparison of the two.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use super::Residual;
@@ -10,11 +10,8 @@ use crate::domain::layout::Layout;
 use crate::domain::optimizer::bound::lower_bound;
 use crate::domain::optimizer::params::Parameters;
 use crate::domain::optimizer::proxy::Proxy;
-use crate::domain::optimizer::solver::{
-    Elitism, GenerationRecord, Observer, SolveResult, Solver, SolverError, SolverState,
-};
+use crate::domain::optimizer::solver::{BaselineSource, Elitism, Observer, SolveResult, Solver, SolverError};
 use crate::domain::plan::Plan;
-use crate::domain::simulator::{Outcome, Simulator};
 use std::sync::atomic::AtomicBool;
 
 /// The continuation of `current` (a plan of the full layout or of the
@@ -96,7 +93,8 @@ pub fn lower_bound_from_t0(residual: &Residual) -> f64 {
 }
 
 /// One plan's figures from `t0`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct ReplanFigures {
     /// Remaining makespan: the last completion − t0, s.
     pub makespan: f64,
@@ -109,20 +107,17 @@ pub struct ReplanFigures {
 }
 
 impl ReplanFigures {
-    /// The figures of a simulation from the state at `t0` with penalty `lambda`.
-    pub fn of(outcome: &Outcome, t0: f64, lambda: f64) -> ReplanFigures {
-        let makespan = (outcome.makespan - t0).max(0.0);
-        ReplanFigures {
-            makespan,
-            end: outcome.makespan.max(t0),
-            deadlocks: outcome.deadlocks,
-            objective: makespan + lambda * f64::from(outcome.deadlocks),
-        }
+    /// The figures of a simulation from the state at `t0` that ends at
+    /// `end` with `deadlocks`, with penalty `lambda`.
+    pub fn of(end: f64, deadlocks: u32, t0: f64, lambda: f64) -> ReplanFigures {
+        let makespan = (end - t0).max(0.0);
+        ReplanFigures { makespan, end: end.max(t0), deadlocks, objective: makespan + lambda * f64::from(deadlocks) }
     }
 }
 
 /// Keeping the program against re-planning, from `t0`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct Replan {
     /// The state's time, s.
     pub t0: f64,
@@ -162,50 +157,49 @@ impl Replan {
     }
 }
 
-/// Passes every generation on and notes when the best J first fell below `target`.
-struct BeatObserver<'a> {
-    inner: &'a mut dyn Observer<Elitism>,
-    target: f64,
-    beaten_after: Option<(f64, u64)>,
+/// The warm start of a re-plan: the greedy continuation of `current` (a
+/// plan of the remaining welds), checked against the residual layout.
+pub fn replan_warm_start(residual: &Residual, current: &Plan) -> Result<Plan, SolverError> {
+    let continuation = continuation_plan(residual, current);
+    continuation.validate(&residual.layout).map_err(|e| SolverError::InvalidPlan(e.to_string()))?;
+    Ok(continuation)
 }
 
-impl Observer<Elitism> for BeatObserver<'_> {
-    fn on_generation(&mut self, record: &GenerationRecord, state: &SolverState) {
-        if self.beaten_after.is_none() && record.best_objective < self.target - 1e-9 {
-            self.beaten_after = Some((record.elapsed_s, record.generation));
-        }
-        self.inner.on_generation(record, state);
+/// The comparison from `t0` of a search on the residual layout that was
+/// warm-started with the continuation ([`replan_warm_start`]), whose baseline
+/// is therefore the continuation, and its `result`.
+pub fn comparison(residual: &Residual, solver: &Solver<'_>, result: &SolveResult) -> Result<Replan, SolverError> {
+    let state = solver.state();
+    if state.baseline.source != BaselineSource::WarmStart {
+        return Err(SolverError::BadState("a re-plan is warm-started with its continuation".into()));
     }
+    let t0 = residual.start().t0();
+    let lambda = state.parameters.lambda;
+    Ok(Replan::new(
+        t0,
+        ReplanFigures::of(state.baseline.makespan, state.baseline.deadlocks, t0, lambda),
+        ReplanFigures::of(result.makespan, result.deadlocks, t0, lambda),
+        lower_bound_from_t0(residual),
+        state.beat_baseline,
+    ))
 }
 
 /// Re-optimises the remaining work of a start state: the greedy continuation
 /// of `current` (a plan of the remaining welds) warm-starts the search, so it
 /// is in the initial population and J_replan ≤ J_continuation; returns the
-/// search's result and the comparison from `t0`.
+/// search's result with its comparison from `t0` in `replan`.
 pub fn replan(
     residual: &Residual,
     current: &Plan,
     params: Parameters,
     observer: &mut dyn Observer<Elitism>,
     cancel: &AtomicBool,
-) -> Result<(SolveResult, Replan), SolverError> {
-    let t0 = residual.start().t0();
-    let lambda = params.lambda;
-    let continuation = continuation_plan(residual, current);
-    continuation.validate(&residual.layout).map_err(|e| SolverError::InvalidPlan(e.to_string()))?;
-    let cont = Simulator::new(&residual.layout, lambda).evaluate(&continuation)?;
-    let mut solver = Solver::new(&residual.layout, params, Some(continuation))?;
-    let mut beat = BeatObserver { inner: observer, target: cont.objective, beaten_after: None };
-    let reason = solver.run(&mut beat, cancel)?;
-    let result = solver.result(reason)?;
-    let best_plan = result.plan.plan(&residual.layout).map_err(|e| SolverError::InvalidPlan(e.to_string()))?;
-    let best = Simulator::new(&residual.layout, lambda).evaluate(&best_plan)?;
-    let figures = Replan::new(
-        t0,
-        ReplanFigures::of(&cont, t0, lambda),
-        ReplanFigures::of(&best, t0, lambda),
-        lower_bound_from_t0(residual),
-        beat.beaten_after,
-    );
-    Ok((result, figures))
+) -> Result<SolveResult, SolverError> {
+    let warm = replan_warm_start(residual, current)?;
+    let mut solver = Solver::new(&residual.layout, params, Some(warm))?;
+    let reason = solver.run(observer, cancel)?;
+    let mut result = solver.result(reason)?;
+    result.replan = Some(comparison(residual, &solver, &result)?);
+    result.check_finite()?;
+    Ok(result)
 }
