@@ -187,6 +187,7 @@ async fn start_demo(db: &Db, pool: &JobPool) -> Result<String, StartError> {
         layout: layout.document(),
         parameters: &params,
         warm_start_plan: None,
+        start_state: None,
         idempotency: None,
     };
     match db.submit_job(job, u64::MAX).await? {

@@ -131,6 +131,8 @@ pub struct NewJob<'a> {
     pub parameters: &'a Parameters,
     /// The warm-start plan document.
     pub warm_start_plan: Option<&'a Value>,
+    /// The start-state document of a re-plan.
+    pub start_state: Option<&'a Value>,
     /// The idempotency key and the hashes of the request body.
     pub idempotency: Option<(&'a str, &'a BodyHash)>,
 }
@@ -208,6 +210,8 @@ pub struct ClaimedJob {
     pub parameters: Json<Parameters>,
     /// The warm-start plan document.
     pub warm_start_plan: Option<Json<Value>>,
+    /// The start-state document of a re-plan: the job plans the remaining work from it.
+    pub start_state: Option<Json<Value>>,
     /// Worker slots it takes.
     pub threads: i64,
 }

@@ -314,6 +314,12 @@ impl Db {
         dispatch!(self.job_warm_start_plan(id))
     }
 
+    /// The job's start-state document: `None` when the job does not exist,
+    /// `Some(None)` when it plans from scratch.
+    pub async fn job_start_state(&self, id: &str) -> Result<Option<Option<Value>>, DbError> {
+        dispatch!(self.job_start_state(id))
+    }
+
     /// The job's status, if the job exists.
     pub async fn job_status(&self, id: &str) -> Result<Option<JobStatus>, DbError> {
         dispatch!(self.job_status(id))

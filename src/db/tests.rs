@@ -86,8 +86,15 @@ fn hash(tag: &str) -> BodyHash {
 async fn submit(db: &Db, id: &str, threads: u32, key: Option<(&str, &BodyHash)>, max_queued: u64) -> Submitted {
     let layout = layout();
     let params = parameters(threads, 7);
-    let job =
-        NewJob { id, layout_id: None, layout: &layout, parameters: &params, warm_start_plan: None, idempotency: key };
+    let job = NewJob {
+        id,
+        layout_id: None,
+        layout: &layout,
+        parameters: &params,
+        warm_start_plan: None,
+        start_state: None,
+        idempotency: key,
+    };
     db.submit_job(job, max_queued).await.expect("the submission is stored")
 }
 

@@ -8,19 +8,34 @@ use axum::response::Response;
 use super::AppState;
 use super::error::{ApiError, Problem};
 use super::extract::{ApiPath, ApiQuery};
-use super::trace::{CSV_DESCRIPTION, ChromeTrace, TraceFile, TraceQuery, parse_format, stored_layout, trace_response};
+use super::trace::{CSV_DESCRIPTION, ChromeTrace, TraceFile, TraceQuery, parse_format, stored_problem, trace_response};
 use crate::domain::export::TraceFormat;
 use crate::domain::naive::naive_plan;
 use crate::domain::plan::Plan;
+use crate::domain::start_state::replan_warm_start;
 
 /// The trace of a job's baseline plan in `format`.
 async fn baseline_trace_in(state: &AppState, id: &str, format: TraceFormat) -> Result<Response, ApiError> {
     let job = state.db.job(id).await?.ok_or_else(|| ApiError::not_found("job", id))?;
-    let layout = stored_layout(state, id).await?;
+    let (layout, residual) = stored_problem(state, id).await?;
     let warm = state.db.job_warm_start_plan(id).await?.ok_or_else(|| ApiError::not_found("job", id))?;
-    let plan = match warm {
-        Some(doc) => Plan::from_value(&layout, &doc).map_err(|e| ApiError::internal(&e))?,
-        None => naive_plan(&layout),
+    let (layout, plan) = match residual {
+        // A re-plan's baseline is the greedy continuation of its current plan.
+        Some(residual) => {
+            let current = match warm {
+                Some(doc) => residual.read_plan(&layout, &doc).map_err(|e| ApiError::internal(&e))?,
+                None => naive_plan(&residual.layout),
+            };
+            let plan = replan_warm_start(&residual, &current).map_err(|e| ApiError::internal(&e))?;
+            (residual.layout, plan)
+        }
+        None => {
+            let plan = match warm {
+                Some(doc) => Plan::from_value(&layout, &doc).map_err(|e| ApiError::internal(&e))?,
+                None => naive_plan(&layout),
+            };
+            (layout, plan)
+        }
     };
     trace_response(layout, plan, job.parameters.lambda, format).await
 }

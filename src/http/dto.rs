@@ -152,8 +152,17 @@ pub struct SubmitJob {
     #[serde(default)]
     pub parameters: ParameterRequest,
     /// A plan `{"sequences": {"R1": ["W1", ...]}}` to start from; results are compared with it.
+    /// With `start_state`, the current plan (full, or of the remaining welds) whose greedy
+    /// continuation is the warm start.
     #[schema(value_type = Option<super::documents::PlanDocument>)]
     pub warm_start_plan: Option<Value>,
+    /// Re-plan the remaining work from this start state (`POST /v1/states`): the job
+    /// optimises the remaining welds and its result's `replan` compares the continuation
+    /// of `warm_start_plan` (the naive plan without one) with the re-planned plan from
+    /// `t0`. Makespan objective only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(value_type = Option<super::states::StartStateDocument>)]
+    pub start_state: Option<Value>,
 }
 
 /// The latest generation's figures. For robust jobs, `best_objective` is

@@ -14,6 +14,7 @@ use super::idempotency;
 use super::layouts::request_layout;
 use super::pagination::{PageQuery, page};
 use crate::db::jobs::{CancelOutcome, JobRecord, JobStatus, NewJob, Submitted};
+use crate::domain::optimizer::params::Objective;
 use crate::domain::plan::Plan;
 
 /// Seconds a client should wait when the queue is full.
@@ -96,8 +97,21 @@ pub async fn submit_job(
     if !errors.is_empty() {
         return Err(ApiError::validation(errors));
     }
-    if let Some(doc) = &request.warm_start_plan {
-        Plan::from_value(&layout, doc).map_err(|p| ApiError::problems("/warm_start_plan", p))?;
+    match &request.start_state {
+        Some(doc) => {
+            if params.objective == Objective::Robust {
+                return Err(ApiError::invalid("/start_state", "re-planning optimises the makespan objective only"));
+            }
+            let residual = super::states::residual(&layout, doc, "/start_state")?;
+            if let Some(plan) = &request.warm_start_plan {
+                residual.read_plan(&layout, plan).map_err(|p| ApiError::problems("/warm_start_plan", p))?;
+            }
+        }
+        None => {
+            if let Some(doc) = &request.warm_start_plan {
+                Plan::from_value(&layout, doc).map_err(|p| ApiError::problems("/warm_start_plan", p))?;
+            }
+        }
     }
 
     let id = super::new_id();
@@ -110,6 +124,7 @@ pub async fn submit_job(
                 layout: layout.document(),
                 parameters: &params,
                 warm_start_plan: request.warm_start_plan.as_ref(),
+                start_state: request.start_state.as_ref(),
                 idempotency: key.as_deref().map(|k| (k, &hash)),
             },
             state.limits.max_queued,

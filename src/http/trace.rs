@@ -21,6 +21,7 @@ use crate::db::jobs::JobStatus;
 use crate::domain::export::{TraceFormat, render_trace};
 use crate::domain::layout::Layout;
 use crate::domain::plan::Plan;
+use crate::domain::start_state::{Residual, StartState};
 
 /// The native trace file, as `weldpath simulate --trace` writes it (schema `TraceFile`).
 pub use crate::domain::export::viewer::ViewerTrace as TraceFile;
@@ -70,10 +71,28 @@ pub async fn job_plan(state: &AppState, id: &str) -> Result<(Layout, Value, f64)
     Ok((stored_layout(state, id).await?, result, job.parameters.lambda))
 }
 
-/// A job's own copy of its layout, read within the service's layout limits.
+/// The layout a job's plans are of: its own copy of its layout, read within
+/// the service's layout limits, or for a re-planning job the residual layout
+/// of its start state (its plans sequence the remaining welds from `t0`).
 pub async fn stored_layout(state: &AppState, id: &str) -> Result<Layout, ApiError> {
+    let (layout, residual) = stored_problem(state, id).await?;
+    Ok(residual.map_or(layout, |r| r.layout))
+}
+
+/// A job's own copy of its layout and, for a re-planning job, the residual
+/// problem of its start state.
+pub async fn stored_problem(state: &AppState, id: &str) -> Result<(Layout, Option<Residual>), ApiError> {
     let doc = state.db.job_layout(id).await?.ok_or_else(|| ApiError::not_found("job", id))?;
-    Layout::from_value_within(&doc, &state.limits.layout).map_err(|e| ApiError::internal(&e))
+    let layout = Layout::from_value_within(&doc, &state.limits.layout).map_err(|e| ApiError::internal(&e))?;
+    let residual = match state.db.job_start_state(id).await?.flatten() {
+        Some(doc) => Some(
+            StartState::from_value(&doc)
+                .and_then(|s| s.residual(&layout))
+                .map_err(|e| ApiError::internal(&format!("stored start state is invalid: {e}")))?,
+        ),
+        None => None,
+    };
+    Ok((layout, residual))
 }
 
 /// The trace of a finished job's best plan in `format`.

@@ -17,11 +17,13 @@ use crate::db::jobs::{ClaimedJob, JobStatus};
 use crate::db::writes::WriteOp;
 use crate::domain::checkpoint::Checkpoint;
 use crate::domain::layout::{Layout, LayoutLimits};
-use crate::domain::optimizer::engine::{Engine, Observer, Policy, SolverError, StopReason};
+use crate::domain::naive::naive_plan;
+use crate::domain::optimizer::engine::{Engine, Observer, Outcome, Policy, SolverError, StopReason};
 use crate::domain::optimizer::params::Objective;
 use crate::domain::optimizer::solver::Elitism;
 use crate::domain::plan::{Plan, PlanDocument};
 use crate::domain::robust::solver::Nsga2;
+use crate::domain::start_state::{StartState, comparison, replan_warm_start};
 
 /// A claimed job handed to a worker, with the worker slots it holds.
 pub struct Assignment {
@@ -122,10 +124,13 @@ fn run_assignment(a: Assignment, ctx: &WorkerContext) {
 
 /// Runs the optimizer for a job; returns the final write (finish or requeue).
 /// The job's `objective` says which solver runs, and so which state its
-/// checkpoint holds.
+/// checkpoint holds. A job with a start state re-plans its remaining work.
 fn run_job(a: &Assignment, ctx: &WorkerContext) -> Result<WriteOp, String> {
     let layout = Layout::from_value_within(&a.job.layout.0, &ctx.layout_limits)
         .map_err(|p| format!("stored layout is invalid: {p}"))?;
+    if let Some(doc) = &a.job.start_state {
+        return run_replan(a, ctx, &layout, &doc.0);
+    }
     let warm = || -> Result<Option<Plan>, String> {
         match &a.job.warm_start_plan {
             Some(doc) => Plan::from_value(&layout, &doc.0)
@@ -135,9 +140,35 @@ fn run_job(a: &Assignment, ctx: &WorkerContext) -> Result<WriteOp, String> {
         }
     };
     match a.job.parameters.0.objective {
-        Objective::Makespan => drive::<Elitism>(a, ctx, &layout, warm),
-        Objective::Robust => drive::<Nsga2>(a, ctx, &layout, warm),
+        Objective::Makespan => drive::<Elitism>(a, ctx, &layout, warm, |_, _| Ok(())),
+        Objective::Robust => drive::<Nsga2>(a, ctx, &layout, warm, |_, _| Ok(())),
     }
+}
+
+/// Re-plans a job's remaining work from its start state, on the residual
+/// layout the state gives (rebuilt identically on every claim, so a
+/// checkpoint resumes on it), warm-started with the greedy continuation of
+/// its warm-start plan (the naive plan of the remaining welds without one);
+/// the result carries the comparison from `t0`.
+fn run_replan(a: &Assignment, ctx: &WorkerContext, layout: &Layout, doc: &Value) -> Result<WriteOp, String> {
+    if a.job.parameters.0.objective != Objective::Makespan {
+        return Err("re-planning optimises the makespan objective only".into());
+    }
+    let residual = StartState::from_value(doc)
+        .and_then(|state| state.residual(layout))
+        .map_err(|p| format!("stored start state is invalid: {p}"))?;
+    let current = match &a.job.warm_start_plan {
+        Some(plan) => {
+            residual.read_plan(layout, &plan.0).map_err(|p| format!("stored warm-start plan is invalid: {p}"))?
+        }
+        None => naive_plan(&residual.layout),
+    };
+    let warm = || replan_warm_start(&residual, &current).map(Some).map_err(|e| e.to_string());
+    drive::<Elitism>(a, ctx, &residual.layout, warm, |engine, outcome| {
+        outcome.result.replan = Some(comparison(&residual, engine, &outcome.result)?);
+        outcome.result.check_finite()?;
+        Ok(())
+    })
 }
 
 /// A typed result as the JSON document that is stored and served.
@@ -173,12 +204,14 @@ fn open_engine<'l, P: Policy>(
 /// Runs a job's engine from its checkpoint or from scratch; returns the
 /// final write: the finished job, or a requeue when the pool stops for
 /// shutdown. A cancel or a shutdown takes effect within a generation, or
-/// within a few scenarios of the robust final phase.
+/// within a few scenarios of the robust final phase. `complete` adds to the
+/// finished run's outcome what the job needs beyond the policy's result.
 fn drive<'l, P: Policy>(
     a: &Assignment,
     ctx: &WorkerContext,
     layout: &'l Layout,
     warm: impl FnOnce() -> Result<Option<Plan>, String>,
+    complete: impl FnOnce(&Engine<'l, P>, &mut Outcome<P::Result>) -> Result<(), SolverError>,
 ) -> Result<WriteOp, String>
 where
     JobObserver: Observer<P>,
@@ -192,7 +225,8 @@ where
         observer.checkpoint(engine.checkpoint(), engine.state().generation);
         return Ok(WriteOp::Requeue { job_id });
     }
-    let outcome = engine.outcome(reason).map_err(|e| e.to_string())?;
+    let mut outcome = engine.outcome(reason).map_err(|e| e.to_string())?;
+    complete(&engine, &mut outcome).map_err(|e| e.to_string())?;
     let plan = outcome.best.as_ref().map_or(Value::Null, PlanDocument::to_value);
     let result = document(&outcome.result).map_err(|e| e.to_string())?;
     let schedules = outcome.schedules.iter().map(document).collect::<Result<_, _>>().map_err(|e| e.to_string())?;

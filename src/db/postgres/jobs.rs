@@ -107,9 +107,9 @@ impl PgStore {
             return Ok(Submitted::QueueFull);
         }
         let row = sqlx::query_as::<_, JobRow>(concat!(
-            "INSERT INTO jobs (id, layout_id, layout, parameters, warm_start_plan, threads, status, created_at, \
-             idempotency_key, body_hash, body_hash_version) VALUES ($1, $2, $3, $4, $5, $6, 'queued', $7, $8, $9, $10) \
-             RETURNING ",
+            "INSERT INTO jobs (id, layout_id, layout, parameters, warm_start_plan, start_state, threads, status, \
+             created_at, idempotency_key, body_hash, body_hash_version) \
+             VALUES ($1, $2, $3, $4, $5, $6, $7, 'queued', $8, $9, $10, $11) RETURNING ",
             pg_job_columns!()
         ))
         .bind(job.id)
@@ -117,6 +117,7 @@ impl PgStore {
         .bind(serde_json::to_string(job.layout)?)
         .bind(serde_json::to_string(job.parameters)?)
         .bind(job.warm_start_plan.map(serde_json::to_string).transpose()?)
+        .bind(job.start_state.map(serde_json::to_string).transpose()?)
         .bind(i64::try_from(job.parameters.threads).unwrap_or(i64::MAX))
         .bind(now())
         .bind(job.idempotency.map(|(k, _)| k))
@@ -232,13 +233,14 @@ impl PgStore {
             layout: String,
             parameters: String,
             warm_start_plan: Option<String>,
+            start_state: Option<String>,
             lease_epoch: i64,
         }
         let claimed = sqlx::query_as::<_, Claimed>(
             "UPDATE jobs SET status = 'running', started_at = COALESCE(started_at, $1), \
              checkpointed_since_claim = FALSE, node = $2, lease_owner = $2, lease_epoch = lease_epoch + 1, \
              lease_expires = now() + make_interval(secs => $3) WHERE id = $4 \
-             RETURNING layout, parameters, warm_start_plan, lease_epoch",
+             RETURNING layout, parameters, warm_start_plan, start_state, lease_epoch",
         )
         .bind(now())
         .bind(self.node())
@@ -257,6 +259,7 @@ impl PgStore {
             layout: Json(document(&claimed.layout)?),
             parameters: Json(serde_json::from_str(&claimed.parameters)?),
             warm_start_plan: claimed.warm_start_plan.as_deref().map(document).transpose()?.map(Json),
+            start_state: claimed.start_state.as_deref().map(document).transpose()?.map(Json),
             threads,
         };
         tx.commit().await?;
@@ -285,6 +288,13 @@ impl PgStore {
             .fetch_optional(self.pool())
             .await?;
         row.map(|(plan,)| plan.as_deref().map(document).transpose()).transpose()
+    }
+
+    /// The job's start-state document: `None` when the job does not exist.
+    pub async fn job_start_state(&self, id: &str) -> Result<Option<Option<Value>>, DbError> {
+        let row: Option<(Option<String>,)> =
+            sqlx::query_as("SELECT start_state FROM jobs WHERE id = $1").bind(id).fetch_optional(self.pool()).await?;
+        row.map(|(doc,)| doc.as_deref().map(document).transpose()).transpose()
     }
 
     /// The job's status, if the job exists.

@@ -46,8 +46,9 @@ impl SqliteStore {
             return Ok(Submitted::QueueFull);
         }
         let record = sqlx::query_as::<_, JobRecord>(concat!(
-            "INSERT INTO jobs (id, layout_id, layout, parameters, warm_start_plan, threads, status, created_at, \
-             idempotency_key, body_hash, body_hash_version) VALUES (?, ?, ?, ?, ?, ?, 'queued', ?, ?, ?, ?) RETURNING ",
+            "INSERT INTO jobs (id, layout_id, layout, parameters, warm_start_plan, start_state, threads, status, \
+             created_at, idempotency_key, body_hash, body_hash_version) \
+             VALUES (?, ?, ?, ?, ?, ?, ?, 'queued', ?, ?, ?, ?) RETURNING ",
             job_columns!()
         ))
         .bind(job.id)
@@ -55,6 +56,7 @@ impl SqliteStore {
         .bind(Json(job.layout))
         .bind(Json(job.parameters))
         .bind(job.warm_start_plan.map(Json))
+        .bind(job.start_state.map(Json))
         .bind(job.parameters.threads as i64)
         .bind(now())
         .bind(job.idempotency.map(|(k, _)| k))
@@ -199,7 +201,7 @@ impl SqliteStore {
         let rows = sqlx::query_as::<_, ClaimedJob>(
             "UPDATE jobs SET status = 'running', started_at = COALESCE(started_at, ?), checkpointed_since_claim = 0, \
              node = ? WHERE id = (SELECT id FROM jobs WHERE status = 'queued' ORDER BY seq LIMIT 1) AND threads <= ? \
-             RETURNING id, layout, parameters, warm_start_plan, threads",
+             RETURNING id, layout, parameters, warm_start_plan, start_state, threads",
         )
         .bind(now())
         .bind(self.node())
@@ -233,6 +235,14 @@ impl SqliteStore {
             .fetch_optional(self.reader())
             .await?;
         Ok(row.map(|(plan,)| plan.map(|Json(v)| v)))
+    }
+
+    /// The job's start-state document: `None` when the job does not exist,
+    /// `Some(None)` when it has none.
+    pub async fn job_start_state(&self, id: &str) -> Result<Option<Option<Value>>, DbError> {
+        let row: Option<(Option<Json<Value>>,)> =
+            sqlx::query_as("SELECT start_state FROM jobs WHERE id = ?").bind(id).fetch_optional(self.reader()).await?;
+        Ok(row.map(|(doc,)| doc.map(|Json(v)| v)))
     }
 
     /// The job's status, if the job exists.
