@@ -154,6 +154,35 @@ async fn jobs_round_trip_byte_for_byte(s: Store) {
     assert_eq!(db.job_counts().await.unwrap(), vec![(JobStatus::Queued, 2)]);
 }
 
+async fn start_states_are_stored_and_claimed_with_their_job(s: Store) {
+    let db = &s.db;
+    let layout = layout();
+    let params = parameters(1, 7);
+    let state = json!({"t0": 12.5, "done": ["W1"], "robots": [{"id": "R1", "position": [1, 2], "heading": [1, 0],
+        "available_from": "never"}], "not_before": {"W2": 30.0}});
+    let plan = json!({"sequences": {"R1": ["W2"]}});
+    let job = NewJob {
+        id: "re",
+        layout_id: None,
+        layout: &layout,
+        parameters: &params,
+        warm_start_plan: Some(&plan),
+        start_state: Some(&state),
+        idempotency: None,
+    };
+    assert!(matches!(db.submit_job(job, 10).await.unwrap(), Submitted::Created(_)));
+    submit(db, "plain", 1, None, 10).await;
+    assert_eq!(db.job_start_state("re").await.unwrap(), Some(Some(state.clone())));
+    assert_eq!(db.job_start_state("plain").await.unwrap(), Some(None));
+    assert_eq!(db.job_start_state("nope").await.unwrap(), None);
+    let claimed = db.claim_job(1).await.unwrap().expect("the oldest job is claimed");
+    assert_eq!(claimed.id, "re");
+    assert_eq!(claimed.start_state.map(|j| j.0), Some(state));
+    assert_eq!(claimed.warm_start_plan.map(|j| j.0), Some(plan));
+    let other = db.claim_job(1).await.unwrap().expect("the next job is claimed");
+    assert_eq!((other.id.as_str(), other.start_state), ("plain", None));
+}
+
 async fn idempotency_keys_and_the_queue_limit(s: Store) {
     let db = &s.db;
     let h = hash("a");
@@ -284,6 +313,7 @@ on_both_backends!(
     layouts_round_trip,
     jobs_round_trip_byte_for_byte,
     idempotency_keys_and_the_queue_limit,
+    start_states_are_stored_and_claimed_with_their_job,
     claims_keep_submission_order,
     writes_store_generations_checkpoints_and_results,
     thinning_keeps_the_ranked_values_of_the_stride,
