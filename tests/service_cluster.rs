@@ -337,6 +337,45 @@ async fn a_graceful_shutdown_releases_the_lease_so_another_node_resumes_at_once(
     assert_eq!(claims, vec![("node-a".to_string(), true), ("node-b".to_string(), true)]);
 }
 
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+#[ignore = "needs PostgreSQL: WELDPATH_TEST_POSTGRES_URL (.ci/run)"]
+async fn a_replanning_job_moved_to_another_node_rebuilds_its_residual_layout_and_ends_the_same() {
+    let url = app::postgres::fresh_database().await;
+    let client = reqwest::Client::new();
+    let layout = app::example_json("trans-panel.json");
+    let plan = app::example_json("trans-panel.best.plan.json");
+    let mut a = node_leased(&url, "node-a", 1, &[]);
+    let body = json!({"layout": layout, "plan": plan, "at": 1200, "down": [{"robot": "R5", "until": 1800}]});
+    let r = client.post(format!("{}/v1/states", a.base)).json(&body).send().await.unwrap();
+    assert_eq!(r.status(), 200);
+    let state: Value = r.json().await.unwrap();
+    let (population, generations, seed) = (12, 400, 9);
+    let reference = tokio::task::spawn_blocking({
+        let (layout, plan, state) = (layout.clone(), plan.clone(), state.clone());
+        move || app::replan::reference(&layout, &plan, &state, population, generations, seed)
+    });
+    let parameters = json!({"population": population, "generations": generations,
+        "stagnation_generations": 1_000_000, "seed": seed});
+    let body = json!({"layout": layout, "warm_start_plan": plan, "start_state": state, "parameters": parameters});
+    let r = client.post(format!("{}/v1/jobs", a.base)).json(&body).send().await.unwrap();
+    assert_eq!(r.status(), 202);
+    let id = r.json::<Value>().await.unwrap()["id"].as_str().unwrap().to_string();
+    wait_for(&client, &a, &id, Duration::from_secs(60), |j| {
+        j["node"] == "node-a" && j["progress"]["generation"].as_u64().is_some_and(|g| g > 20)
+    })
+    .await;
+    // A graceful stop checkpoints the job and releases its lease; node b resumes it.
+    a.terminate();
+    let b = node_leased(&url, "node-b", 1, &[]);
+    let done =
+        wait_for(&client, &b, &id, Duration::from_secs(180), |j| j["status"] != "queued" && j["status"] != "running")
+            .await;
+    assert_eq!((done["status"].as_str(), done["node"].as_str()), (Some("succeeded"), Some("node-b")), "{done}");
+    assert!(b.log_count(&["job started", "resumed=true"]) >= 1, "node b resumed the checkpoint");
+    let result = get(&client, format!("{}/v1/jobs/{id}/result", b.base)).await;
+    app::replan::assert_same_run(&result, &reference.await.unwrap());
+}
+
 /// A PostgreSQL server of the test's own, which it can stop and start.
 struct OwnServer {
     /// Its data directory.

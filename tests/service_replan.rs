@@ -5,19 +5,16 @@
 //! checkpoint on the same residual layout with the same result.
 
 use std::path::Path;
-use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
 use app::binary::Server;
+use app::replan::{assert_same_run, reference};
 use app::{assert_problem, example_json, spawn_app};
 use reqwest::StatusCode;
 use serde_json::{Value, json};
 use sqlx::sqlite::SqliteConnectOptions;
 use sqlx::{ConnectOptions, Connection};
 use weldpath::domain::layout::Layout;
-use weldpath::domain::optimizer::params::ParameterRequest;
-use weldpath::domain::optimizer::solver::NoObserver;
-use weldpath::domain::start_state::{StartState, replan};
 
 mod app;
 
@@ -27,39 +24,6 @@ async fn outage_state(app: &app::TestApp, layout: &Value, plan: &Value) -> Value
     let (status, state) = app.post_json("/v1/states", &body).await;
     assert_eq!(status, StatusCode::OK, "{state}");
     state
-}
-
-/// The result `weldpath solve --from STATE --plan PLAN` computes in-process, as JSON.
-fn reference(layout: &Value, plan: &Value, state: &Value, population: usize, generations: u64, seed: u64) -> Value {
-    let layout = Layout::from_value(layout).unwrap();
-    let residual = StartState::from_value(state).unwrap().residual(&layout).unwrap();
-    let current = residual.read_plan(&layout, plan).unwrap();
-    let params = ParameterRequest {
-        population: Some(population),
-        generations: Some(generations),
-        stagnation_generations: Some(1_000_000),
-        seed: Some(seed),
-        threads: Some(1),
-        ..Default::default()
-    }
-    .resolve(0, 1)
-    .unwrap();
-    let result = replan(&residual, &current, params, &mut NoObserver, &AtomicBool::new(false)).unwrap();
-    serde_json::to_value(result).unwrap()
-}
-
-/// The figures of a result that a run reproduces exactly (wall times aside).
-fn assert_same_run(result: &Value, reference: &Value) {
-    for key in ["plan", "objective", "makespan", "deadlocks", "generations", "evaluations", "stop_reason", "robots"] {
-        assert_eq!(result[key], reference[key], "{key}");
-    }
-    for key in ["t0", "continuation", "replanned", "difference", "lower_bound", "beat_continuation_generation"] {
-        assert_eq!(result["replan"][key], reference["replan"][key], "replan.{key}");
-    }
-    assert_eq!(
-        result["replan"]["beat_continuation_after_s"].is_null(),
-        reference["replan"]["beat_continuation_generation"].is_null()
-    );
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

@@ -44,7 +44,7 @@ fn job_response(status: StatusCode, record: JobRecord) -> Response {
         (status = 400, description = "Malformed JSON.", body = Problem, content_type = "application/problem+json"),
         (status = 413, description = "Body too large.", body = Problem, content_type = "application/problem+json"),
         (status = 415, description = "Not `application/json`.", body = Problem, content_type = "application/problem+json"),
-        (status = 422, description = "Invalid values, a limit exceeded, or an `Idempotency-Key` reused with a different body. The limit on work counts simulations: population × generations, for robust `monte_carlo` jobs × (mc_samples + 2), for robust jobs plus archive_size × final_samples.", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "Invalid values (a bad `start_state` gets each problem's pointer under `/start_state`; a robust job cannot have one), a limit exceeded, or an `Idempotency-Key` reused with a different body. The limit on work counts simulations: population × generations, for robust `monte_carlo` jobs × (mc_samples + 2), for robust jobs plus archive_size × final_samples.", body = Problem, content_type = "application/problem+json"),
         (status = 429, description = "The queue is full; retry after `Retry-After` seconds.", body = Problem, content_type = "application/problem+json",
             headers(("Retry-After" = u32, description = "Seconds to wait."))),
         (status = 503, description = "The database does not take writes (a full disk, a deleted or corrupt file); retry after `Retry-After` seconds. `/readyz` says why.", body = Problem, content_type = "application/problem+json",

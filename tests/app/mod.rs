@@ -4,6 +4,7 @@
 
 pub mod binary;
 pub mod postgres;
+pub mod replan;
 
 use std::time::{Duration, Instant};
 
