@@ -23,7 +23,7 @@ use crate::domain::optimizer::params::Objective;
 use crate::domain::optimizer::solver::Elitism;
 use crate::domain::plan::{Plan, PlanDocument};
 use crate::domain::robust::solver::Nsga2;
-use crate::domain::start_state::{StartState, comparison, replan_warm_start};
+use crate::domain::start_state::{StartState, add_comparison, replan_warm_start};
 
 /// A claimed job handed to a worker, with the worker slots it holds.
 pub struct Assignment {
@@ -165,9 +165,7 @@ fn run_replan(a: &Assignment, ctx: &WorkerContext, layout: &Layout, doc: &Value)
     };
     let warm = || replan_warm_start(&residual, &current).map(Some).map_err(|e| e.to_string());
     drive::<Elitism>(a, ctx, &residual.layout, warm, |engine, outcome| {
-        outcome.result.replan = Some(comparison(&residual, engine, &outcome.result)?);
-        outcome.result.check_finite()?;
-        Ok(())
+        add_comparison(&residual, engine, &mut outcome.result)
     })
 }
 

@@ -165,23 +165,25 @@ pub fn replan_warm_start(residual: &Residual, current: &Plan) -> Result<Plan, So
     Ok(continuation)
 }
 
-/// The comparison from `t0` of a search on the residual layout that was
-/// warm-started with the continuation ([`replan_warm_start`]), whose baseline
-/// is therefore the continuation, and its `result`.
-pub fn comparison(residual: &Residual, solver: &Solver<'_>, result: &SolveResult) -> Result<Replan, SolverError> {
+/// Adds to `result` (of a search on the residual layout that was
+/// warm-started with the continuation, [`replan_warm_start`], whose baseline
+/// is therefore the continuation) its comparison from `t0` in `replan`.
+pub fn add_comparison(residual: &Residual, solver: &Solver<'_>, result: &mut SolveResult) -> Result<(), SolverError> {
     let state = solver.state();
     if state.baseline.source != BaselineSource::WarmStart {
         return Err(SolverError::BadState("a re-plan is warm-started with its continuation".into()));
     }
     let t0 = residual.start().t0();
     let lambda = state.parameters.lambda;
-    Ok(Replan::new(
+    result.replan = Some(Replan::new(
         t0,
         ReplanFigures::of(state.baseline.makespan, state.baseline.deadlocks, t0, lambda),
         ReplanFigures::of(result.makespan, result.deadlocks, t0, lambda),
         lower_bound_from_t0(residual),
         state.beat_baseline,
-    ))
+    ));
+    result.check_finite()?;
+    Ok(())
 }
 
 /// Re-optimises the remaining work of a start state: the greedy continuation
@@ -199,7 +201,6 @@ pub fn replan(
     let mut solver = Solver::new(&residual.layout, params, Some(warm))?;
     let reason = solver.run(observer, cancel)?;
     let mut result = solver.result(reason)?;
-    result.replan = Some(comparison(residual, &solver, &result)?);
-    result.check_finite()?;
+    add_comparison(residual, &solver, &mut result)?;
     Ok(result)
 }

@@ -14,7 +14,7 @@ mod document;
 mod resolve;
 
 pub use continuation::{
-    Replan, ReplanFigures, comparison, continuation_plan, lower_bound_from_t0, replan, replan_warm_start,
+    Replan, ReplanFigures, add_comparison, continuation_plan, lower_bound_from_t0, replan, replan_warm_start,
 };
 pub use document::{Availability, InProgress, Pending, RobotAt, StartState, WhenDown};
 pub use resolve::Residual;
