@@ -14,6 +14,7 @@ use super::idempotency;
 use super::layouts::request_layout;
 use super::pagination::{PageQuery, page};
 use crate::db::jobs::{CancelOutcome, JobRecord, JobStatus, NewJob, Submitted};
+use crate::domain::optimizer::params::Objective;
 use crate::domain::plan::Plan;
 
 /// Seconds a client should wait when the queue is full.
@@ -43,7 +44,7 @@ fn job_response(status: StatusCode, record: JobRecord) -> Response {
         (status = 400, description = "Malformed JSON.", body = Problem, content_type = "application/problem+json"),
         (status = 413, description = "Body too large.", body = Problem, content_type = "application/problem+json"),
         (status = 415, description = "Not `application/json`.", body = Problem, content_type = "application/problem+json"),
-        (status = 422, description = "Invalid values, a limit exceeded, or an `Idempotency-Key` reused with a different body. The limit on work counts simulations: population × generations, for robust `monte_carlo` jobs × (mc_samples + 2), for robust jobs plus archive_size × final_samples.", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "Invalid values (a bad `start_state` gets each problem's pointer under `/start_state`; a robust job cannot have one), a limit exceeded, or an `Idempotency-Key` reused with a different body. The limit on work counts simulations: population × generations, for robust `monte_carlo` jobs × (mc_samples + 2), for robust jobs plus archive_size × final_samples.", body = Problem, content_type = "application/problem+json"),
         (status = 429, description = "The queue is full; retry after `Retry-After` seconds.", body = Problem, content_type = "application/problem+json",
             headers(("Retry-After" = u32, description = "Seconds to wait."))),
         (status = 503, description = "The database does not take writes (a full disk, a deleted or corrupt file); retry after `Retry-After` seconds. `/readyz` says why.", body = Problem, content_type = "application/problem+json",
@@ -96,8 +97,21 @@ pub async fn submit_job(
     if !errors.is_empty() {
         return Err(ApiError::validation(errors));
     }
-    if let Some(doc) = &request.warm_start_plan {
-        Plan::from_value(&layout, doc).map_err(|p| ApiError::problems("/warm_start_plan", p))?;
+    match &request.start_state {
+        Some(doc) => {
+            if params.objective == Objective::Robust {
+                return Err(ApiError::invalid("/start_state", "re-planning optimises the makespan objective only"));
+            }
+            let residual = super::states::residual(&layout, doc, "/start_state")?;
+            if let Some(plan) = &request.warm_start_plan {
+                residual.read_plan(&layout, plan).map_err(|p| ApiError::problems("/warm_start_plan", p))?;
+            }
+        }
+        None => {
+            if let Some(doc) = &request.warm_start_plan {
+                Plan::from_value(&layout, doc).map_err(|p| ApiError::problems("/warm_start_plan", p))?;
+            }
+        }
     }
 
     let id = super::new_id();
@@ -110,6 +124,7 @@ pub async fn submit_job(
                 layout: layout.document(),
                 parameters: &params,
                 warm_start_plan: request.warm_start_plan.as_ref(),
+                start_state: request.start_state.as_ref(),
                 idempotency: key.as_deref().map(|k| (k, &hash)),
             },
             state.limits.max_queued,
