@@ -242,6 +242,17 @@ async fn a_full_disk_degrades_the_service_and_it_recovers_when_space_is_back() {
         assert!(started.elapsed() < Duration::from_secs(60), "no recovery: {long} {tiny}");
         tokio::time::sleep(Duration::from_millis(200)).await;
     }
-    assert_eq!(get(&client, format!("{base}/readyz")).await.0, 200);
+    // Readiness follows within one probe period: a probe answer is kept for
+    // `PROBE_EVERY` (5 s), so a failed probe taken just before the space came
+    // back may still be the answer for a moment.
+    let started = Instant::now();
+    loop {
+        let (status, body) = get(&client, format!("{base}/readyz")).await;
+        if status == 200 {
+            break;
+        }
+        assert!(started.elapsed() < Duration::from_secs(15), "still not ready after recovery: {body}");
+        tokio::time::sleep(Duration::from_millis(200)).await;
+    }
     assert_eq!(server.log_count(&["job started", &tiny_id]), 1, "the tiny job ran exactly once");
 }
