@@ -115,10 +115,14 @@ pub fn run(args: ServeArgs) -> Result<(), CliError> {
         if config.token.is_some() {
             tracing::info!("bearer-token auth is on");
         }
+        // The handlers are installed before the service binds: a SIGTERM that
+        // arrives as soon as it answers is a graceful shutdown, never the
+        // default action that kills the process mid-write.
+        let signals = ShutdownSignals::install().map_err(|e| CliError::Internal(e.to_string()))?;
         let service = Service::start(config).await.map_err(|e| CliError::Internal(e.to_string()))?;
         let stop = service.stopper();
         tokio::spawn(async move {
-            shutdown_signal().await;
+            signals.received().await;
             stop.send_replace(true);
         });
         service.wait().await;
@@ -126,26 +130,46 @@ pub fn run(args: ServeArgs) -> Result<(), CliError> {
     })
 }
 
-/// Resolves on SIGINT or SIGTERM.
-async fn shutdown_signal() {
-    let ctrl_c = async {
-        if tokio::signal::ctrl_c().await.is_err() {
-            std::future::pending::<()>().await;
-        }
-    };
+/// SIGINT and SIGTERM handlers, installed when made.
+struct ShutdownSignals {
     #[cfg(unix)]
-    let terminate = async {
-        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
-            Ok(mut s) => {
-                s.recv().await;
-            }
-            Err(_) => std::future::pending::<()>().await,
+    interrupt: tokio::signal::unix::Signal,
+    #[cfg(unix)]
+    terminate: tokio::signal::unix::Signal,
+}
+
+impl ShutdownSignals {
+    /// Installs the handlers now (from here on the signals no longer kill the process).
+    fn install() -> std::io::Result<ShutdownSignals> {
+        #[cfg(unix)]
+        {
+            use tokio::signal::unix::{SignalKind, signal};
+            Ok(ShutdownSignals {
+                interrupt: signal(SignalKind::interrupt())?,
+                terminate: signal(SignalKind::terminate())?,
+            })
         }
-    };
-    #[cfg(not(unix))]
-    let terminate = std::future::pending::<()>();
-    tokio::select! {
-        _ = ctrl_c => tracing::info!("SIGINT received"),
-        _ = terminate => tracing::info!("SIGTERM received"),
+        #[cfg(not(unix))]
+        Ok(ShutdownSignals {})
+    }
+
+    /// Resolves on SIGINT or SIGTERM.
+    async fn received(self) {
+        #[cfg(unix)]
+        {
+            let ShutdownSignals { mut interrupt, mut terminate } = self;
+            tokio::select! {
+                _ = interrupt.recv() => tracing::info!("SIGINT received"),
+                _ = terminate.recv() => tracing::info!("SIGTERM received"),
+            }
+        }
+        #[cfg(not(unix))]
+        {
+            if tokio::signal::ctrl_c().await.is_ok() {
+                tracing::info!("SIGINT received");
+            } else {
+                std::future::pending::<()>().await;
+            }
+        }
     }
 }
