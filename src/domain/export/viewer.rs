@@ -8,8 +8,9 @@ use super::interlocks::{TraceInterlock, trace_interlocks};
 use crate::domain::boundary::{BoundaryRegion, Occupancy, boundary_regions, occupancy};
 use crate::domain::geometry::Vec2;
 use crate::domain::interlock::{DependencyGraph, Executor};
-use crate::domain::layout::Layout;
+use crate::domain::layout::{Layout, Weld};
 use crate::domain::plan::Plan;
+use crate::domain::start_state::{Availability, Start, WhenDown};
 use crate::domain::trace::Trace;
 
 /// Identifies the format in the file.
@@ -120,6 +121,37 @@ pub struct CellView {
     pub welds: Vec<WeldView>,
 }
 
+/// A robot's availability at a re-planned trace's `t0`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct RobotAvailability {
+    /// The robot's id.
+    pub id: String,
+    /// Its torch position at `t0`, mm: where it stands until its first motion.
+    #[cfg_attr(feature = "openapi", schema(value_type = [f64; 2]))]
+    pub position: Vec2,
+    /// null: available at `t0`; a time: down until then, s; `"never"`: down for good.
+    #[cfg_attr(feature = "openapi", schema(value_type = Option<serde_json::Value>, required = true))]
+    pub available_from: Availability,
+    /// Where it is while down: `in_place` (it stands and blocks) or `absent` (lifted out of the way).
+    pub when_down: WhenDown,
+}
+
+/// Where the playback of a re-planned trace starts: its start state's
+/// time, the welds done by then and which robots are down.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+pub struct TraceStart {
+    /// The start state's time, s: the trace's motions start at or after it.
+    #[serde(serialize_with = "crate::domain::finite::number")]
+    pub t0: f64,
+    /// The welds done at `t0`, in layout order, drawn done (not in `cell.welds`,
+    /// which lists the remaining ones); `robot` is null, `candidates` lists the robots that reach it.
+    pub done: Vec<WeldView>,
+    /// Every robot's availability, in layout order.
+    pub robots: Vec<RobotAvailability>,
+}
+
 /// The native JSON trace.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
@@ -142,12 +174,50 @@ pub struct ViewerTrace {
     /// nominally), for an interlocked execution the executed ones, none for
     /// a free-running execution under drift.
     pub interlocks: Vec<TraceInterlock>,
+    /// For a trace of a re-plan from a start state: where it starts.
+    /// Absent for a trace from t = 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<TraceStart>,
     /// Events, region gaps and overlaps, slack, per-robot figures.
     #[serde(flatten)]
     pub analysis: TraceAnalysis,
     /// The simulator's trace: summary, motions and deadlocks.
     #[serde(flatten)]
     pub trace: Trace,
+}
+
+impl WeldView {
+    /// Weld `w` of `layout` (or, for a done weld, of the full layout its residual was made from) as drawn.
+    fn new(layout: &Layout, w: &Weld, robot: Option<String>) -> WeldView {
+        let length = w.length();
+        let direction = if length > 0.0 { w.end.minus(w.start).scale(1.0 / length) } else { Vec2::default() };
+        WeldView {
+            id: w.id.clone(),
+            workpiece: layout.workpieces[w.workpiece].id.clone(),
+            start: w.start,
+            end: w.end,
+            direction,
+            length,
+            robot,
+            candidates: w.candidates().iter().map(|&r| layout.robots[r].id.clone()).collect(),
+        }
+    }
+}
+
+impl TraceStart {
+    /// The start of a residual `layout`'s trace, from the state it carries.
+    pub fn new(layout: &Layout, start: &Start) -> TraceStart {
+        let robots = (0..layout.robots.len())
+            .map(|r| RobotAvailability {
+                id: layout.robots[r].id.clone(),
+                position: start.position_at_t0(r),
+                available_from: start.availability(r),
+                when_down: start.when_down(r),
+            })
+            .collect();
+        let done = start.done().iter().map(|w| WeldView::new(layout, w, None)).collect();
+        TraceStart { t0: start.t0(), done, robots }
+    }
 }
 
 impl CellView {
@@ -186,20 +256,7 @@ impl CellView {
             .welds
             .iter()
             .enumerate()
-            .map(|(i, w)| {
-                let length = w.length();
-                let direction = if length > 0.0 { w.end.minus(w.start).scale(1.0 / length) } else { Vec2::default() };
-                WeldView {
-                    id: w.id.clone(),
-                    workpiece: layout.workpieces[w.workpiece].id.clone(),
-                    start: w.start,
-                    end: w.end,
-                    direction,
-                    length,
-                    robot: plan.robot_of(i).map(|r| layout.robots[r].id.clone()),
-                    candidates: w.candidates().iter().map(|&r| layout.robots[r].id.clone()).collect(),
-                }
-            })
+            .map(|(i, w)| WeldView::new(layout, w, plan.robot_of(i).map(|r| layout.robots[r].id.clone())))
             .collect();
         CellView {
             name: layout.name.clone(),
@@ -240,6 +297,7 @@ impl ViewerTrace {
             occupancy,
             execution,
             interlocks,
+            start: layout.start.as_deref().map(|s| TraceStart::new(layout, s)),
             analysis,
             trace,
         }
@@ -254,5 +312,87 @@ fn nominal_interlocks(layout: &Layout, plan: &Plan) -> Vec<TraceInterlock> {
     match executor.run(&graph, &mut |_, _| 1.0) {
         Ok(out) if !out.stuck => trace_interlocks(layout, &graph, executor.runs()),
         _ => Vec::new(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::domain::examples::example;
+    use crate::domain::simulator::{DEFAULT_LAMBDA, Simulator};
+    use serde_json::Value;
+
+    #[test]
+    fn a_replanned_trace_starts_at_t0_with_the_done_welds_and_the_down_robots() {
+        let (layout, plan) = example("trans-panel.json", "trans-panel.best.plan.json");
+        let r5 = layout.robot_index("R5").unwrap();
+        let mut sim = Simulator::new(&layout, DEFAULT_LAMBDA);
+        let state = sim.state_at(&plan, 1200.0, &[(r5, Availability::Until(1800.0), WhenDown::Absent)]).unwrap();
+        let residual = state.residual(&layout).unwrap();
+        let rest = residual.project(&layout, &plan);
+        let trace = Simulator::new(&residual.layout, DEFAULT_LAMBDA).trace(&rest).unwrap();
+        let t = ViewerTrace::new(&residual.layout, &rest, trace);
+        let start = t.start.as_ref().expect("a re-planned trace has its start");
+        assert_eq!(start.t0, 1200.0);
+        // The done welds are the state's, with the full layout's geometry, and not among the remaining ones.
+        let done: Vec<&str> = start.done.iter().map(|w| w.id.as_str()).collect();
+        let mut listed: Vec<&str> = state.done.iter().map(String::as_str).collect();
+        listed.sort_by_key(|id| layout.welds.iter().position(|w| w.id == *id));
+        assert_eq!(done, listed);
+        assert!(!done.is_empty() && done.len() + t.cell.welds.len() == layout.welds.len());
+        for v in &start.done {
+            let w = layout.welds.iter().find(|w| w.id == v.id).unwrap();
+            assert_eq!((v.start, v.end, &v.workpiece), (w.start, w.end, &layout.workpieces[w.workpiece].id));
+            assert!(v.robot.is_none() && !v.candidates.is_empty());
+            assert!(t.cell.welds.iter().all(|c| c.id != v.id));
+        }
+        // R5 is down until 1 800 s and absent; the others are available.
+        assert_eq!(start.robots.len(), layout.robots.len());
+        for (r, a) in start.robots.iter().enumerate() {
+            assert_eq!(a.id, layout.robots[r].id);
+            let expected = if r == r5 { Availability::Until(1800.0) } else { Availability::Available };
+            assert_eq!(a.available_from, expected, "{}", a.id);
+        }
+        assert_eq!(start.robots[r5].when_down, WhenDown::Absent);
+        let r5_at = state.robots.iter().find(|a| a.id == "R5").unwrap().position;
+        assert_eq!(start.robots[r5].position, r5_at);
+        // A robot moving at t0 stands where its motion has got to, on its first motion's path.
+        for (r, a) in start.robots.iter().enumerate() {
+            if let Some(first) = t.trace.motions.iter().find(|m| m.robot_index == r) {
+                assert!(a.position.minus(first.from).length() < 1e-6 || first.start > 1200.0, "{}", a.id);
+            }
+        }
+        assert!(t.trace.motions.iter().all(|m| m.start >= 1200.0 - 1e-9));
+        // As JSON: `available_from` as in the state document; round-trips.
+        let text = serde_json::to_string(&t).unwrap();
+        let v: Value = serde_json::from_str(&text).unwrap();
+        assert_eq!(v["start"]["robots"][r5]["available_from"], 1800.0);
+        assert_eq!(v["start"]["robots"][r5]["when_down"], "absent");
+        assert_eq!(v["start"]["robots"][0]["available_from"], Value::Null);
+        let back: ViewerTrace = serde_json::from_str(&text).unwrap();
+        assert_eq!(back.start, t.start);
+        assert_eq!(serde_json::to_string(&back).unwrap(), text);
+    }
+
+    #[test]
+    fn a_trace_from_zero_has_no_start_and_a_robot_down_for_good_says_never() {
+        let (layout, plan) = example("trans-panel.json", "trans-panel.plan.json");
+        let trace = Simulator::new(&layout, DEFAULT_LAMBDA).trace(&plan).unwrap();
+        let t = ViewerTrace::new(&layout, &plan, trace);
+        assert!(t.start.is_none());
+        assert!(serde_json::to_value(&t).unwrap().get("start").is_none());
+
+        let (layout, plan) = example("trans-panel.json", "trans-panel.best.plan.json");
+        let mut sim = Simulator::new(&layout, DEFAULT_LAMBDA);
+        // R2 has finished its welds by 3 270 s (its last return ends at 3 265 s).
+        let r = layout.robot_index("R2").unwrap();
+        let state = sim.state_at(&plan, 3270.0, &[(r, Availability::Never, WhenDown::InPlace)]).unwrap();
+        let residual = state.residual(&layout).unwrap();
+        let rest = crate::domain::start_state::replan_warm_start(&residual, &residual.project(&layout, &plan)).unwrap();
+        let trace = Simulator::new(&residual.layout, DEFAULT_LAMBDA).trace(&rest).unwrap();
+        let t = ViewerTrace::new(&residual.layout, &rest, trace);
+        let v = serde_json::to_value(&t).unwrap();
+        assert_eq!(v["start"]["robots"][r]["available_from"], "never");
+        assert_eq!(v["start"]["robots"][r]["when_down"], "in_place");
     }
 }

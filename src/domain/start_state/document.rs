@@ -96,6 +96,7 @@ pub enum Availability {
 
 /// Where a down robot is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum WhenDown {
     /// It stands where it is and blocks: a block by it is a deadlock.

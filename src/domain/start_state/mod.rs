@@ -20,7 +20,7 @@ pub use document::{Availability, InProgress, Pending, RobotAt, StartState, WhenD
 pub use resolve::Residual;
 
 use super::geometry::{Aabb, Region, Vec2};
-use super::layout::{Layout, RobotIndex, WeldIndex};
+use super::layout::{Layout, RobotIndex, Weld, WeldIndex};
 use super::motion::{Motion, append_motions};
 
 /// A start state resolved against a layout: what the simulator needs to
@@ -34,6 +34,8 @@ pub struct Start {
     /// The earliest approach of every weld of the residual layout (−∞ when
     /// free); empty when no weld is held back.
     pub(crate) not_before: Vec<f64>,
+    /// The welds done at `t0`, as the full layout has them, in its order.
+    pub(crate) done: Vec<Weld>,
 }
 
 impl Start {
@@ -88,6 +90,38 @@ impl Start {
         } else {
             Region::stationary(s.to, s.heading, delta_along, delta_across)
         }
+    }
+
+    /// The welds done at `t0` (with those of the cycles under way), in the
+    /// full layout's order; their workpiece and robot indices are the
+    /// residual layout's too.
+    pub fn done(&self) -> &[Weld] {
+        &self.done
+    }
+
+    /// Robot `r`'s availability at `t0`: down until a time after `t0`, for
+    /// good, or available (a time at or before `t0` is available).
+    pub fn availability(&self, r: RobotIndex) -> Availability {
+        match self.robots[r].down_until {
+            t if t == f64::INFINITY => Availability::Never,
+            t if t > self.t0 => Availability::Until(t),
+            _ => Availability::Available,
+        }
+    }
+
+    /// Robot `r`'s torch position at `t0`.
+    pub fn position_at_t0(&self, r: RobotIndex) -> Vec2 {
+        let s = &self.robots[r];
+        if s.end > s.start {
+            s.from.lerp(s.to, ((self.t0 - s.start) / (s.end - s.start)).clamp(0.0, 1.0))
+        } else {
+            s.to
+        }
+    }
+
+    /// Where robot `r` is while down, as its state says.
+    pub fn when_down(&self, r: RobotIndex) -> WhenDown {
+        self.robots[r].when_down
     }
 
     /// Whether robot `r` is down for good.
@@ -147,6 +181,8 @@ pub(crate) struct RobotStart {
     pub(crate) down_until: f64,
     /// Lifted out of the way while down.
     pub(crate) absent: bool,
+    /// Where it is while down, as the state says.
+    pub(crate) when_down: WhenDown,
 }
 
 #[cfg(test)]

@@ -210,6 +210,7 @@ impl StartState {
             waiting_for,
             down_until,
             absent: down && at.when_down == WhenDown::Absent,
+            when_down: at.when_down,
         };
         if let Some(ip) = &at.in_progress {
             let ipath = format!("{path}/in_progress");
@@ -344,7 +345,8 @@ impl StartState {
                 .map(|w| self.not_before.get(&w.id).copied().unwrap_or(f64::NEG_INFINITY))
                 .collect();
         }
-        residual.start = Some(Arc::new(Start { t0: self.t0, robots, not_before }));
+        let done = (0..layout.welds.len()).filter(|&w| done_at[w].is_some()).map(|w| layout.welds[w].clone()).collect();
+        residual.start = Some(Arc::new(Start { t0: self.t0, robots, not_before, done }));
         Ok(Residual { layout: residual, welds, state: self.clone() })
     }
 }
