@@ -86,14 +86,19 @@ async function findOrRunJob() {
     method: 'POST',
     body: { layout_id: created.id, parameters: { population: 16, generations: 5, seed: 7 } },
   });
+  return waitSucceeded(job.id);
+}
+
+/** Waits for job `id` to succeed; returns its id. */
+async function waitSucceeded(id) {
   for (const deadline = Date.now() + 180_000; Date.now() < deadline;) {
-    const j = await http(`/v1/jobs/${encodeURIComponent(job.id)}`);
+    const j = await http(`/v1/jobs/${encodeURIComponent(id)}`);
     if (j.status === 'succeeded') return j.id;
     if (j.status === 'failed' || j.status === 'cancelled')
       throw new Error(`job ${j.id} ended ${j.status}: ${j.error ?? ''}`);
     await new Promise((r) => setTimeout(r, 500));
   }
-  throw new Error(`job ${job.id} did not finish in 180 s`);
+  throw new Error(`job ${id} did not finish in 180 s`);
 }
 
 /** A robot's position at time t, computed here from the trace (the documented rule). */
@@ -289,6 +294,72 @@ test('playback of the job trace: table drawn, slider moves robots, Gantt bars, n
   assert.deepEqual(errors, []);
   await page.close();
 });
+
+test(
+  'a re-planned job plays from t0: the done welds drawn done, a down robot greyed until it comes back',
+  { skip: STATIC && 'server mode only: it submits a re-planning job' },
+  async () => {
+    const layout = JSON.parse(await readFile(path.join(REPO, 'examples/trans-panel.json'), 'utf8'));
+    const plan = JSON.parse(await readFile(path.join(REPO, 'examples/trans-panel.best.plan.json'), 'utf8'));
+    // R5 down from 1 200 to 1 800 s, as in the README's re-planning figures.
+    const state = await http('/v1/states', {
+      method: 'POST',
+      body: { layout, plan, at: 1200, down: [{ robot: 'R5', until: 1800 }] },
+    });
+    const job = await http('/v1/jobs', {
+      method: 'POST',
+      body: { layout, warm_start_plan: plan, start_state: state, parameters: { population: 16, generations: 5, seed: 3 } },
+    });
+    const id = await waitSucceeded(job.id);
+    const tr = await http(`/v1/jobs/${encodeURIComponent(id)}/trace.json`);
+    assert.equal(tr.start?.t0, 1200, 'the job trace carries its start');
+    assert.deepEqual(new Set(tr.start.done.map((w) => w.id)), new Set(state.done));
+    const { page, errors } = await open(`${base}/viewer#/jobs/${encodeURIComponent(id)}/play`);
+    await waitFor(page, () => window.weldpathViewer.tableDrawn());
+    // The clock and the slider start at t0, and cannot go before it.
+    assert.equal(await page.evaluate(() => window.weldpathViewer.currentTime()), 1200);
+    assert.deepEqual(await page.$eval('#time-slider', (e) => [e.min, e.value].map(Number)), [1200, 1200]);
+    await slide(page, 0);
+    assert.equal(await page.evaluate(() => window.weldpathViewer.currentTime()), 1200, 'the slider stops at t0');
+    // Every done weld is drawn in the legend's "welded before t0" style.
+    const start = await page.evaluate(() => window.weldpathViewer.replanStart());
+    assert.equal(start.t0, 1200);
+    assert.deepEqual(new Set(start.doneBefore.map((w) => w.id)), new Set(state.done));
+    const chip = await page.$eval('#legend-done-before', (e) => {
+      const b = /** @type {HTMLElement} */ (e.querySelector('b'));
+      return { hidden: e.hidden, background: getComputedStyle(b).backgroundColor, opacity: Number(getComputedStyle(b).opacity) };
+    });
+    assert.equal(chip.hidden, false, 'the legend shows the done style');
+    for (const w of start.doneBefore) {
+      assert.equal(hexToRgb(w.color), chip.background, w.id);
+      assert.equal(w.alpha, chip.opacity, w.id);
+    }
+    // R5 is greyed while down, with its label, and back once it is available.
+    assert.deepEqual(start.down, ['R5']);
+    assert.equal((await page.evaluate(() => window.weldpathViewer.robotStates())).R5.down, true);
+    assert.equal(await page.$eval('#legend-down', (e) => e.hidden), false);
+    assert.match(await page.$eval('#replan-info', (e) => e.textContent ?? ''), /t0 = 20:00: \d+ welds done before; down: R5 until 30:00/);
+    await page.screenshot({ path: path.join(SHOTS, 'replan.png') });
+    await slide(page, 1799);
+    assert.deepEqual((await page.evaluate(() => window.weldpathViewer.replanStart())).down, ['R5']);
+    await slide(page, 1801);
+    assert.deepEqual((await page.evaluate(() => window.weldpathViewer.replanStart())).down, []);
+    assert.equal((await page.evaluate(() => window.weldpathViewer.robotStates())).R5.down, false);
+    // A trace from t = 0 shows none of it.
+    await page.evaluate((t) => window.weldpathViewer.loadTrace(t), trace);
+    await waitFor(page, () => window.weldpathViewer.tableDrawn());
+    assert.equal(await page.evaluate(() => window.weldpathViewer.replanStart()), null);
+    assert.equal(await page.$eval('#legend-down', (e) => e.hidden), true);
+    assert.deepEqual(errors, []);
+    await page.close();
+  },
+);
+
+/** `#00e676` as getComputedStyle writes it: `rgb(0, 230, 118)`. */
+function hexToRgb(hex) {
+  const n = parseInt(hex.slice(1), 16);
+  return `rgb(${(n >> 16) & 255}, ${(n >> 8) & 255}, ${n & 255})`;
+}
 
 test('file mode: loadTrace() shows playback and Gantt without a server job', async () => {
   const url = mode === 'static' ? `${base}/index.html#/file` : `${base}/viewer#/file`;

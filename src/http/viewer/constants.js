@@ -23,6 +23,12 @@ export const WELD_DONE_COLOR = '#00e676';
 
 export const WELD_ACTIVE_COLOR = '#b9f6ca';
 
+/** Welds done before a re-planned trace's t0: the welded green, dimmed. */
+export const WELD_DONE_BEFORE_ALPHA = 0.45;
+
+/** Frame of a robot that is down (a re-planned trace's start state). */
+export const DOWN_COLOR = '#9e9e9e';
+
 /** Motion kinds during which the torch is down at the weld. */
 export const TORCH_KINDS = new Set(['descend', 'sense', 'weld', 'ascend']);
 

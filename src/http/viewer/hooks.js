@@ -59,6 +59,16 @@ function hookLoadTrace(trace) {
   nextDeadlock: () => appState.player?.nextDeadlock() ?? null,
   /** Summary of the loaded trace, or null. */
   traceSummary: () => appState.player?.summary() ?? null,
+  /**
+   * A re-planned trace's start as drawn: t0, the welds drawn done before it
+   * (with their colour and alpha), the robots greyed in the last frame; null
+   * for a trace without a start.
+   */
+  replanStart: () => {
+    const p = appState.player;
+    if (!p?.model?.replanned) return null;
+    return { t0: p.model.t0, doneBefore: p.table.doneBeforeDrawn.slice(), down: p.table.downDrawn.slice() };
+  },
   /** Finished weld segments at the current time. */
   weldsDone: () => (appState.player?.model ? upperBound(appState.player.model.weldSegEnds, appState.player.time) : 0),
   /** Robot states at the current time: {id: {phase, kind, waitingFor, deadlock}}. */
@@ -75,6 +85,7 @@ function hookLoadTrace(trace) {
         kind: s.kind,
         waitingFor: s.wait ? s.wait.partners : [],
         deadlock: Boolean(s.deadlock),
+        down: s.down,
       };
     });
     return out;

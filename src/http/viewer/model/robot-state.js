@@ -1,5 +1,5 @@
 // @ts-check
-import { DEADLOCK_COLOR, IDLE_COLOR, KIND_COLORS, TORCH_KINDS, WAIT_COLOR } from '../constants.js';
+import { DEADLOCK_COLOR, DOWN_COLOR, IDLE_COLOR, KIND_COLORS, TORCH_KINDS, WAIT_COLOR } from '../constants.js';
 import { upperBound } from '../util/num.js';
 
 /** A fresh, reusable per-robot state object. */
@@ -15,12 +15,13 @@ export function newState() {
     wait: null,
     deadlock: null,
     partnerOf: null,
+    down: false,
   };
 }
 
 /**
  * The state of robot r at time t, written into s (no allocation): position
- * (home before its first motion, linear during a motion, the previous `to`
+ * (home, or where it stood at a re-planned trace's t0, before its first motion, linear during a motion, the previous `to`
  * while waiting or parked), the motion kind, the wait and the torch depth.
  */
 export function robotStateAt(r, t, s) {
@@ -29,16 +30,18 @@ export function robotStateAt(r, t, s) {
   s.partnerOf = null;
   s.torch = 0;
   s.frac = 0;
+  s.down = t < r.downUntil;
   const i = upperBound(r.start, t) - 1;
   s.motion = i;
   if (i < 0) {
-    s.x = r.home[0];
-    s.y = r.home[1];
+    const at = r.at0 ?? r.home;
+    s.x = at[0];
+    s.y = at[1];
     s.kind = null;
     if (r.n && r.wait[0] > 0 && t >= r.start[0] - r.wait[0]) {
       s.phase = 'wait';
       s.wait = { since: r.start[0] - r.wait[0], until: r.start[0], partners: r.motions[0].waited_for || [] };
-    } else s.phase = 'home';
+    } else s.phase = r.at0 ? 'idle' : 'home';
     return s;
   }
   const kind = r.kind[i];
@@ -86,6 +89,7 @@ export function applyDeadlocks(model, t, states) {
 /** The frame colour for a robot state. */
 export function frameColor(s) {
   if (s.deadlock || s.partnerOf) return DEADLOCK_COLOR;
+  if (s.down) return DOWN_COLOR;
   if (s.phase === 'wait') return WAIT_COLOR;
   if (s.phase === 'move') return KIND_COLORS[s.kind] || '#ffffff';
   return IDLE_COLOR;
@@ -94,6 +98,7 @@ export function frameColor(s) {
 /** A short human text for a robot state (status panel). */
 export function stateText(s) {
   if (s.deadlock) return `deadlock with ${s.deadlock.partners.join(', ') || '?'}`;
+  if (s.down) return 'down';
   if (s.phase === 'wait') return `waits for ${s.wait.partners.join(', ') || '?'}`;
   if (s.phase === 'move') return s.kind;
   if (s.phase === 'done') return 'finished';

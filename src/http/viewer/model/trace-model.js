@@ -84,6 +84,12 @@ export function buildModel(input) {
       reachMin: pt(src.reach_min, null),
       reachMax: pt(src.reach_max, null),
       service: pt(src.service_position, null),
+      /** @type {number[] | null} where it stands at a re-planned trace's t0, until its first motion */
+      at0: null,
+      /** down until then, s (−∞: available, +∞: for good) */
+      downUntil: -Infinity,
+      /** lifted out of the way while down */
+      absent: false,
     });
     robotIndex.set(id, robots.length - 1);
     return robots.length - 1;
@@ -99,6 +105,24 @@ export function buildModel(input) {
         .map((r) => r.id)
         .join(', ')} are not in the cell but have motions or occupancy.`,
     );
+
+  // A re-planned trace: its t0, where the robots stand then, which are down, the welds done before.
+  const start = trace.start == null ? null : obj(trace.start);
+  const t0 = start && isNum(start.t0) ? start.t0 : 0;
+  for (const a of arr(start?.robots)) {
+    const r = a && a.id != null ? robots[robotIndex.get(String(a.id)) ?? -1] : undefined;
+    if (!r) continue;
+    r.at0 = pt(a.position, null);
+    r.downUntil = a.available_from === 'never' ? Infinity : isNum(a.available_from) ? a.available_from : -Infinity;
+    r.absent = a.when_down === 'absent';
+  }
+  const doneBefore = arr(start?.done)
+    .filter((w) => w && w.id != null)
+    .map((w) => {
+      const s = pt(w.start);
+      const e = pt(w.end, s);
+      return { id: String(w.id), sx: s[0], sy: s[1], ex: e[0], ey: e[1] };
+    });
 
   // Welds.
   const welds = arr(cell.welds)
@@ -376,6 +400,9 @@ export function buildModel(input) {
     deadlocks,
     deadlockTimes: deadlocks.map((d) => d.time),
     execution: trace.execution === 'interlocked' ? 'interlocked' : 'free',
+    replanned: start != null,
+    t0,
+    doneBefore,
     interlocks,
     makespan,
     duration,

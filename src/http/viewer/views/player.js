@@ -136,7 +136,7 @@ export class Player {
     this.controls = el(
       'div',
       { class: 'pl-controls' },
-      btn('restart', '◀◀', 'Back to t = 0', () => this.setTime(0)),
+      btn('restart', '◀◀', 'Back to the start (t = 0, or a re-plan\'s t0)', () => this.setTime(this.model?.t0 ?? 0)),
       this.playBtn,
       speedSel,
       this.sliderWrap,
@@ -294,7 +294,9 @@ export class Player {
     this.pause();
     this.model = model;
     this.states = model.robots.map(() => newState());
+    this.slider.min = String(model.t0);
     this.slider.max = String(model.duration);
+    for (const chip of this.root.querySelectorAll('.start-only')) /** @type {HTMLElement} */ (chip).hidden = !model.replanned;
     this.slider.disabled = false;
     this.playBtn.disabled = false;
     this.root.classList.add('loaded');
@@ -327,7 +329,7 @@ export class Player {
     );
     this.buildSide(model);
     this.fillInterlockSelect(model);
-    this.time = 0;
+    this.time = model.t0;
     this.layout();
     this.requestDraw();
     return traceSummary(model);
@@ -468,6 +470,7 @@ export class Player {
         el('span', null, 'robots · welds'),
         el('b', null, `${m.robots.length} · `, this.weldsDoneText, ` / ${m.welds.length} welded`),
       ),
+      m.replanned ? replanInfo(m) : null,
     );
     const rows = [];
     this.rowCache = m.robots.map((r) => {
@@ -531,7 +534,7 @@ export class Player {
       this.driven.onSeek(+t);
       return;
     }
-    this.time = clamp(+t, 0, this.model.duration);
+    this.time = clamp(+t, this.model.t0, this.model.duration);
     this.requestDraw();
   }
 
@@ -542,7 +545,7 @@ export class Player {
    */
   syncTime(t) {
     if (!this.model) return;
-    this.time = clamp(t, 0, this.model.duration);
+    this.time = clamp(t, this.model.t0, this.model.duration);
   }
 
   /** Draws now, if a trace is loaded (a driver's frame). */
@@ -550,10 +553,10 @@ export class Player {
     if (this.model && !this.disposed) this.draw();
   }
 
-  /** Starts playback (from 0 when at the end). */
+  /** Starts playback (from the start when at the end). */
   play() {
     if (!this.model) return;
-    if (this.time >= this.model.duration) this.time = 0;
+    if (this.time >= this.model.duration) this.time = this.model.t0;
     this.playing = true;
     this.lastNow = performance.now();
     this.playBtn.textContent = '❚❚ Pause';
@@ -615,7 +618,7 @@ export class Player {
     const wi = lowerBound(m.waitStarts, t) - 1;
     const di = lowerBound(m.deadlockTimes, t) - 1;
     const best = Math.max(wi >= 0 ? m.waits[wi].time : -1, di >= 0 ? m.deadlocks[di].time : -1);
-    this.setTime(best >= 0 ? best + 1e-3 : 0);
+    this.setTime(best >= 0 ? best + 1e-3 : m.t0);
   }
 
   /** Keyboard: space toggles play, arrows step by 0.5 % of the run. */
@@ -638,7 +641,7 @@ export class Player {
     } else if (e.key === 'Home' || e.key === 'End') {
       if (e.target === this.slider) return;
       e.preventDefault();
-      this.setTime(e.key === 'Home' ? 0 : m.duration);
+      this.setTime(e.key === 'Home' ? m.t0 : m.duration);
       this.announce(e.key === 'Home' ? 'start' : 'end');
     } else if (e.key === 'w') jump('wait', this.nextWait());
     else if (e.key === 'd') jump('deadlock', this.nextDeadlock());
@@ -750,6 +753,24 @@ export class Player {
 }
 
 /**
+ * The start of a re-planned trace, in words: t0, the welds done before and the robots down then.
+ *
+ * @param {ReturnType<typeof buildModel>} m
+ */
+function replanInfo(m) {
+  const down = m.robots
+    .filter((r) => r.downUntil > m.t0)
+    .map((r) => `${r.id} ${r.downUntil === Infinity ? 'for good' : `until ${fmtClock(r.downUntil)}`}`);
+  return el(
+    'p',
+    { id: 'replan-info', class: 'replan-info' },
+    `Re-planned from t0 = ${fmtClock(m.t0)}: ${m.doneBefore.length} welds done before`,
+    down.length ? `; down: ${down.join(', ')}` : '; no robot down',
+    '.',
+  );
+}
+
+/**
  * A short summary of a trace model (used by hooks and loadTrace).
  *
  * @param {ReturnType<typeof buildModel>} m
@@ -768,6 +789,7 @@ function traceSummary(m) {
     interlocks: m.interlocks.length,
     makespan: m.makespan,
     duration: m.duration,
+    t0: m.t0,
     events: m.events.length,
     bottleneck: m.figures.filter((f) => f.bottleneck).map((f) => f.id),
     warnings: m.warnings.slice(),

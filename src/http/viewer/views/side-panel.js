@@ -3,15 +3,21 @@
 import {
   BOTTLENECK_COLOR,
   DEADLOCK_COLOR,
+  DOWN_COLOR,
   IDLE_COLOR,
   KIND_COLORS,
   OVERLAP_COLOR,
   WAIT_COLOR,
+  WELD_DONE_BEFORE_ALPHA,
   WELD_DONE_COLOR,
 } from '../constants.js';
 import { el } from '../util/dom.js';
 
-/** The legend: frame colour per motion kind, waits, deadlocks, welds, overlaps, bottleneck. */
+/**
+ * The legend: frame colour per motion kind, waits, deadlocks, welds, overlaps,
+ * bottleneck; for a re-planned trace (`.start-only`, shown by the player) the
+ * welds done before t0 and the robots that are down.
+ */
 export function motionLegend() {
   return el(
     'div',
@@ -25,6 +31,18 @@ export function motionLegend() {
     el('span', { class: 'chip' }, el('b', { class: 'robot-colours' }), 'weld to do, robot colour'),
     el('span', { class: 'chip' }, el('b', { class: 'shared-mark' }), 'shared weld'),
     el('span', { class: 'chip' }, el('b', { style: { background: WELD_DONE_COLOR } }), 'welded'),
+    el(
+      'span',
+      { class: 'chip start-only', id: 'legend-done-before', hidden: true },
+      el('b', { style: { background: WELD_DONE_COLOR, opacity: String(WELD_DONE_BEFORE_ALPHA) } }),
+      'welded before t0',
+    ),
+    el(
+      'span',
+      { class: 'chip start-only', id: 'legend-down', hidden: true },
+      el('i', { style: { borderColor: DOWN_COLOR } }),
+      'down (greyed; dashed: absent)',
+    ),
     el('span', { class: 'chip' }, el('b', { style: { background: OVERLAP_COLOR } }), 'two robots in a region'),
     el('span', { class: 'chip' }, el('i', { style: { borderColor: BOTTLENECK_COLOR } }), '★ bottleneck'),
   );

@@ -1,5 +1,5 @@
 // @ts-check
-import { BOTTLENECK_COLOR, DEADLOCK_COLOR, INTERLOCK_COLOR, OVERLAP_COLOR, WAIT_COLOR, WELD_ACTIVE_COLOR, WELD_DONE_COLOR, WELD_TODO_COLOR } from '../constants.js';
+import { BOTTLENECK_COLOR, DEADLOCK_COLOR, DOWN_COLOR, INTERLOCK_COLOR, OVERLAP_COLOR, WAIT_COLOR, WELD_ACTIVE_COLOR, WELD_DONE_BEFORE_ALPHA, WELD_DONE_COLOR, WELD_TODO_COLOR } from '../constants.js';
 import { frameColor } from '../model/robot-state.js';
 import { context2d, fitCanvas } from '../util/dom.js';
 import { clamp, fmtClock, int, niceTicks, tickLabel, upperBound } from '../util/num.js';
@@ -37,6 +37,10 @@ export class TableView {
     this.focusRobot = null;
     /** Interlock arrows drawn in the last frame. */
     this.arrowCount = 0;
+    /** @type {{id: string, color: string, alpha: number}[]} the welds drawn done before t0 */
+    this.doneBeforeDrawn = [];
+    /** @type {string[]} the robots drawn greyed (down) in the last frame */
+    this.downDrawn = [];
   }
 
   /** Sets the trace to draw; the layers are rebuilt on the next resize/draw. */
@@ -227,6 +231,14 @@ export class TableView {
         c.fill();
       }
     }
+    // Welds done before a re-planned trace's t0: welded, dimmed.
+    this.doneBeforeDrawn = [];
+    c.globalAlpha = WELD_DONE_BEFORE_ALPHA;
+    for (const w of m.doneBefore) {
+      this.drawWeld(c, w, WELD_DONE_COLOR, 3);
+      this.doneBeforeDrawn.push({ id: w.id, color: WELD_DONE_COLOR, alpha: WELD_DONE_BEFORE_ALPHA });
+    }
+    c.globalAlpha = 1;
     c.fillStyle = 'rgba(255,255,255,0.35)';
     for (const r of m.robots) {
       c.beginPath();
@@ -345,6 +357,7 @@ export class TableView {
     c.font = `${sq >= 16 ? 10 : 9}px system-ui, sans-serif`;
     c.textAlign = 'center';
     c.textBaseline = 'middle';
+    this.downDrawn.length = 0;
     for (let ri = 0; ri < states.length; ri++) {
       const s = states[ri];
       const r = m.robots[ri];
@@ -376,11 +389,16 @@ export class TableView {
       }
       const color = frameColor(s);
       const h = sq / 2;
-      c.fillStyle = 'rgba(38,50,56,0.92)';
+      // A robot that is down is greyed out (dashed when lifted out of the way).
+      if (s.down) {
+        this.downDrawn.push(r.id);
+        c.globalAlpha = 0.5;
+      }
+      c.fillStyle = s.down ? 'rgba(97,97,97,0.92)' : 'rgba(38,50,56,0.92)';
       c.fillRect(bx - h, by - h, sq, sq);
       c.strokeStyle = color;
       c.lineWidth = s.deadlock || s.phase === 'wait' || s.partnerOf ? 3.5 : 2.5;
-      if (s.partnerOf) c.setLineDash([3, 2]);
+      if (s.partnerOf || (s.down && r.absent)) c.setLineDash([3, 2]);
       c.strokeRect(bx - h, by - h, sq, sq);
       c.setLineDash([]);
       if (this.bottleneck.has(ri)) {
@@ -391,6 +409,7 @@ export class TableView {
       }
       c.fillStyle = '#eceff1';
       c.fillText(r.id, bx, by + 0.5);
+      c.globalAlpha = 1;
       boxes[ri * 4] = bx - h;
       boxes[ri * 4 + 1] = by - h;
       boxes[ri * 4 + 2] = bx + h;
@@ -402,6 +421,14 @@ export class TableView {
           y: by,
           color: DEADLOCK_COLOR,
           text: `DEADLOCK ${fmtClock(s.deadlock.time)} · ${s.deadlock.partners.join(', ')}`,
+        });
+      else if (s.down)
+        labels.push({
+          ri,
+          x: bx,
+          y: by,
+          color: DOWN_COLOR,
+          text: `down ${r.downUntil === Infinity ? 'for good' : `until ${fmtClock(r.downUntil)}`}${r.absent ? ' · absent' : ''}`,
         });
       else if (s.phase === 'wait')
         labels.push({
