@@ -79,6 +79,22 @@ pub struct Progress {
     pub hypervolume: Option<f64>,
 }
 
+impl From<&super::generations::GenerationRow> for Progress {
+    /// The job's progress once `row` is its latest generation.
+    fn from(row: &super::generations::GenerationRow) -> Progress {
+        Progress {
+            generation: row.generation,
+            best_objective: row.best_objective,
+            best_makespan: row.best_makespan,
+            best_deadlocks: row.best_deadlocks,
+            evaluations: row.evaluations,
+            elapsed_s: row.elapsed_s,
+            front_size: row.front_size,
+            hypervolume: row.hypervolume,
+        }
+    }
+}
+
 /// A job as the API shows it.
 #[derive(Debug, Clone, PartialEq, FromRow)]
 pub struct JobRecord {

@@ -161,17 +161,7 @@ impl PgStore {
             match op {
                 WriteOp::Generation { job_id, row } => {
                     rows.push(job_id, row);
-                    let progress = Progress {
-                        generation: row.generation,
-                        best_objective: row.best_objective,
-                        best_makespan: row.best_makespan,
-                        best_deadlocks: row.best_deadlocks,
-                        evaluations: row.evaluations,
-                        elapsed_s: row.elapsed_s,
-                        front_size: row.front_size,
-                        hypervolume: row.hypervolume,
-                    };
-                    latest.insert(job_id.as_str(), progress);
+                    latest.insert(job_id.as_str(), Progress::from(row));
                 }
                 WriteOp::ThinRanked { job_id, stride } => {
                     let stride = i64::try_from(*stride).unwrap_or(i64::MAX).max(1);

@@ -39,17 +39,7 @@ impl SqliteStore {
                     .bind(row.hypervolume)
                     .execute(&mut *tx)
                     .await?;
-                    let progress = Progress {
-                        generation: row.generation,
-                        best_objective: row.best_objective,
-                        best_makespan: row.best_makespan,
-                        best_deadlocks: row.best_deadlocks,
-                        evaluations: row.evaluations,
-                        elapsed_s: row.elapsed_s,
-                        front_size: row.front_size,
-                        hypervolume: row.hypervolume,
-                    };
-                    latest.insert(job_id.as_str(), progress);
+                    latest.insert(job_id.as_str(), Progress::from(row));
                 }
                 WriteOp::ThinRanked { job_id, stride } => {
                     sqlx::query(
