@@ -335,6 +335,52 @@ mod postgres_nodes {
     //! concurrent claims and submissions.
     use super::*;
 
+    /// Runs `sql` on a connection of its own from another thread, while
+    /// this test's runtime is blocked: what a second node sees at once,
+    /// before anything queued on this runtime (a dropped transaction's
+    /// lazy rollback) had a chance to run.
+    fn seen_by_another_node_now(location: &Location, sql: &'static str) -> Option<String> {
+        let Location::Postgres(url) = location else { panic!("a PostgreSQL store") };
+        let url = url.clone();
+        std::thread::spawn(move || {
+            let runtime = tokio::runtime::Builder::new_current_thread().enable_all().build().expect("a runtime");
+            runtime.block_on(async move {
+                use sqlx::Connection;
+                let mut conn = sqlx::PgConnection::connect(&url).await.expect("another connection");
+                let mut tx = conn.begin().await.expect("a transaction");
+                let seen: Option<(String,)> = sqlx::query_as(sql).fetch_optional(&mut *tx).await.expect("the query");
+                tx.rollback().await.expect("rolled back");
+                seen.map(|(v,)| v)
+            })
+        })
+        .join()
+        .expect("the other node's thread")
+    }
+
+    /// A claim that does not fit, and a submission refused for a full
+    /// queue or a replayed key, end their transactions before they
+    /// return: another node must not find the oldest job locked (and skip
+    /// it for a younger one) or wait on the submission lock.
+    #[tokio::test]
+    #[ignore = "needs PostgreSQL: WELDPATH_TEST_POSTGRES_URL (.ci/run)"]
+    async fn refusals_release_their_locks_before_they_return() {
+        let s = postgres("node-a").await;
+        submit(&s.db, "wide", 2, None, 10).await;
+        submit(&s.db, "narrow", 1, None, 10).await;
+        assert!(s.db.claim_job(1).await.unwrap().is_none(), "the oldest job does not fit");
+        let oldest = "SELECT id FROM jobs WHERE status = 'queued' ORDER BY seq LIMIT 1 FOR UPDATE SKIP LOCKED";
+        assert_eq!(seen_by_another_node_now(&s.location, oldest).as_deref(), Some("wide"));
+        assert_eq!(submit(&s.db, "third", 1, None, 2).await, Submitted::QueueFull);
+        let lock = "SELECT pg_try_advisory_xact_lock(8603401841799165032)::text";
+        assert_eq!(seen_by_another_node_now(&s.location, lock).as_deref(), Some("true"), "a full queue");
+        let h = hash("a");
+        let Submitted::Created(first) = submit(&s.db, "k1", 1, Some(("k", &h)), 10).await else { panic!("created") };
+        assert_eq!(submit(&s.db, "k2", 1, Some(("k", &h)), 10).await, Submitted::Replayed(first));
+        assert_eq!(seen_by_another_node_now(&s.location, lock).as_deref(), Some("true"), "a replayed key");
+        assert_eq!(submit(&s.db, "k3", 1, Some(("k", &hash("b"))), 10).await, Submitted::KeyReused);
+        assert_eq!(seen_by_another_node_now(&s.location, lock).as_deref(), Some("true"), "a reused key");
+    }
+
     #[tokio::test]
     #[ignore = "needs PostgreSQL: WELDPATH_TEST_POSTGRES_URL (.ci/run)"]
     async fn only_expired_leases_are_requeued_and_the_old_owner_cannot_write() {

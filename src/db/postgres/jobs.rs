@@ -10,7 +10,7 @@ use crate::db::jobs::{BodyHash, CancelOutcome, ClaimedJob, JobRecord, JobStatus,
 use crate::db::{DbError, now};
 
 /// The advisory lock key that serialises submissions cluster-wide ("weldpath" in ASCII).
-const SUBMIT_LOCK: i64 = 0x7765_6c64_7061_7468;
+const SUBMIT_LOCK: i64 = 0x7765_6c64_7061_7468; // 8603401841799165032, as the tests write it
 
 /// A job row as PostgreSQL returns it: JSON as text.
 #[derive(FromRow)]
@@ -95,15 +95,19 @@ impl PgStore {
             if let Some(row) = seen {
                 let stored: Option<String> = row.try_get("body_hash")?;
                 let version: i64 = row.try_get("body_hash_version")?;
-                if !hash.matches(stored.as_deref(), version) {
-                    return Ok(Submitted::KeyReused);
-                }
-                return Ok(Submitted::Replayed(JobRow::from_row(&row)?.record()?));
+                let outcome = if hash.matches(stored.as_deref(), version) {
+                    Submitted::Replayed(JobRow::from_row(&row)?.record()?)
+                } else {
+                    Submitted::KeyReused
+                };
+                tx.rollback().await?;
+                return Ok(outcome);
             }
         }
         let (queued,): (i64,) =
             sqlx::query_as("SELECT COUNT(*) FROM jobs WHERE status = 'queued'").fetch_one(&mut *tx).await?;
         if u64::try_from(queued).unwrap_or(0) >= max_queued {
+            tx.rollback().await?;
             return Ok(Submitted::QueueFull);
         }
         let row = sqlx::query_as::<_, JobRow>(concat!(
@@ -224,8 +228,15 @@ impl PgStore {
         )
         .fetch_optional(&mut *tx)
         .await?;
-        let Some((id, threads)) = oldest else { return Ok(None) };
+        let Some((id, threads)) = oldest else {
+            tx.rollback().await?;
+            return Ok(None);
+        };
         if threads > i64::try_from(free_slots).unwrap_or(i64::MAX) {
+            // Ended here, not on drop: sqlx only queues a dropped
+            // transaction's rollback, and until it runs the row stays
+            // locked, so another claim would skip it for a younger job.
+            tx.rollback().await?;
             return Ok(None);
         }
         #[derive(FromRow)]

@@ -22,6 +22,7 @@ impl PgStore {
         .await?;
         let expired: Vec<String> = expired.into_iter().map(|(id,)| id).collect();
         if expired.is_empty() {
+            tx.rollback().await?;
             return Ok(Recovered::default());
         }
         sqlx::query(

@@ -30,6 +30,7 @@ impl SqliteStore {
             .await?;
             if let Some(seen) = seen {
                 if !hash.matches(seen.body_hash.as_deref(), seen.body_hash_version) {
+                    tx.rollback().await?;
                     return Ok(Submitted::KeyReused);
                 }
                 let record =
@@ -37,12 +38,14 @@ impl SqliteStore {
                         .bind(&seen.id)
                         .fetch_one(&mut *tx)
                         .await?;
+                tx.rollback().await?;
                 return Ok(Submitted::Replayed(record));
             }
         }
         let (queued,): (i64,) =
             sqlx::query_as("SELECT COUNT(*) FROM jobs WHERE status = 'queued'").fetch_one(&mut *tx).await?;
         if queued as u64 >= max_queued {
+            tx.rollback().await?;
             return Ok(Submitted::QueueFull);
         }
         let record = sqlx::query_as::<_, JobRecord>(concat!(
