@@ -133,11 +133,11 @@ fn the_event_stream_is_a_string_with_both_event_types_in_x_item_schema() {
     assert_eq!(
         kinds,
         [
-            (&json!("progress"), &json!("#/components/schemas/ProgressEvent")),
+            (&json!("progress"), &json!("#/components/schemas/Generation")),
             (&json!("status"), &json!("#/components/schemas/Job"))
         ]
     );
-    for name in ["ProgressEvent", "Job"] {
+    for name in ["Generation", "Job"] {
         assert!(doc["components"]["schemas"].get(name).is_some(), "{name} is a component");
     }
 }
@@ -174,6 +174,9 @@ fn the_server_s_constraints_are_in_the_schema() {
         assert_eq!(s["then"]["properties"]["layout"]["type"], "null", "{name}");
         assert_eq!(s["else"]["required"], json!(["layout"]), "{name}");
     }
+    let interference = &schemas["Interference"];
+    assert_eq!(interference["if"]["properties"]["enabled"]["const"], json!(false));
+    assert_eq!(interference["else"]["required"], json!(["delta_along", "delta_across"]));
     assert_eq!(schemas["SubmitJob"]["properties"]["layout"]["oneOf"][0]["$ref"], "#/components/schemas/Layout");
     assert_eq!(schemas["Layout"]["additionalProperties"], json!(false));
     assert_eq!(schemas["Point"]["maxItems"], json!(2));

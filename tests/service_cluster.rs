@@ -107,15 +107,18 @@ async fn twenty_jobs_on_two_nodes_survive_a_sigkill_and_succeed_exactly_once() {
         ids.push(submit(&client, if i % 2 == 0 { &a } else { &b }, parameters(i)).await);
     }
 
-    // SIGKILL node a while it runs a job past its first checkpoint.
+    // SIGKILL node a while it runs a job past its first checkpoint, and with
+    // 1 000 generations to go: a job this small runs ~3 000 generations a
+    // second, and one that finishes before the signal lands is no victim.
     let started = Instant::now();
     let victim = loop {
         let page = get(&client, format!("{}/v1/jobs?status=running", b.base)).await;
-        let on_a = page["items"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|j| j["node"] == "node-a" && j["progress"]["generation"].as_u64().is_some_and(|g| g > 260));
+        let on_a = page["items"].as_array().unwrap().iter().find(|j| {
+            j["node"] == "node-a"
+                && j["progress"]["generation"]
+                    .as_u64()
+                    .is_some_and(|g| g > 260 && g + 1000 < j["parameters"]["generations"].as_u64().unwrap())
+        });
         if let Some(job) = on_a {
             break job["id"].as_str().unwrap().to_string();
         }

@@ -2,36 +2,9 @@
 
 use sqlx::FromRow;
 
-/// One generation's record as stored.
-#[derive(Debug, Clone, PartialEq)]
-pub struct GenerationRow {
-    /// The generation number (0 is the initial population).
-    pub generation: u64,
-    /// Wall time since the start, s.
-    pub elapsed_s: f64,
-    /// Simulator evaluations so far.
-    pub evaluations: u64,
-    /// J of the best plan so far.
-    pub best_objective: f64,
-    /// Its makespan, s.
-    pub best_makespan: f64,
-    /// Its deadlocks.
-    pub best_deadlocks: u32,
-    /// Mean J of the population.
-    pub mean_objective: f64,
-    /// Worst J of the population.
-    pub worst_objective: f64,
-    /// Every individual's J in rank order, when kept for this generation.
-    pub ranked: Option<Vec<f32>>,
-    /// Robust jobs: the archive's front as (J, robustness) pairs by J, when kept for this generation.
-    pub front: Option<Vec<[f64; 2]>>,
-    /// Robust jobs: the number of points in the archive's front.
-    pub front_size: Option<u32>,
-    /// Robust jobs: the front's hypervolume against the fixed reference point.
-    pub hypervolume: Option<f64>,
-}
+pub use crate::domain::optimizer::progress::Generation;
 
-/// The stored form of [`GenerationRow`].
+/// The stored form of [`Generation`].
 #[derive(FromRow)]
 pub(crate) struct Row {
     generation: i64,
@@ -48,9 +21,9 @@ pub(crate) struct Row {
     hypervolume: Option<f64>,
 }
 
-impl From<Row> for GenerationRow {
-    fn from(r: Row) -> GenerationRow {
-        GenerationRow {
+impl From<Row> for Generation {
+    fn from(r: Row) -> Generation {
+        Generation {
             generation: r.generation.max(0) as u64,
             elapsed_s: r.elapsed_s,
             evaluations: r.evaluations.max(0) as u64,

@@ -56,44 +56,7 @@ impl std::str::FromStr for JobStatus {
     }
 }
 
-/// The latest generation's figures of a job.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Progress {
-    /// Generations completed.
-    pub generation: u64,
-    /// J of the best plan so far.
-    pub best_objective: f64,
-    /// Its makespan, s.
-    pub best_makespan: f64,
-    /// Its deadlocks.
-    pub best_deadlocks: u32,
-    /// Simulator evaluations so far.
-    pub evaluations: u64,
-    /// Wall time spent so far, s.
-    pub elapsed_s: f64,
-    /// Robust jobs: the number of points in the archive's front.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub front_size: Option<u32>,
-    /// Robust jobs: the front's hypervolume.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub hypervolume: Option<f64>,
-}
-
-impl From<&super::generations::GenerationRow> for Progress {
-    /// The job's progress once `row` is its latest generation.
-    fn from(row: &super::generations::GenerationRow) -> Progress {
-        Progress {
-            generation: row.generation,
-            best_objective: row.best_objective,
-            best_makespan: row.best_makespan,
-            best_deadlocks: row.best_deadlocks,
-            evaluations: row.evaluations,
-            elapsed_s: row.elapsed_s,
-            front_size: row.front_size,
-            hypervolume: row.hypervolume,
-        }
-    }
-}
+pub use crate::domain::optimizer::progress::Progress;
 
 /// A job as the API shows it.
 #[derive(Debug, Clone, PartialEq, FromRow)]

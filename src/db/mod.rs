@@ -21,7 +21,7 @@ use serde_json::Value;
 use std::path::PathBuf;
 use std::time::Duration;
 
-use self::generations::GenerationRow;
+use self::generations::Generation;
 use self::jobs::{BodyHash, CancelOutcome, ClaimedJob, JobRecord, JobStatus, NewJob, Recovered, Submitted};
 use self::layouts::{LayoutRecord, NewLayout};
 use self::postgres::PgStore;
@@ -326,12 +326,12 @@ impl Db {
     }
 
     /// Up to `limit` generations of a job from generation `from` on, in order.
-    pub async fn generations(&self, job_id: &str, from: u64, limit: u32) -> Result<Vec<GenerationRow>, DbError> {
+    pub async fn generations(&self, job_id: &str, from: u64, limit: u32) -> Result<Vec<Generation>, DbError> {
         dispatch!(self.generations(job_id, from, limit))
     }
 
     /// The latest stored generation of a job.
-    pub async fn latest_generation(&self, job_id: &str) -> Result<Option<GenerationRow>, DbError> {
+    pub async fn latest_generation(&self, job_id: &str) -> Result<Option<Generation>, DbError> {
         dispatch!(self.latest_generation(job_id))
     }
 

@@ -9,7 +9,7 @@ use std::time::Duration;
 
 use serde_json::{Value, json};
 
-use super::generations::GenerationRow;
+use super::generations::Generation;
 use super::jobs::{BodyHash, CancelOutcome, JobStatus, NewJob, Submitted};
 use super::layouts::NewLayout;
 use super::writes::WriteOp;
@@ -98,8 +98,8 @@ async fn submit(db: &Db, id: &str, threads: u32, key: Option<(&str, &BodyHash)>,
     db.submit_job(job, max_queued).await.expect("the submission is stored")
 }
 
-fn generation(g: u64) -> GenerationRow {
-    GenerationRow {
+fn generation(g: u64) -> Generation {
+    Generation {
         generation: g,
         elapsed_s: 0.5 * g as f64,
         evaluations: 10 * g,

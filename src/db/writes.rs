@@ -3,7 +3,7 @@
 
 use serde_json::Value;
 
-use super::generations::GenerationRow;
+use super::generations::Generation;
 use super::jobs::JobStatus;
 use crate::domain::optimizer::solver::StopReason;
 
@@ -15,7 +15,7 @@ pub enum WriteOp {
         /// The job.
         job_id: String,
         /// Its record.
-        row: GenerationRow,
+        row: Generation,
     },
     /// A job's ranked values (and fronts) are thinned: only the generations
     /// that are multiples of `stride` keep them.

@@ -11,12 +11,12 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use utoipa::ToSchema;
 
-use crate::db::generations::GenerationRow;
-use crate::db::jobs::{JobRecord, JobStatus, Progress};
+use crate::db::jobs::{JobRecord, JobStatus};
 use crate::db::layouts::LayoutRecord;
 use crate::domain::optimizer::params::{Distribution, Objective, ParameterRequest, Parameters, Robustness, Strategy};
+use crate::domain::optimizer::progress::{Generation, Progress};
 use crate::domain::optimizer::report::SolveResult;
-use crate::domain::robust::report::RobustResult;
+use crate::domain::robust::report::{FrontPoint, FrontSchedule, RobustResult};
 
 /// A stored layout, without its document.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
@@ -165,51 +165,6 @@ pub struct SubmitJob {
     pub start_state: Option<Value>,
 }
 
-/// The latest generation's figures. For robust jobs, `best_objective` is
-/// the best J in the Pareto archive and `best_makespan`/`best_deadlocks`
-/// describe its fastest deadlock-free schedule (the lowest-J one when none is
-/// deadlock-free); `front_size` and `hypervolume` are present.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
-pub struct JobProgress {
-    /// Generations completed.
-    pub generation: u64,
-    /// J of the best plan so far.
-    #[serde(serialize_with = "crate::domain::finite::number")]
-    pub best_objective: f64,
-    /// Its makespan, s.
-    #[serde(serialize_with = "crate::domain::finite::number")]
-    pub best_makespan: f64,
-    /// Its deadlocks.
-    pub best_deadlocks: u32,
-    /// Simulator evaluations so far.
-    pub evaluations: u64,
-    /// Wall time spent so far, s.
-    #[serde(serialize_with = "crate::domain::finite::number")]
-    pub elapsed_s: f64,
-    /// Robust jobs only: points in the archive's Pareto front.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub front_size: Option<u32>,
-    /// Robust jobs only: the front's hypervolume against the reference point fixed at generation 0.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[serde(serialize_with = "crate::domain::finite::option")]
-    pub hypervolume: Option<f64>,
-}
-
-impl From<Progress> for JobProgress {
-    fn from(p: Progress) -> JobProgress {
-        JobProgress {
-            generation: p.generation,
-            best_objective: p.best_objective,
-            best_makespan: p.best_makespan,
-            best_deadlocks: p.best_deadlocks,
-            evaluations: p.evaluations,
-            elapsed_s: p.elapsed_s,
-            front_size: p.front_size,
-            hypervolume: p.hypervolume,
-        }
-    }
-}
-
 /// A job.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct Job {
@@ -236,7 +191,7 @@ pub struct Job {
     #[serde(default)]
     pub node: Option<String>,
     /// The latest generation's figures; null before the first generation.
-    pub progress: Option<JobProgress>,
+    pub progress: Option<Progress>,
     /// Why its run stopped: generations, time_limit, stagnation, target or
     /// cancelled (as the result's `stop_reason`); null until it ends, and for
     /// a failed job or one cancelled before it started.
@@ -258,7 +213,7 @@ impl From<JobRecord> for Job {
             started_at: r.started_at,
             finished_at: r.finished_at,
             node: r.node,
-            progress: r.progress.map(|p| p.0.into()),
+            progress: r.progress.map(|p| p.0),
             stop_reason: r.stop_reason,
             error: r.error,
         }
@@ -274,67 +229,6 @@ pub struct JobPage {
     pub next_page_token: Option<String>,
 }
 
-/// One generation's record.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
-pub struct Generation {
-    /// The generation number (0 is the initial population).
-    pub generation: u64,
-    /// Wall time since the start, s.
-    #[serde(serialize_with = "crate::domain::finite::number")]
-    pub elapsed_s: f64,
-    /// Simulator evaluations so far.
-    pub evaluations: u64,
-    /// J of the best plan so far.
-    #[serde(serialize_with = "crate::domain::finite::number")]
-    pub best_objective: f64,
-    /// Its makespan, s.
-    #[serde(serialize_with = "crate::domain::finite::number")]
-    pub best_makespan: f64,
-    /// Its deadlocks.
-    pub best_deadlocks: u32,
-    /// Mean J of the population.
-    #[serde(serialize_with = "crate::domain::finite::number")]
-    pub mean_objective: f64,
-    /// Worst J of the population.
-    #[serde(serialize_with = "crate::domain::finite::number")]
-    pub worst_objective: f64,
-    /// Every individual's J in rank order (f32 precision); null when not kept
-    /// (when 2000 generations hold it, every second one is dropped, so at
-    /// most 2000 evenly spaced generations keep it).
-    pub ranked: Option<Vec<f32>>,
-    /// Robust jobs only: the archive's Pareto front as `[J, robustness]`
-    /// pairs sorted by J; absent when not kept for this generation (thinned
-    /// with `ranked`: at most 2000 evenly spaced generations keep it).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub front: Option<Vec<[f64; 2]>>,
-    /// Robust jobs only: the number of points in the front.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub front_size: Option<u32>,
-    /// Robust jobs only: the front's hypervolume against the reference point fixed at generation 0.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[serde(serialize_with = "crate::domain::finite::option")]
-    pub hypervolume: Option<f64>,
-}
-
-impl From<GenerationRow> for Generation {
-    fn from(r: GenerationRow) -> Generation {
-        Generation {
-            generation: r.generation,
-            elapsed_s: r.elapsed_s,
-            evaluations: r.evaluations,
-            best_objective: r.best_objective,
-            best_makespan: r.best_makespan,
-            best_deadlocks: r.best_deadlocks,
-            mean_objective: r.mean_objective,
-            worst_objective: r.worst_objective,
-            ranked: r.ranked,
-            front: r.front,
-            front_size: r.front_size,
-            hypervolume: r.hypervolume,
-        }
-    }
-}
-
 /// A page of generation records.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 pub struct GenerationPage {
@@ -342,62 +236,6 @@ pub struct GenerationPage {
     pub items: Vec<Generation>,
     /// Pass as `from` for the next records; null when no more are stored yet.
     pub next_from: Option<u64>,
-}
-
-/// The data of a `progress` server-sent event.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
-pub struct ProgressEvent {
-    /// The generation number (also the event id).
-    pub generation: u64,
-    /// J of the best plan so far.
-    #[serde(serialize_with = "crate::domain::finite::number")]
-    pub best_objective: f64,
-    /// Its makespan, s.
-    #[serde(serialize_with = "crate::domain::finite::number")]
-    pub best_makespan: f64,
-    /// Its deadlocks.
-    pub best_deadlocks: u32,
-    /// Mean J of the population.
-    #[serde(serialize_with = "crate::domain::finite::number")]
-    pub mean_objective: f64,
-    /// Worst J of the population.
-    #[serde(serialize_with = "crate::domain::finite::number")]
-    pub worst_objective: f64,
-    /// Simulator evaluations so far.
-    pub evaluations: u64,
-    /// Wall time spent so far, s.
-    #[serde(serialize_with = "crate::domain::finite::number")]
-    pub elapsed_s: f64,
-    /// Robust jobs only: the archive's Pareto front as `[J, robustness]`
-    /// pairs sorted by J; absent when not kept for this generation (thinned
-    /// with `ranked`: at most 2000 evenly spaced generations keep it).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub front: Option<Vec<[f64; 2]>>,
-    /// Robust jobs only: the number of points in the front.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub front_size: Option<u32>,
-    /// Robust jobs only: the front's hypervolume against the reference point fixed at generation 0.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[serde(serialize_with = "crate::domain::finite::option")]
-    pub hypervolume: Option<f64>,
-}
-
-impl From<GenerationRow> for ProgressEvent {
-    fn from(r: GenerationRow) -> ProgressEvent {
-        ProgressEvent {
-            generation: r.generation,
-            best_objective: r.best_objective,
-            best_makespan: r.best_makespan,
-            best_deadlocks: r.best_deadlocks,
-            mean_objective: r.mean_objective,
-            worst_objective: r.worst_objective,
-            evaluations: r.evaluations,
-            elapsed_s: r.elapsed_s,
-            front: r.front,
-            front_size: r.front_size,
-            hypervolume: r.hypervolume,
-        }
-    }
 }
 
 /// `POST /v1/simulate`: a layout (stored or inline) and a plan.
@@ -459,46 +297,21 @@ pub struct Health {
     pub status: String,
 }
 
-/// Monte Carlo figures of one schedule: the plan re-simulated under
-/// `samples` scenarios of perturbed motion durations.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
-pub struct MonteCarlo {
-    /// Scenarios simulated (the job's `final_samples`).
-    pub samples: usize,
-    /// Makespan without perturbation, s.
-    pub nominal_makespan: f64,
-    /// Mean makespan over the scenarios, s.
-    pub mean_makespan: f64,
-    /// 95th-percentile makespan (nearest rank), s.
-    pub p95_makespan: f64,
-    /// Mean over scenarios of the total wait minus the nominal total wait, s.
-    pub mean_added_wait: f64,
-    /// Share of scenarios with at least one deadlock.
-    pub deadlock_probability: f64,
-}
-
-/// One point of a robust job's final Pareto front.
+/// One point of a robust job's final Pareto front: the domain's point,
+/// with `index`, the same number as `schedule_id`, which older clients read.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct ParetoPoint {
-    /// The schedule's number: its position in the front sorted by makespan, from 0
-    /// (`/v1/jobs/{id}/schedules/{schedule_id}`).
-    pub schedule_id: u64,
-    /// The same number.
+    /// The point's figures.
+    #[serde(flatten)]
+    pub point: FrontPoint,
+    /// The same number as `schedule_id`.
     pub index: u64,
-    /// Makespan, s.
-    pub makespan: f64,
-    /// Deadlocks.
-    pub deadlocks: u32,
-    /// J = makespan + λ · deadlocks.
-    pub objective: f64,
-    /// The robustness in the job's measure: `slack` in s (larger is more
-    /// robust), or `monte_carlo`: p95 makespan + λ × deadlock probability
-    /// over the search's scenarios (smaller is more robust).
-    pub robustness: f64,
-    /// Monte Carlo figures with `final_samples` scenarios. `null` only on a
-    /// job cancelled during its final Monte Carlo phase, for the points it
-    /// had not yet evaluated (points are evaluated in front order).
-    pub monte_carlo: Option<MonteCarlo>,
+}
+
+impl From<FrontPoint> for ParetoPoint {
+    fn from(point: FrontPoint) -> ParetoPoint {
+        ParetoPoint { index: point.schedule_id as u64, point }
+    }
 }
 
 /// `GET /v1/jobs/{id}/pareto`: the final front.
@@ -522,15 +335,21 @@ pub struct ParetoFront {
     pub most_robust: Option<u64>,
 }
 
-/// `GET /v1/jobs/{id}/schedules/{n}`: one point of the final front with its plan.
+/// `GET /v1/jobs/{id}/schedules/{n}`: one point of the final front with its
+/// plan (`POST /v1/simulate` accepts it), and `index` as on [`ParetoPoint`].
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 pub struct Schedule {
-    /// The point's figures.
+    /// The point's figures and plan.
     #[serde(flatten)]
-    pub point: ParetoPoint,
-    /// Its plan, `{"sequences": {"R1": ["W1", ...]}}`; `POST /v1/simulate` accepts it.
-    #[schema(value_type = super::documents::PlanDocument)]
-    pub plan: Value,
+    pub schedule: FrontSchedule,
+    /// The same number as `schedule_id`.
+    pub index: u64,
+}
+
+impl From<FrontSchedule> for Schedule {
+    fn from(schedule: FrontSchedule) -> Schedule {
+        Schedule { index: schedule.point.schedule_id as u64, schedule }
+    }
 }
 
 /// `GET /v1/jobs/{id}/result`: a makespan job's result or a robust job's,

@@ -17,9 +17,9 @@ use std::time::Duration;
 use axum::response::sse::Event;
 use tokio::sync::watch;
 
-use super::dto::{Job, ProgressEvent};
+use super::dto::Job;
 use crate::db::Db;
-use crate::db::generations::GenerationRow;
+use crate::db::generations::Generation;
 
 /// Least time between two reads of a job, so at most 4 progress events per second.
 pub const EVENT_INTERVAL: Duration = Duration::from_millis(250);
@@ -33,9 +33,9 @@ pub struct Snapshot {
     pub finished: Option<Event>,
 }
 
-/// A `progress` event.
-pub fn progress_event(row: GenerationRow) -> Event {
-    let p = ProgressEvent::from(row);
+/// A `progress` event: the generation without its ranked values.
+pub fn progress_event(row: Generation) -> Event {
+    let p = row.without_ranked();
     let id = p.generation.to_string();
     Event::default().event("progress").id(id).json_data(p).unwrap_or_else(|_| Event::default().comment("skipped"))
 }

@@ -4,8 +4,8 @@
 use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityScheme};
 use utoipa::{Modify, OpenApi};
 
-use super::dto::ProgressEvent;
 use super::error::{FieldError, Problem, ProblemType};
+use crate::domain::optimizer::progress::Generation;
 
 /// The document's fixed part.
 #[derive(OpenApi)]
@@ -21,7 +21,7 @@ When the service runs with `WELDPATH_API_TOKEN`, every route except `/healthz`, 
     ),
     modifiers(&BearerAuth),
     security((), ("bearer" = [])),
-    components(schemas(Problem, ProblemType, FieldError, ProgressEvent)),
+    components(schemas(Problem, ProblemType, FieldError, Generation)),
     tags(
         (name = "layouts", description = "Stored welding-cell layouts."),
         (name = "jobs", description = "Optimization jobs."),
@@ -102,7 +102,7 @@ pub fn describe_event_stream(doc: &mut utoipa::openapi::OpenApi) {
     };
     let item_schema = serde_json::json!({
         "oneOf": [
-            item("progress", "The generation number.", "ProgressEvent"),
+            item("progress", "The generation number.", "Generation"),
             item("status", "Absent.", "Job"),
         ],
         "discriminator": {"propertyName": "event"},
@@ -150,7 +150,8 @@ const SIGNED_PARAMETERS: [(&str, &str); 2] = [("/v1/jobs/{id}/generations", "fro
 ///   bounds are floats (`1.8446744073709552e19`); the ranges here are exact;
 /// - "exactly one of `layout_id` and `layout`" on each request that takes a
 ///   layout, as `if`/`then`/`else` (a null counts as absent, as the server
-///   reads it): with a `layout_id`, no `layout`; without one, a `layout`.
+///   reads it): with a `layout_id`, no `layout`; without one, a `layout`;
+/// - the interference margins, required (as numbers) unless `enabled` is false.
 pub fn add_constraints(doc: &mut serde_json::Value) {
     unsigned_ranges(doc);
     one_plan_schema(doc);
@@ -167,6 +168,20 @@ pub fn add_constraints(doc: &mut serde_json::Value) {
     let Some(schemas) = doc.pointer_mut("/components/schemas").and_then(serde_json::Value::as_object_mut) else {
         return;
     };
+    if let Some(schema) = schemas.get_mut("Interference").and_then(serde_json::Value::as_object_mut) {
+        schema.insert(
+            "if".into(),
+            serde_json::json!({"properties": {"enabled": {"const": false}}, "required": ["enabled"]}),
+        );
+        schema.insert("then".into(), serde_json::json!({}));
+        schema.insert(
+            "else".into(),
+            serde_json::json!({
+                "properties": {"delta_along": {"type": "number"}, "delta_across": {"type": "number"}},
+                "required": ["delta_along", "delta_across"],
+            }),
+        );
+    }
     for name in LAYOUT_REQUESTS {
         if let Some(schema) = schemas.get_mut(name).and_then(serde_json::Value::as_object_mut) {
             // Not a `oneOf` of two `required` lists: openapi-python-client then

@@ -14,7 +14,7 @@ use tokio_stream::wrappers::ReceiverStream;
 use utoipa::IntoParams;
 
 use super::AppState;
-use super::dto::{AnyJobResult, Generation, GenerationPage};
+use super::dto::{AnyJobResult, GenerationPage};
 use super::error::{ApiError, Problem};
 use super::extract::{ApiJson, ApiPath, ApiQuery};
 use super::live::{Snapshot, progress_event};
@@ -66,7 +66,7 @@ pub async fn list_generations(
     }
     let rows = state.db.generations(&id, from, limit).await?;
     let next_from = (rows.len() == limit as usize).then(|| rows.last().map(|r| r.generation + 1)).flatten();
-    Ok(ApiJson(GenerationPage { items: rows.into_iter().map(Generation::from).collect(), next_from }))
+    Ok(ApiJson(GenerationPage { items: rows, next_from }))
 }
 
 /// Streams a job's progress as server-sent events.
@@ -81,7 +81,7 @@ pub async fn list_generations(
     params(("id" = String, Path, description = "Job id."),
         ("Last-Event-ID" = Option<u64>, Header, description = "Replay stored generations after this one: a generation number, at most 2⁶³ − 1.")),
     responses(
-        (status = 200, description = "`text/event-stream`: `progress` events (id: the generation, data: `ProgressEvent`) and a final `status` event (data: `Job`); `x-itemSchema` describes both.",
+        (status = 200, description = "`text/event-stream`: `progress` events (id: the generation, data: `Generation`, `ranked` null) and a final `status` event (data: `Job`); `x-itemSchema` describes both.",
             content_type = "text/event-stream", body = String),
         (status = 404, description = "No such job.", body = Problem, content_type = "application/problem+json"),
         (status = 422, description = "`Last-Event-ID` is not a generation number.", body = Problem, content_type = "application/problem+json"),

@@ -16,7 +16,7 @@ use crate::domain::export::TraceFormat;
 use crate::domain::layout::Layout;
 use crate::domain::optimizer::params::Objective;
 use crate::domain::plan::Plan;
-use crate::domain::robust::report::{FrontPoint, FrontSchedule, RobustResult};
+use crate::domain::robust::report::{FrontSchedule, RobustResult};
 
 /// A finished robust job and its stored result.
 async fn finished_robust_job(state: &AppState, id: &str) -> Result<(JobRecord, RobustResult), ApiError> {
@@ -38,25 +38,6 @@ async fn finished_robust_job(state: &AppState, id: &str) -> Result<(JobRecord, R
     })?;
     let result = serde_json::from_value(result).map_err(|e| ApiError::internal(&e))?;
     Ok((job, result))
-}
-
-/// A front point as the API shows it.
-fn pareto_point(p: FrontPoint) -> Result<ParetoPoint, ApiError> {
-    let monte_carlo = p
-        .monte_carlo
-        .map(|f| serde_json::to_value(f).and_then(serde_json::from_value))
-        .transpose()
-        .map_err(|e| ApiError::internal(&e))?;
-    let n = p.schedule_id as u64;
-    Ok(ParetoPoint {
-        schedule_id: n,
-        index: n,
-        makespan: p.makespan,
-        deadlocks: p.deadlocks,
-        objective: p.objective,
-        robustness: p.robustness,
-        monte_carlo,
-    })
 }
 
 /// Schedule `n` of a finished robust job: the job, its layout and the schedule's plan.
@@ -96,7 +77,7 @@ pub async fn job_pareto(
     let (_, result) = finished_robust_job(&state, &id).await?;
     let pick = |s: &Option<FrontSchedule>| s.as_ref().map(|s| s.point.schedule_id as u64);
     let (fastest, knee, most_robust) = (pick(&result.fastest), pick(&result.knee), pick(&result.most_robust));
-    let items = result.front.into_iter().map(pareto_point).collect::<Result<Vec<_>, _>>()?;
+    let items = result.front.into_iter().map(ParetoPoint::from).collect();
     Ok(ApiJson(ParetoFront {
         items,
         hypervolume: result.hypervolume,
@@ -124,7 +105,7 @@ pub async fn job_schedule(
     ApiPath((id, n)): ApiPath<(String, String)>,
 ) -> Result<ApiJson<Schedule>, ApiError> {
     let (_, schedule) = stored_schedule(&state, &id, &n).await?;
-    Ok(ApiJson(Schedule { plan: schedule.plan.to_value(), point: pareto_point(schedule.point)? }))
+    Ok(ApiJson(Schedule::from(schedule)))
 }
 
 /// The trace of schedule `n` of a finished robust job in `format`.

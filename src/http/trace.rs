@@ -18,6 +18,7 @@ use super::AppState;
 use super::error::{ApiError, Problem};
 use super::extract::{ApiPath, ApiQuery};
 use crate::db::jobs::JobStatus;
+pub use crate::domain::export::chrome::ChromeTrace;
 use crate::domain::export::{TraceFormat, render_trace};
 use crate::domain::layout::Layout;
 use crate::domain::plan::Plan;
@@ -163,63 +164,3 @@ pub async fn job_trace_csv(State(state): State<AppState>, ApiPath(id): ApiPath<S
 pub const CSV_DESCRIPTION: &str = "One row per motion, after the header \
 `robot,weld,kind,start,end,from_x,from_y,to_x,to_y,wait_before,waited_for,deadlock`; \
 `waited_for` lists robot ids separated by `;`, `weld` is empty for `return`.";
-
-/// A trace in the Chrome Trace Event Format, as Perfetto UI and chrome://tracing open it:
-/// one process for the robots (a thread each), one for the boundary regions, times in µs.
-#[derive(utoipa::ToSchema)]
-#[allow(dead_code)]
-pub struct ChromeTrace {
-    /// Metadata, complete, instant and counter events.
-    #[serde(rename = "traceEvents")]
-    trace_events: Vec<ChromeEvent>,
-    /// Always `ms`.
-    #[serde(rename = "displayTimeUnit")]
-    display_time_unit: String,
-    /// `{generator: "weldpath", makespan_s}`.
-    #[serde(rename = "otherData")]
-    #[schema(value_type = Object)]
-    other_data: Value,
-}
-
-/// The phase of a Chrome trace event.
-#[derive(utoipa::ToSchema)]
-#[allow(dead_code)]
-pub enum ChromePhase {
-    /// Metadata (`process_name`, `thread_name`, sort indices).
-    #[serde(rename = "M")]
-    Metadata,
-    /// A complete event: a motion, a wait or a region occupancy.
-    #[serde(rename = "X")]
-    Complete,
-    /// An instant: a deadlock.
-    #[serde(rename = "i")]
-    Instant,
-    /// A counter: robots waiting.
-    #[serde(rename = "C")]
-    Counter,
-}
-
-/// One event of a Chrome trace.
-#[derive(utoipa::ToSchema)]
-#[allow(dead_code)]
-pub struct ChromeEvent {
-    /// The phase.
-    ph: ChromePhase,
-    /// The event's name (the motion kind, `wait`, `deadlock`, a metadata key, …).
-    name: String,
-    /// The category: `motion`, `wait`, `deadlock` or `occupancy`; absent on metadata and counters.
-    cat: Option<String>,
-    /// Process id: 1 for the robots, 2 for the boundary regions.
-    pid: u32,
-    /// Thread id within the process; absent on process metadata and counters.
-    tid: Option<u32>,
-    /// Start, µs; absent on metadata.
-    ts: Option<f64>,
-    /// Duration of a complete event, µs.
-    dur: Option<f64>,
-    /// Scope of an instant: `t` (thread).
-    s: Option<String>,
-    /// The event's details.
-    #[schema(value_type = Object)]
-    args: Value,
-}

@@ -8,7 +8,7 @@ use std::time::{Duration, Instant};
 
 use super::stats::Stats;
 use super::writer::WriteSender;
-use crate::db::generations::GenerationRow;
+use crate::db::generations::Generation;
 use crate::db::writes::WriteOp;
 use crate::domain::checkpoint::CheckpointRef;
 use crate::domain::optimizer::engine::Observer;
@@ -88,7 +88,7 @@ impl JobObserver {
     }
 
     /// Counts evaluations, stores the row and checkpoints when due.
-    fn record(&mut self, row: GenerationRow, state: CheckpointRef<'_>) {
+    fn record(&mut self, row: Generation, state: CheckpointRef<'_>) {
         self.stats.evaluations.fetch_add(row.evaluations.saturating_sub(self.counted), Ordering::Relaxed);
         self.counted = row.evaluations;
         let g = row.generation;
@@ -105,44 +105,14 @@ impl JobObserver {
 
 impl Observer<Elitism> for JobObserver {
     fn on_generation(&mut self, r: &GenerationRecord, state: &SolverState) {
-        let ranked = Self::keeps(r.generation).then(|| r.ranked.iter().map(|&v| v as f32).collect());
-        let row = GenerationRow {
-            generation: r.generation,
-            elapsed_s: r.elapsed_s,
-            evaluations: r.evaluations,
-            best_objective: r.best_objective,
-            best_makespan: r.best_makespan,
-            best_deadlocks: r.best_deadlocks,
-            mean_objective: r.mean_objective,
-            worst_objective: r.worst_objective,
-            ranked,
-            front: None,
-            front_size: None,
-            hypervolume: None,
-        };
+        let row = Generation::of_makespan_run(r, Self::keeps(r.generation));
         self.record(row, CheckpointRef::Makespan(state));
     }
 }
 
 impl Observer<Nsga2> for JobObserver {
     fn on_generation(&mut self, r: &RobustRecord, state: &RobustState) {
-        let keep = Self::keeps(r.generation);
-        // The row's "best" is the archive's best schedule.
-        let (best_makespan, best_deadlocks) = state.best().map_or((f64::INFINITY, 0), |m| (m.makespan, m.deadlocks));
-        let row = GenerationRow {
-            generation: r.generation,
-            elapsed_s: r.elapsed_s,
-            evaluations: r.evaluations,
-            best_objective: r.best_objective,
-            best_makespan,
-            best_deadlocks,
-            mean_objective: r.mean_objective,
-            worst_objective: r.worst_objective,
-            ranked: keep.then(|| state.population.iter().map(|m| m.objective as f32).collect()),
-            front: keep.then(|| r.front.clone()),
-            front_size: Some(u32::try_from(r.front.len()).unwrap_or(u32::MAX)),
-            hypervolume: Some(r.hypervolume),
-        };
+        let row = Generation::of_robust_run(r, state, Self::keeps(r.generation));
         self.record(row, CheckpointRef::Robust(state));
     }
 

@@ -2,11 +2,11 @@
 
 use super::PgStore;
 use crate::db::DbError;
-use crate::db::generations::{GenerationRow, Row};
+use crate::db::generations::{Generation, Row};
 
 impl PgStore {
     /// Up to `limit` generations of a job from generation `from` on, in order.
-    pub async fn generations(&self, job_id: &str, from: u64, limit: u32) -> Result<Vec<GenerationRow>, DbError> {
+    pub async fn generations(&self, job_id: &str, from: u64, limit: u32) -> Result<Vec<Generation>, DbError> {
         let rows = sqlx::query_as::<_, Row>(concat!(
             "SELECT ",
             generation_columns!(),
@@ -17,11 +17,11 @@ impl PgStore {
         .bind(i64::from(limit))
         .fetch_all(self.pool())
         .await?;
-        Ok(rows.into_iter().map(GenerationRow::from).collect())
+        Ok(rows.into_iter().map(Generation::from).collect())
     }
 
     /// The latest stored generation of a job.
-    pub async fn latest_generation(&self, job_id: &str) -> Result<Option<GenerationRow>, DbError> {
+    pub async fn latest_generation(&self, job_id: &str) -> Result<Option<Generation>, DbError> {
         let row = sqlx::query_as::<_, Row>(concat!(
             "SELECT ",
             generation_columns!(),
@@ -30,6 +30,6 @@ impl PgStore {
         .bind(job_id)
         .fetch_optional(self.pool())
         .await?;
-        Ok(row.map(GenerationRow::from))
+        Ok(row.map(Generation::from))
     }
 }

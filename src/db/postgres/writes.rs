@@ -4,7 +4,7 @@
 use std::collections::{HashMap, HashSet};
 
 use super::PgStore;
-use crate::db::generations::{GenerationRow, encode_f32, encode_pairs};
+use crate::db::generations::{Generation, encode_f32, encode_pairs};
 use crate::db::jobs::Progress;
 use crate::db::writes::WriteOp;
 use crate::db::{DbError, now};
@@ -54,7 +54,7 @@ impl GenerationColumns {
     }
 
     /// Adds a row; a later row of the same job and generation replaces an earlier one.
-    fn push(&mut self, job_id: &str, row: &GenerationRow) {
+    fn push(&mut self, job_id: &str, row: &Generation) {
         let generation = i64::try_from(row.generation).unwrap_or(i64::MAX);
         let values = (
             i64::try_from(row.evaluations).unwrap_or(i64::MAX),
@@ -161,7 +161,7 @@ impl PgStore {
             match op {
                 WriteOp::Generation { job_id, row } => {
                     rows.push(job_id, row);
-                    latest.insert(job_id.as_str(), Progress::from(row));
+                    latest.insert(job_id.as_str(), row.progress());
                 }
                 WriteOp::ThinRanked { job_id, stride } => {
                     let stride = i64::try_from(*stride).unwrap_or(i64::MAX).max(1);

@@ -39,7 +39,7 @@ impl SqliteStore {
                     .bind(row.hypervolume)
                     .execute(&mut *tx)
                     .await?;
-                    latest.insert(job_id.as_str(), Progress::from(row));
+                    latest.insert(job_id.as_str(), row.progress());
                 }
                 WriteOp::ThinRanked { job_id, stride } => {
                     sqlx::query(

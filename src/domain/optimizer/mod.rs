@@ -7,6 +7,7 @@ pub mod engine;
 pub mod local_search;
 pub mod operators;
 pub mod params;
+pub mod progress;
 pub mod proxy;
 pub mod report;
 pub mod seeding;

@@ -103,7 +103,7 @@ export async function downloadTrace(path, name, msg) {
 // is the contract; these name only the members the viewer uses).
 
 /**
- * @typedef {object} JobProgress
+ * @typedef {object} Progress
  * @property {number} generation
  * @property {number} best_objective
  * @property {number} best_makespan
@@ -123,7 +123,7 @@ export async function downloadTrace(path, name, msg) {
  * @property {string} created_at
  * @property {string | null} started_at
  * @property {string | null} finished_at
- * @property {JobProgress | null} progress
+ * @property {Progress | null} progress
  * @property {string | null} [stop_reason] generations, time_limit, stagnation, target or cancelled
  * @property {string} [error]
  */
