@@ -396,7 +396,9 @@ impl OwnServer {
         assert!(status.success(), ".ci/postgres {args:?}");
     }
 
-    fn start(port: u16) -> OwnServer {
+    /// Starts a server of its own on a port that was free a moment ago.
+    fn start() -> OwnServer {
+        let port = std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
         let dir = std::env::temp_dir().join(format!("weldpath-own-pg-{}", uuid::Uuid::new_v4().simple()));
         let server = OwnServer { dir, port };
         Self::script(&["start", server.dir.to_str().unwrap(), &port.to_string()]);
@@ -430,7 +432,7 @@ async fn readyz(client: &reqwest::Client, server: &Server) -> u16 {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 #[ignore = "needs PostgreSQL: WELDPATH_TEST_POSTGRES_URL (.ci/run)"]
 async fn a_lost_connection_is_retried_and_readyz_is_not_ready_meanwhile() {
-    let pg = OwnServer::start(55433);
+    let pg = OwnServer::start();
     let client = reqwest::Client::new();
     let a = node(&pg.url(), "node-a");
     assert_eq!(readyz(&client, &a).await, 200);
