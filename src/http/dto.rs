@@ -19,7 +19,11 @@ use crate::domain::optimizer::report::SolveResult;
 use crate::domain::robust::report::{FrontPoint, FrontSchedule, RobustResult};
 
 /// A stored layout, without its document.
+///
+/// The wire shape of a [`LayoutRecord`]: without its `seq` (the store's
+/// pagination cursor, which page tokens hide) and with unsigned counts.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[schema(description = "A stored layout, without its document.")]
 pub struct LayoutInfo {
     /// Opaque id.
     #[schema(example = "5f0c8e0a4e7a4f7c9a1d2b3c4d5e6f70")]
@@ -72,6 +76,7 @@ pub struct LayoutDetail {
 /// A real wire difference: the stored [`Parameters`] nest the robust settings
 /// (`robust: {…}`), which the API has always shown flat beside the others.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+#[schema(description = "The effective parameters of a job, defaults and the chosen seed filled in.")]
 pub struct EffectiveParameters {
     /// Individuals per generation.
     pub population: usize,
@@ -166,7 +171,12 @@ pub struct SubmitJob {
 }
 
 /// A job.
+///
+/// The wire shape of a [`JobRecord`]: without its `seq` (the pagination
+/// cursor) and `threads` (in `parameters`), and with the parameters shown flat
+/// ([`EffectiveParameters`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+#[schema(description = "A job.")]
 pub struct Job {
     /// Opaque id.
     #[schema(example = "0b7d5c1e9f2a4b3c8d6e7f8091a2b3c4")]
@@ -315,7 +325,11 @@ impl From<FrontPoint> for ParetoPoint {
 }
 
 /// `GET /v1/jobs/{id}/pareto`: the final front.
+///
+/// A view of a [`RobustResult`]: its points without plans, and its three
+/// chosen schedules as their numbers in the front.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[schema(description = "`GET /v1/jobs/{id}/pareto`: the final front.")]
 pub struct ParetoFront {
     /// The points, sorted by makespan, numbered from 0.
     pub items: Vec<ParetoPoint>,
