@@ -55,16 +55,18 @@ pub(crate) fn rank_pick(n: usize, rng: &mut GaRng) -> usize {
 }
 
 /// A child of `parents` (ranked best first): rank-based selection of one or
-/// two parents, order crossover, then mutations.
+/// two parents, order crossover, then mutations. Returns the child and the
+/// index of its first parent.
 pub(crate) fn breed<T: Genome>(
     layout: &Layout,
     proxy: &Proxy,
     shared: &[WeldIndex],
     parents: &[T],
     rng: &mut GaRng,
-) -> Plan {
+) -> (Plan, usize) {
     let plan_of = |m: &T| Plan { sequences: m.sequences().to_vec() };
-    let a = &parents[rank_pick(parents.len(), rng)];
+    let first = rank_pick(parents.len(), rng);
+    let a = &parents[first];
     let crossed = rng.random_bool(CROSSOVER_RATE);
     let mut child = if crossed {
         let b = &parents[rank_pick(parents.len(), rng)];
@@ -78,7 +80,7 @@ pub(crate) fn breed<T: Genome>(
             mutate(layout, proxy, shared, &mut child, rng);
         }
     }
-    child
+    (child, first)
 }
 
 /// The initial plans, in a fixed order: the warm start and the extra plans,

@@ -20,18 +20,21 @@ use std::fmt::Debug;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
+use super::adaptive::{Operator, OperatorWeights, Success};
 use super::bound::lower_bound;
-use super::breeding::{LS_PASSES, breed, initial_plans, stream};
+use super::breeding::{LS_PASSES, breed, initial_plans, rank_pick, stream};
+use super::focus::Focus;
 use super::local_search::LocalSearch;
 use super::operators::{GaRng, shared_welds};
 use super::params::Parameters;
 use super::proxy::Proxy;
+use super::ruin::Ruin;
 use crate::domain::checkpoint::{Checkpoint, CheckpointRef};
 use crate::domain::layout::{Layout, WeldIndex};
 use crate::domain::naive::naive_plan;
 use crate::domain::plan::{Plan, PlanDocument};
 use crate::domain::robust::report::FrontSchedule;
-use crate::domain::simulator::{SimulationError, Simulator};
+use crate::domain::simulator::{Outcome as Simulated, SimulationError, Simulator};
 
 /// A stop flag that is never set, for work that cannot be interrupted.
 pub(crate) static NEVER: AtomicBool = AtomicBool::new(false);
@@ -169,6 +172,17 @@ pub trait Policy: Sized {
         ws: &mut Self::Workspace<'_>,
         plan: Plan,
     ) -> Result<(Self::Member, u64), SolverError>;
+    /// Whether an individual is one plain simulation of its plan (see
+    /// [`Policy::simulated`]): then the memetic strategy also breeds by the
+    /// bottleneck search of [`Focus`], with adaptive operator selection.
+    const FOCUSED: bool = false;
+    /// The individual of `plan` simulated once with `outcome`, when
+    /// [`Policy::FOCUSED`]; `None` otherwise.
+    fn simulated(_plan: Plan, _outcome: &Simulated) -> Option<Self::Member> {
+        None
+    }
+    /// The individual's J, the smaller the better, for operator scores.
+    fn objective(member: &Self::Member) -> f64;
     /// Probability of local search on an offspring.
     fn local_search_rate(layout: &Layout) -> f64;
     /// What an offspring and its local-search improvement add to the pool.
@@ -259,6 +273,12 @@ pub struct EngineState<P: Policy> {
     /// reports it as an uninterrupted one; absent until it happens.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub beat_baseline: Option<(f64, u64)>,
+    /// The adaptive operator weights (unchanged unless the bottleneck search runs).
+    #[serde(default)]
+    pub operators: OperatorWeights,
+    /// Of `evaluations`, the simulations resumed from a recorded run.
+    #[serde(default)]
+    pub incremental_evaluations: u64,
     /// The policy's own state.
     #[serde(flatten)]
     pub policy: P::State,
@@ -343,11 +363,27 @@ fn evaluate_all<P: Policy>(
     Ok((out.into_iter().map(|(m, _)| m).collect(), used))
 }
 
-/// Per-thread working memory: the policy's, and a local search.
+/// Per-thread working memory: the policy's, a local search, and the
+/// bottleneck search when it runs.
 struct Workspace<'a, P: Policy> {
     policy: P::Workspace<'a>,
     ls: LocalSearch<'a>,
+    focus: Option<Focus<'a>>,
 }
+
+/// What one offspring adds: individuals for the pool, the simulations
+/// used (all, and resumed ones), and its operator and success when the
+/// operator was chosen adaptively.
+struct Offspring<M> {
+    members: Vec<M>,
+    simulations: u64,
+    incremental: u64,
+    operator: Option<(Operator, Success)>,
+}
+
+/// Welds removed per round, and rounds, of the two ruin operators.
+const RUIN_SMALL: (usize, usize) = (5, 8);
+const RUIN_LARGE: (usize, usize) = (15, 4);
 
 /// A run of a policy on one layout.
 pub struct Engine<'l, P: Policy> {
@@ -356,6 +392,8 @@ pub struct Engine<'l, P: Policy> {
     shared: Vec<WeldIndex>,
     pub(crate) state: EngineState<P>,
     pub(crate) pool: Option<rayon::ThreadPool>,
+    /// The nearest-weld lists, when the bottleneck search runs.
+    ruin: Option<Ruin>,
     started: Instant,
     elapsed_before: f64,
     ls_rate: f64,
@@ -396,6 +434,7 @@ impl<'l, P: Policy> Engine<'l, P> {
         let (policy, population) = P::start(&params, members);
         let mut engine = Engine {
             layout,
+            ruin: Self::focused(&params).then(|| Ruin::new(layout)),
             shared: shared_welds(layout),
             ls_rate: P::local_search_rate(layout),
             proxy,
@@ -419,6 +458,8 @@ impl<'l, P: Policy> Engine<'l, P> {
                 },
                 lower_bound,
                 beat_baseline: None,
+                operators: OperatorWeights::default(),
+                incremental_evaluations: 0,
                 policy,
             },
         };
@@ -435,6 +476,9 @@ impl<'l, P: Policy> Engine<'l, P> {
         if state.population.len() != state.parameters.population {
             return Err(SolverError::BadState("population size does not match the parameters".into()));
         }
+        if !state.operators.is_valid() {
+            return Err(SolverError::BadState("the operator weights do not fit this version".into()));
+        }
         for m in state.population.iter().chain(P::kept(&state.policy)) {
             Plan { sequences: m.sequences().to_vec() }
                 .validate(layout)
@@ -442,6 +486,7 @@ impl<'l, P: Policy> Engine<'l, P> {
         }
         Ok(Engine {
             layout,
+            ruin: Self::focused(&state.parameters).then(|| Ruin::new(layout)),
             proxy: Proxy::new(layout),
             shared: shared_welds(layout),
             pool: thread_pool(state.parameters.threads, P::THREAD_NAME)?,
@@ -450,6 +495,11 @@ impl<'l, P: Policy> Engine<'l, P> {
             ls_rate: P::local_search_rate(layout),
             state,
         })
+    }
+
+    /// Whether a run with `params` breeds by the bottleneck search too.
+    fn focused(params: &Parameters) -> bool {
+        P::FOCUSED && params.memetic()
     }
 
     /// The current state, for checkpoints.
@@ -466,34 +516,78 @@ impl<'l, P: Policy> Engine<'l, P> {
         Context { layout: self.layout, proxy: &self.proxy, params: &self.state.parameters, stop }
     }
 
-    /// Offspring `i` of generation `g`, and its local-search improvement when
-    /// it gets one: what it adds to the pool, and the simulations used.
+    /// Offspring `i` of generation `g`: bred, and improved by local search
+    /// when it gets one, or (the bottleneck search running) made by the
+    /// operator the weights pick.
     fn offspring(
         &self,
         ctx: &Context<'_>,
         ws: &mut Workspace<'_, P>,
         g: u64,
         i: u64,
-    ) -> Result<(Vec<P::Member>, u64), SolverError> {
+    ) -> Result<Offspring<P::Member>, SolverError> {
         if ctx.stop.load(Ordering::Relaxed) {
             return Err(SolverError::Interrupted);
         }
         let mut rng = stream(self.state.parameters.seed, g, i);
-        let child = breed(self.layout, &self.proxy, &self.shared, &self.state.population, &mut rng);
+        let population = &self.state.population;
+        let best = P::objective(&population[0]);
+        let success = |parent: f64, child: f64| {
+            if child < best - 1e-9 * best.abs().max(1.0) {
+                Success::BeatBest
+            } else if child < parent - 1e-9 * parent.abs().max(1.0) {
+                Success::BeatParent
+            } else {
+                Success::None
+            }
+        };
+        let operator = match (&self.ruin, &mut ws.focus) {
+            (Some(_), Some(_)) => Some(self.state.operators.pick(|_| true, &mut rng)),
+            _ => None,
+        };
+        let ruin = match operator {
+            Some(Operator::RuinSmall) => Some(RUIN_SMALL),
+            Some(Operator::RuinLarge) => Some(RUIN_LARGE),
+            _ => None,
+        };
+        if let (Some((average, rounds)), Some(focus)) = (ruin, ws.focus.as_mut()) {
+            let parent = &population[rank_pick(population.len(), &mut rng)];
+            let plan = Plan { sequences: parent.sequences().to_vec() };
+            let found = focus.improve(plan, average, rounds, &mut rng)?;
+            let s = found.simulations;
+            let objective = found.outcome.objective;
+            let (member, extra) = match P::simulated(found.plan.clone(), &found.outcome) {
+                Some(m) => (m, 0),
+                None => P::evaluate(ctx, &mut ws.policy, found.plan)?,
+            };
+            return Ok(Offspring {
+                members: vec![member],
+                simulations: s.full + s.incremental + extra,
+                incremental: s.incremental,
+                operator: operator.map(|o| (o, success(found.start_objective, objective))),
+            });
+        }
+        let (child, first) = breed(self.layout, &self.proxy, &self.shared, population, &mut rng);
         let improve = self.state.parameters.memetic() && rng.random_bool(self.ls_rate);
         let mut improved = improve.then(|| child.clone());
-        let (first, mut used) = P::evaluate(ctx, &mut ws.policy, child)?;
-        let mut out = Vec::with_capacity(2);
+        let (member, mut used) = P::evaluate(ctx, &mut ws.policy, child)?;
+        let mut members = Vec::with_capacity(2);
         if let Some(mut p) = improved.take()
             && ws.ls.improve(&mut p, LS_PASSES)
         {
             let (second, more) = P::evaluate(ctx, &mut ws.policy, p)?;
             used += more;
-            P::keep(first, second, &mut out);
+            P::keep(member, second, &mut members);
         } else {
-            out.push(first);
+            members.push(member);
         }
-        Ok((out, used))
+        let outcome = members.iter().map(P::objective).fold(f64::INFINITY, f64::min);
+        Ok(Offspring {
+            members,
+            simulations: used,
+            incremental: 0,
+            operator: operator.map(|o| (o, success(P::objective(&population[first]), outcome))),
+        })
     }
 
     /// The record of the current generation.
@@ -513,9 +607,14 @@ impl<'l, P: Policy> Engine<'l, P> {
         use rayon::prelude::*;
         let g = self.state.generation + 1;
         let n = self.state.parameters.population;
-        let children: Vec<(Vec<P::Member>, u64)> = {
+        let children: Vec<Offspring<P::Member>> = {
             let ctx = self.context(stop);
-            let workspace = || Workspace { policy: P::workspace(&ctx), ls: LocalSearch::new(self.layout, &self.proxy) };
+            let lambda = self.state.parameters.lambda;
+            let workspace = || Workspace {
+                policy: P::workspace(&ctx),
+                ls: LocalSearch::new(self.layout, &self.proxy),
+                focus: self.ruin.as_ref().map(|ruin| Focus::new(self.layout, &self.proxy, ruin, lambda)),
+            };
             match &self.pool {
                 Some(pool) => pool.install(|| {
                     (0..n as u64)
@@ -532,10 +631,14 @@ impl<'l, P: Policy> Engine<'l, P> {
         let params = self.state.parameters.clone();
         let mut pool: Vec<P::Member> = std::mem::take(&mut self.state.population);
         let offspring = pool.len();
-        for (members, used) in children {
-            self.state.evaluations += used;
-            pool.extend(members);
+        let mut outcomes = Vec::new();
+        for child in children {
+            self.state.evaluations += child.simulations;
+            self.state.incremental_evaluations += child.incremental;
+            outcomes.extend(child.operator);
+            pool.extend(child.members);
         }
+        self.state.operators.update(outcomes);
         P::absorb(&mut self.state.policy, &params, &mut pool, offspring);
         let mut seen: HashSet<Vec<Vec<WeldIndex>>> = HashSet::with_capacity(pool.len());
         let (mut unique, mut duplicates): (Vec<P::Member>, Vec<P::Member>) = (Vec::new(), Vec::new());

@@ -267,13 +267,14 @@ impl<'a> LocalSearch<'a> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::domain::optimizer::operators::{GaRng, random_plan};
     use rand::SeedableRng;
     use serde_json::json;
 
-    fn tsp_layout(points: &[(f64, f64)], robots: usize) -> Layout {
+    /// Point welds at `points`, `robots` robots at the origin, no interference.
+    pub(crate) fn tsp_layout(points: &[(f64, f64)], robots: usize) -> Layout {
         let welds: Vec<_> = points
             .iter()
             .enumerate()

@@ -111,6 +111,16 @@ impl Policy for Elitism {
         Ok((m, 1))
     }
 
+    const FOCUSED: bool = true;
+
+    fn simulated(plan: Plan, o: &crate::domain::simulator::Outcome) -> Option<Member> {
+        Some(Member { sequences: plan.sequences, objective: o.objective, makespan: o.makespan, deadlocks: o.deadlocks })
+    }
+
+    fn objective(member: &Member) -> f64 {
+        member.objective
+    }
+
     /// 0.3 with interference (1.0 without, where the proxy is exact). The
     /// robust policy's 0.2 was measured here and loses: on trans-panel, 400
     /// generations, seeds 1–3, 0.2 ends at J 3 298.4 / 3 327.8 / 3 318.4

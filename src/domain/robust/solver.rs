@@ -225,6 +225,10 @@ impl Policy for Nsga2 {
         Ok((m, used))
     }
 
+    fn objective(member: &RobustMember) -> f64 {
+        member.objective
+    }
+
     fn local_search_rate(_: &Layout) -> f64 {
         LS_RATE
     }

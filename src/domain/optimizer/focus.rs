@@ -1,0 +1,199 @@
+//! The bottleneck search: a short ruin-and-recreate descent from one plan,
+//! scored by the exact simulator.
+//!
+//! Each round removes strings around a weld of the bottleneck robot (the one
+//! whose completion is the makespan in the simulated run) and reinserts them
+//! by regret on the proxy ([`Ruin`]). Of [`SCREEN`] such candidates, the one
+//! whose touched robots have the shortest longest proxy route is kept, and it
+//! is simulated only when that route is not much longer than before: the
+//! proxy screens, the simulator decides. A candidate leaves every untouched
+//! robot's sequence as it was and each touched one's prefix up to its first
+//! change, so it is simulated from the current plan's recorded run
+//! ([`Simulator::evaluate_from`]). A candidate is kept when it lowers J, or
+//! keeps J and lowers the sum of the robots' completions, which frees the
+//! neighbours of the bottleneck for the next round.
+
+use rand::RngExt;
+
+use super::operators::{GaRng, assignment};
+use super::proxy::Proxy;
+use super::ruin::Ruin;
+use crate::domain::layout::{Layout, RobotIndex};
+use crate::domain::plan::Plan;
+use crate::domain::simulator::{Outcome, SimulationError, Simulator, Snapshots};
+
+/// Candidates built per round; the proxy picks one to simulate.
+pub const SCREEN: usize = 3;
+/// A candidate is simulated when its touched robots' longest proxy route is
+/// at most this factor of what they had.
+pub const SCREEN_SLACK: f64 = 1.02;
+
+/// The simulations a search used.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Simulations {
+    /// Runs from the start.
+    pub full: u64,
+    /// Runs resumed from a recorded run.
+    pub incremental: u64,
+    /// Candidates the proxy screened out.
+    pub screened: u64,
+}
+
+/// Where a search ended.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Focused {
+    /// The best plan found (the start plan if nothing beat it).
+    pub plan: Plan,
+    /// Its simulation.
+    pub outcome: Outcome,
+    /// J of the start plan.
+    pub start_objective: f64,
+    /// The simulations used.
+    pub simulations: Simulations,
+}
+
+/// Working memory of the bottleneck search, one per thread.
+pub struct Focus<'a> {
+    layout: &'a Layout,
+    proxy: &'a Proxy,
+    ruin: &'a Ruin,
+    sim: Simulator<'a>,
+    recorded: Snapshots,
+    touched: Vec<RobotIndex>,
+}
+
+/// J, then the sum of completions: the order in which a candidate must improve.
+fn key(outcome: &Outcome, sim: &Simulator<'_>) -> (f64, f64) {
+    (outcome.objective, sim.robot_outcomes().iter().map(|r| r.completion).sum())
+}
+
+/// The robot whose completion is latest (the first of equals).
+fn bottleneck(sim: &Simulator<'_>) -> RobotIndex {
+    let mut best = 0;
+    for (r, o) in sim.robot_outcomes().iter().enumerate() {
+        if o.completion > sim.robot_outcomes()[best].completion {
+            best = r;
+        }
+    }
+    best
+}
+
+impl<'a> Focus<'a> {
+    /// A search on `layout` with deadlock penalty `lambda`.
+    pub fn new(layout: &'a Layout, proxy: &'a Proxy, ruin: &'a Ruin, lambda: f64) -> Focus<'a> {
+        Focus {
+            layout,
+            proxy,
+            ruin,
+            sim: Simulator::new(layout, lambda),
+            recorded: Snapshots::new(),
+            touched: Vec::new(),
+        }
+    }
+
+    /// The longest proxy route among the touched robots of `plan`.
+    fn touched_time(&self, plan: &Plan) -> f64 {
+        self.touched.iter().map(|&r| self.proxy.route_time(r, &plan.sequences[r])).fold(0.0, f64::max)
+    }
+
+    /// Runs `rounds` rounds from `plan`, removing about `average` welds each.
+    pub fn improve(
+        &mut self,
+        plan: Plan,
+        average: usize,
+        rounds: usize,
+        rng: &mut GaRng,
+    ) -> Result<Focused, SimulationError> {
+        let welds = self.layout.welds.len();
+        let mut sims = Simulations { full: 1, ..Simulations::default() };
+        let mut current = plan;
+        let mut outcome = self.sim.evaluate_recording(&current, &mut self.recorded)?;
+        let start_objective = outcome.objective;
+        let mut best_key = key(&outcome, &self.sim);
+        let mut neck = bottleneck(&self.sim);
+        let mut owner = assignment(&current, welds);
+        for _ in 0..rounds {
+            if current.sequences[neck].is_empty() {
+                break;
+            }
+            let mut pick: Option<(f64, f64, Plan)> = None;
+            for _ in 0..SCREEN {
+                let seq = &current.sequences[neck];
+                let seed = seq[rng.random_range(0..seq.len())];
+                let mut candidate = current.clone();
+                let removed = self.ruin.ruin(&mut candidate, &owner, seed, average, &mut self.touched, rng);
+                self.ruin.recreate(self.layout, self.proxy, &mut candidate, removed, &mut self.touched, rng);
+                let before = self.touched_time(&current);
+                let after = self.touched_time(&candidate);
+                if pick.as_ref().is_none_or(|(a, b, _)| after / before < a / b) {
+                    pick = Some((after, before, candidate));
+                }
+            }
+            let Some((after, before, candidate)) = pick else { break };
+            if after > before * SCREEN_SLACK || candidate == current {
+                sims.screened += 1;
+                continue;
+            }
+            let o = self.sim.evaluate_from(&candidate, &self.recorded)?;
+            if self.sim.last_resumed_at() > 0 {
+                sims.incremental += 1;
+            } else {
+                sims.full += 1;
+            }
+            let k = key(&o, &self.sim);
+            if k < best_key {
+                best_key = k;
+                outcome = o;
+                neck = bottleneck(&self.sim);
+                current = candidate;
+                owner = assignment(&current, welds);
+                self.sim.evaluate_recording(&current, &mut self.recorded)?;
+                sims.full += 1;
+            }
+        }
+        Ok(Focused { plan: current, outcome, start_objective, simulations: sims })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::domain::examples::example;
+    use rand::SeedableRng;
+
+    #[test]
+    fn the_search_never_worsens_and_reports_the_simulated_outcome() {
+        let (layout, naive) = example("trans-panel.json", "trans-panel.plan.json");
+        let proxy = Proxy::new(&layout);
+        let ruin = Ruin::new(&layout);
+        let mut focus = Focus::new(&layout, &proxy, &ruin, 0.0);
+        let mut rng = GaRng::seed_from_u64(2);
+        let mut plan = naive;
+        let mut improved = false;
+        let mut incremental = 0;
+        for _ in 0..10 {
+            let found = focus.improve(plan, 8, 10, &mut rng).unwrap();
+            found.plan.validate(&layout).unwrap();
+            assert!(found.outcome.objective <= found.start_objective);
+            improved |= found.outcome.objective < found.start_objective;
+            incremental += found.simulations.incremental;
+            let again = Simulator::new(&layout, 0.0).evaluate(&found.plan).unwrap();
+            assert_eq!(again, found.outcome);
+            plan = found.plan;
+        }
+        assert!(improved, "ten descents from the naive plan found nothing better");
+        assert!(incremental > 0, "no candidate resumed a recorded run");
+    }
+
+    #[test]
+    fn the_same_generator_gives_the_same_search() {
+        let (layout, naive) = example("trans-panel.json", "trans-panel.plan.json");
+        let proxy = Proxy::new(&layout);
+        let ruin = Ruin::new(&layout);
+        let run = || {
+            let mut focus = Focus::new(&layout, &proxy, &ruin, 0.0);
+            focus.improve(naive.clone(), 10, 8, &mut GaRng::seed_from_u64(7)).unwrap()
+        };
+        assert_eq!(run(), run());
+    }
+}

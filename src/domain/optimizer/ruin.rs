@@ -1,0 +1,281 @@
+//! Ruin and recreate around one weld: SISR-style string removal
+//! (Christiaens & Vanden Berghe, "Slack induction by string removals", 2020)
+//! from the sequences that hold the welds nearest to a seed weld, then
+//! regret-2 reinsertion on the interference-free proxy, where a shared weld
+//! may land on any robot that may do it.
+//!
+//! The caller picks the seed on the bottleneck robot, so the strings come
+//! from it and from the robots whose areas overlap it: the welds nearest to
+//! one of its welds are its own and its neighbours'.
+
+use rand::RngExt;
+
+use super::operators::GaRng;
+use super::proxy::Proxy;
+use crate::domain::geometry::distance;
+use crate::domain::layout::{Layout, RobotIndex, WeldIndex};
+use crate::domain::plan::Plan;
+
+/// How many nearest welds each weld keeps in its list.
+const NEAREST: usize = 64;
+/// Longest string removed from one sequence.
+const MAX_STRING: usize = 10;
+/// Weight of the part of a robot's new proxy time above the level of the
+/// ruined robots, against the travel an insertion adds: the objective is
+/// the makespan, so a robot pushed above the others pays for it.
+const OVERLOAD: f64 = 2.0;
+/// Probability that recreate skips a position (SISR's blinks).
+const BLINK: f64 = 0.01;
+
+/// The nearest-weld lists of a layout, for string removal.
+#[derive(Debug, Clone)]
+pub struct Ruin {
+    /// `near[w]`: up to [`NEAREST`] other welds, nearest first (by the
+    /// distance between weld midpoints, ties by index).
+    near: Vec<Vec<WeldIndex>>,
+}
+
+/// Where a removed weld would go best on one robot.
+#[derive(Debug, Clone, Copy)]
+struct Slot {
+    robot: RobotIndex,
+    position: usize,
+    /// Proxy time the insertion adds.
+    added: f64,
+    /// `added` plus the overload penalty: what regret compares.
+    score: f64,
+}
+
+impl Ruin {
+    /// The lists for `layout`.
+    pub fn new(layout: &Layout) -> Ruin {
+        let mid: Vec<_> = layout.welds.iter().map(|w| w.start.lerp(w.end, 0.5)).collect();
+        let near = (0..mid.len())
+            .map(|w| {
+                let mut others: Vec<(f64, WeldIndex)> =
+                    (0..mid.len()).filter(|&o| o != w).map(|o| (distance(mid[w], mid[o]), o)).collect();
+                let k = NEAREST.min(others.len());
+                if k < others.len() {
+                    others.select_nth_unstable_by(k, |a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                    others.truncate(k);
+                }
+                others.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                others.into_iter().map(|(_, o)| o).collect()
+            })
+            .collect();
+        Ruin { near }
+    }
+
+    /// Removes strings of consecutive welds from `plan`: one through `seed`,
+    /// then through the nearest welds whose sequences are not yet ruined,
+    /// about `average` welds in all. Returns the removed welds, and marks the
+    /// ruined robots in `touched`.
+    pub fn ruin(
+        &self,
+        plan: &mut Plan,
+        owner: &[RobotIndex],
+        seed: WeldIndex,
+        average: usize,
+        touched: &mut Vec<RobotIndex>,
+        rng: &mut GaRng,
+    ) -> Vec<WeldIndex> {
+        touched.clear();
+        let robots = plan.sequences.len();
+        let welds: usize = plan.sequences.iter().map(Vec::len).sum();
+        let busy = plan.sequences.iter().filter(|s| !s.is_empty()).count().max(1);
+        let longest = MAX_STRING.min(welds / busy).max(1);
+        let most_strings = (4.0 * average as f64 / (1.0 + longest as f64) - 1.0).max(1.0);
+        let strings = rng.random_range(1.0..most_strings + 1.0) as usize;
+        let mut removed = Vec::new();
+        let mut ruined = vec![false; robots];
+        for &w in std::iter::once(&seed).chain(&self.near[seed]) {
+            if touched.len() >= strings {
+                break;
+            }
+            let r = owner[w];
+            if ruined[r] {
+                continue;
+            }
+            let seq = &mut plan.sequences[r];
+            let Some(at) = seq.iter().position(|&x| x == w) else { continue };
+            let len = rng.random_range(1..=longest.min(seq.len()));
+            // A window of `len` welds that holds position `at`.
+            let lo = at.saturating_sub(len - 1);
+            let hi = at.min(seq.len() - len);
+            let start = rng.random_range(lo..=hi);
+            removed.extend(seq.drain(start..start + len));
+            ruined[r] = true;
+            touched.push(r);
+        }
+        removed
+    }
+
+    /// Reinserts `removed` into `plan` by regret-2 on the proxy: each round
+    /// inserts the weld whose best robot beats its second best by the most
+    /// (a weld with one robot first), at its best position there. `touched`
+    /// gains the robots that receive welds.
+    pub fn recreate(
+        &self,
+        layout: &Layout,
+        proxy: &Proxy,
+        plan: &mut Plan,
+        mut removed: Vec<WeldIndex>,
+        touched: &mut Vec<RobotIndex>,
+        rng: &mut GaRng,
+    ) {
+        let mut times: Vec<f64> = vec![f64::NAN; plan.sequences.len()];
+        let time_of = |r: RobotIndex, plan: &Plan, times: &mut Vec<f64>| {
+            if times[r].is_nan() {
+                times[r] = proxy.route_time(r, &plan.sequences[r]);
+            }
+            times[r]
+        };
+        let level = touched.iter().map(|&r| time_of(r, plan, &mut times)).fold(0.0, f64::max);
+        // Best slot per (removed weld, candidate robot), refreshed when that robot changes.
+        let mut slots: Vec<Vec<Slot>> = removed
+            .iter()
+            .map(|&w| {
+                layout.welds[w]
+                    .candidates()
+                    .iter()
+                    .map(|&r| best_slot(proxy, plan, r, w, time_of(r, plan, &mut times), level, rng))
+                    .collect()
+            })
+            .collect();
+        while !removed.is_empty() {
+            let mut pick = 0;
+            let mut pick_key = (f64::NEG_INFINITY, f64::INFINITY);
+            for (i, s) in slots.iter().enumerate() {
+                let (first, second) = two_best(s);
+                let regret = second.map_or(f64::INFINITY, |b| b.score - first.score);
+                // Largest regret, then the cheapest best insertion.
+                if regret > pick_key.0 || (regret == pick_key.0 && first.score < pick_key.1) {
+                    pick = i;
+                    pick_key = (regret, first.score);
+                }
+            }
+            let w = removed.swap_remove(pick);
+            let (slot, _) = two_best(&slots.swap_remove(pick));
+            plan.sequences[slot.robot].insert(slot.position, w);
+            times[slot.robot] += slot.added;
+            if !touched.contains(&slot.robot) {
+                touched.push(slot.robot);
+            }
+            for (i, s) in slots.iter_mut().enumerate() {
+                for c in s.iter_mut().filter(|c| c.robot == slot.robot) {
+                    *c = best_slot(proxy, plan, slot.robot, removed[i], times[slot.robot], level, rng);
+                }
+            }
+        }
+    }
+}
+
+/// The best and second-best slots (by score, ties by robot order).
+fn two_best(slots: &[Slot]) -> (Slot, Option<Slot>) {
+    let mut first = slots[0];
+    let mut second: Option<Slot> = None;
+    for &s in &slots[1..] {
+        if s.score < first.score {
+            second = Some(first);
+            first = s;
+        } else if second.is_none_or(|b| s.score < b.score) {
+            second = Some(s);
+        }
+    }
+    (first, second)
+}
+
+/// The cheapest position of `w` on robot `r` (whose proxy time is `time`),
+/// skipping each position with probability [`BLINK`].
+fn best_slot(proxy: &Proxy, plan: &Plan, r: RobotIndex, w: WeldIndex, time: f64, level: f64, rng: &mut GaRng) -> Slot {
+    let seq = &plan.sequences[r];
+    let mut best = (0, f64::INFINITY);
+    for i in 0..=seq.len() {
+        if seq.len() > 1 && rng.random_bool(BLINK) {
+            continue;
+        }
+        let c = proxy.insertion_cost(r, seq, i, w);
+        if c < best.1 {
+            best = (i, c);
+        }
+    }
+    if !best.1.is_finite() {
+        best = proxy.cheapest_insertion(r, seq, w);
+    }
+    let over = (time + best.1 - level).max(0.0);
+    Slot { robot: r, position: best.0, added: best.1, score: best.1 + OVERLOAD * over }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::domain::examples::example;
+    use crate::domain::optimizer::operators::{assignment, random_plan};
+    use rand::SeedableRng;
+
+    #[test]
+    fn ruin_and_recreate_keep_the_plan_valid_and_touch_only_what_they_say() {
+        let (layout, naive) = example("trans-panel.json", "trans-panel.plan.json");
+        let proxy = Proxy::new(&layout);
+        let ruin = Ruin::new(&layout);
+        let mut rng = GaRng::seed_from_u64(4);
+        let mut touched = Vec::new();
+        for round in 0..200 {
+            let base = if round % 2 == 0 { naive.clone() } else { random_plan(&layout, &mut rng) };
+            let owner = assignment(&base, layout.welds.len());
+            let mut plan = base.clone();
+            let seed = rng.random_range(0..layout.welds.len());
+            let removed = ruin.ruin(&mut plan, &owner, seed, 10, &mut touched, &mut rng);
+            assert!(!removed.is_empty() && removed.contains(&seed) || touched.is_empty());
+            let ruined = touched.clone();
+            for &w in &removed {
+                assert!(ruined.contains(&owner[w]), "weld {w} came from an unruined robot");
+            }
+            ruin.recreate(&layout, &proxy, &mut plan, removed, &mut touched, &mut rng);
+            plan.validate(&layout).unwrap();
+            for r in 0..layout.robots.len() {
+                if !touched.contains(&r) {
+                    assert_eq!(plan.sequences[r], base.sequences[r], "robot {r} changed untouched");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn nearest_lists_are_sorted_by_distance() {
+        let (layout, _) = example("trans-panel.json", "trans-panel.plan.json");
+        let ruin = Ruin::new(&layout);
+        let mid = |w: usize| layout.welds[w].start.lerp(layout.welds[w].end, 0.5);
+        for w in 0..layout.welds.len() {
+            let d: Vec<f64> = ruin.near[w].iter().map(|&o| distance(mid(w), mid(o))).collect();
+            assert!(d.windows(2).all(|p| p[0] <= p[1]));
+            assert!(!ruin.near[w].contains(&w));
+            assert_eq!(ruin.near[w].len(), NEAREST.min(layout.welds.len() - 1));
+        }
+    }
+
+    #[test]
+    fn recreate_puts_removed_welds_back_on_the_shortest_route_of_a_line() {
+        // One robot at the origin, welds on a line: every route that visits
+        // them out and back is shortest, and cheapest insertion finds one.
+        use crate::domain::optimizer::local_search::tests::tsp_layout;
+        let points: Vec<(f64, f64)> = (1..=8).map(|i| (100.0 * i as f64, 0.0)).collect();
+        let layout = tsp_layout(&points, 1);
+        let proxy = Proxy::new(&layout);
+        let ruin = Ruin::new(&layout);
+        let line = Plan { sequences: vec![(0..8).collect()] };
+        let best = proxy.route_time(0, &line.sequences[0]);
+        let mut touched = Vec::new();
+        for seed in 0..20 {
+            let mut rng = GaRng::seed_from_u64(seed);
+            let owner = assignment(&line, 8);
+            let mut plan = line.clone();
+            let removed = ruin.ruin(&mut plan, &owner, (seed % 8) as usize, 4, &mut touched, &mut rng);
+            assert!(!removed.is_empty() && plan.sequences[0].len() + removed.len() == 8);
+            ruin.recreate(&layout, &proxy, &mut plan, removed, &mut touched, &mut rng);
+            plan.validate(&layout).unwrap();
+            let got = proxy.route_time(0, &plan.sequences[0]);
+            assert!((got - best).abs() < 1e-9, "seed {seed}: {got} vs {best}, {:?}", plan.sequences[0]);
+        }
+    }
+}
