@@ -52,6 +52,8 @@ pub struct Snapshots {
     layout: usize,
     /// A fixed `every`, else max(n, 16).
     interval: Option<u64>,
+    /// The welds the robots of each deadlock were attempting, in run order.
+    deadlocked: Vec<u32>,
 }
 
 impl Snapshots {
@@ -76,6 +78,13 @@ impl Snapshots {
         self.used == 0
     }
 
+    /// The welds that the robots of the recorded run's deadlocks (the
+    /// blocked robot, then the chain or the parked robot) were attempting
+    /// when it was overridden, in run order; a weld may repeat.
+    pub fn deadlocked_welds(&self) -> impl Iterator<Item = crate::domain::layout::WeldIndex> + '_ {
+        self.deadlocked.iter().filter(|&&w| w != crate::domain::motion::NO_WELD).map(|&w| w as usize)
+    }
+
     fn begin(&mut self, layout: &Layout, motions: &[Vec<Motion>]) {
         self.layout = std::ptr::from_ref(layout) as usize;
         let n = motions.len();
@@ -91,6 +100,7 @@ impl Snapshots {
         self.every = self.interval.unwrap_or(n.max(16) as u64);
         self.next_at = 0;
         self.complete = false;
+        self.deadlocked.clear();
     }
 
     /// The snapshot a child with these motions can resume from, if any.
@@ -119,8 +129,13 @@ impl Recorder for Snapshots {
     fn blocked(&mut self, _: RobotIndex, _: f64, _: &[RobotIndex]) {}
     #[inline(always)]
     fn started(&mut self, _: RobotIndex, _: &Motion, _: f64, _: f64, _: bool) {}
-    #[inline(always)]
-    fn deadlock(&mut self, _: f64, _: RobotIndex, _: &[RobotIndex]) {}
+    fn deadlock(&mut self, _: f64, k: RobotIndex, involved: &[RobotIndex]) {
+        for &r in std::iter::once(&k).chain(involved) {
+            if let Some(m) = self.motions[r].get(self.attempted[r]) {
+                self.deadlocked.push(m.weld);
+            }
+        }
+    }
 
     fn attempt(&mut self, k: RobotIndex, cursor: Cursor, states: &[RobotState], queue: &StartQueue) {
         if cursor.events >= self.next_at {

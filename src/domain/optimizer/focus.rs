@@ -2,7 +2,9 @@
 //! scored by the exact simulator.
 //!
 //! Each round removes strings around a weld of the bottleneck robot (the one
-//! whose completion is the makespan in the simulated run) and reinserts them
+//! whose completion is the makespan in the simulated run), or, while the run
+//! has deadlocks and λ > 0, around a weld that a robot of a deadlock was attempting
+//! (each costs λ, far more than the makespan can gain), and reinserts them
 //! by regret on the proxy ([`Ruin`]). Of [`SCREEN`] such candidates, the one
 //! whose touched robots have the shortest longest proxy route is kept, and it
 //! is simulated only when that route is not much longer than before: the
@@ -18,15 +20,17 @@ use rand::RngExt;
 use super::operators::{GaRng, assignment};
 use super::proxy::Proxy;
 use super::ruin::Ruin;
-use crate::domain::layout::{Layout, RobotIndex};
+use crate::domain::layout::{Layout, RobotIndex, WeldIndex};
 use crate::domain::plan::Plan;
 use crate::domain::simulator::{Outcome, SimulationError, Simulator, Snapshots};
 
 /// Candidates built per round; the proxy picks one to simulate.
 pub const SCREEN: usize = 3;
 /// A candidate is simulated when its touched robots' longest proxy route is
-/// at most this factor of what they had.
-pub const SCREEN_SLACK: f64 = 1.02;
+/// at most this factor of what they had. On C15R4 (60 robots, seed 1, one
+/// thread, 30 s) 1.02 ended at 5 779.2 (two deadlocks left) and 1.0 at
+/// 3 741.7: the simulations saved go to candidates that can win.
+pub const SCREEN_SLACK: f64 = 1.0;
 
 /// The simulations a search used.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -60,6 +64,7 @@ pub struct Focus<'a> {
     sim: Simulator<'a>,
     recorded: Snapshots,
     touched: Vec<RobotIndex>,
+    deadlocked: Vec<WeldIndex>,
 }
 
 /// J, then the sum of completions: the order in which a candidate must improve.
@@ -88,6 +93,7 @@ impl<'a> Focus<'a> {
             sim: Simulator::new(layout, lambda),
             recorded: Snapshots::new(),
             touched: Vec::new(),
+            deadlocked: Vec::new(),
         }
     }
 
@@ -116,10 +122,18 @@ impl<'a> Focus<'a> {
             if current.sequences[neck].is_empty() {
                 break;
             }
+            self.deadlocked.clear();
+            if self.sim.lambda() > 0.0 {
+                self.deadlocked.extend(self.recorded.deadlocked_welds());
+            }
             let mut pick: Option<(f64, f64, Plan)> = None;
             for _ in 0..SCREEN {
-                let seq = &current.sequences[neck];
-                let seed = seq[rng.random_range(0..seq.len())];
+                let seed = if self.deadlocked.is_empty() {
+                    let seq = &current.sequences[neck];
+                    seq[rng.random_range(0..seq.len())]
+                } else {
+                    self.deadlocked[rng.random_range(0..self.deadlocked.len())]
+                };
                 let mut candidate = current.clone();
                 let removed = self.ruin.ruin(&mut candidate, &owner, seed, average, &mut self.touched, rng);
                 self.ruin.recreate(self.layout, self.proxy, &mut candidate, removed, &mut self.touched, rng);
@@ -183,6 +197,25 @@ mod tests {
         }
         assert!(improved, "ten descents from the naive plan found nothing better");
         assert!(incremental > 0, "no candidate resumed a recorded run");
+    }
+
+    #[test]
+    fn the_search_goes_for_the_deadlocks_first() {
+        let (layout, plan) = example("tiny-deadlock.json", "tiny-deadlock.plan.json");
+        let proxy = Proxy::new(&layout);
+        let ruin = Ruin::new(&layout);
+        let mut sim = Simulator::new(&layout, crate::domain::simulator::DEFAULT_LAMBDA);
+        let mut recorded = Snapshots::new();
+        let o = sim.evaluate_recording(&plan, &mut recorded).unwrap();
+        assert!(o.deadlocks > 0);
+        let welds: Vec<WeldIndex> = recorded.deadlocked_welds().collect();
+        assert!(!welds.is_empty() && welds.iter().all(|&w| w < layout.welds.len()), "{welds:?}");
+        let mut focus = Focus::new(&layout, &proxy, &ruin, crate::domain::simulator::DEFAULT_LAMBDA);
+        let found = focus.improve(plan, 2, 20, &mut GaRng::seed_from_u64(3)).unwrap();
+        assert_eq!(found.outcome.deadlocks, 0, "{:?}", found.plan);
+        // A run without deadlocks records none.
+        sim.evaluate_recording(&found.plan, &mut recorded).unwrap();
+        assert_eq!(recorded.deadlocked_welds().count(), 0);
     }
 
     #[test]
