@@ -381,9 +381,12 @@ struct Offspring<M> {
     operator: Option<(Operator, Success)>,
 }
 
-/// Welds removed per round, and rounds, of the two ruin operators.
+/// Welds removed per round, and rounds, of the two ruin operators. On
+/// C15R4 (60 robots, seed 1, one thread, 40 generations) a large operator of
+/// (15, 4) ended at 3 710.3 s and (25, 3) at 3 674.1 s; 60 generations of
+/// (40, 2) gave 3 702.8 s, a small one of (8, 6) 3 697.0 s.
 const RUIN_SMALL: (usize, usize) = (5, 8);
-const RUIN_LARGE: (usize, usize) = (15, 4);
+const RUIN_LARGE: (usize, usize) = (25, 3);
 
 /// A run of a policy on one layout.
 pub struct Engine<'l, P: Policy> {
@@ -816,6 +819,41 @@ mod tests {
         v.as_object_mut().unwrap().remove("beat_baseline");
         let old: SolverState = serde_json::from_value(v).unwrap();
         assert_eq!(old.beat_baseline, None);
+    }
+
+    #[test]
+    fn the_operator_weights_adapt_and_resume_exactly() {
+        let (layout, _) = example("trans-panel.json", "trans-panel.plan.json");
+        let mut s = Solver::new(&layout, params(12, 8), None).unwrap();
+        assert!(s.ruin.is_some());
+        for _ in 0..4 {
+            s.step().unwrap();
+        }
+        assert_ne!(s.state().operators, OperatorWeights::default(), "four generations left every weight at its start");
+        assert!(s.state().incremental_evaluations > 0 && s.state().incremental_evaluations < s.state().evaluations);
+        let back: SolverState = serde_json::from_str(&serde_json::to_string(s.state()).unwrap()).unwrap();
+        assert_eq!(&back, s.state());
+        let mut resumed = Solver::resume(&layout, back).unwrap();
+        for _ in 0..3 {
+            s.step().unwrap();
+            resumed.step().unwrap();
+        }
+        assert_eq!(resumed.state().operators, s.state().operators);
+        assert_eq!(resumed.state().population, s.state().population);
+        assert_eq!(resumed.state().evaluations, s.state().evaluations);
+        // Weights that do not fit this version are refused on resume.
+        let mut bad = s.state().clone();
+        bad.operators.weights.pop();
+        assert!(matches!(Solver::resume(&layout, bad), Err(SolverError::BadState(_))));
+        // The paper's GA and the robust policy never run the bottleneck search.
+        let mut paper = params(12, 8);
+        paper.strategy = crate::domain::optimizer::params::Strategy::Paper;
+        let mut p = Solver::new(&layout, paper, None).unwrap();
+        assert!(p.ruin.is_none());
+        p.step().unwrap();
+        assert_eq!(p.state().operators, OperatorWeights::default());
+        assert_eq!(p.state().incremental_evaluations, 0);
+        assert!(RobustSolver::new(&layout, params(8, 1), None).unwrap().ruin.is_none());
     }
 
     #[test]
