@@ -7,7 +7,10 @@
 //! min-max multiple TSP (several robots, free assignment, minimise the longest
 //! closed tour), with unrounded Euclidean distances.
 //!
-//! For every row of `benches/data/references.csv` this program builds that
+//! For every row of `benches/data/references.csv` (published references) and
+//! of `benches/data/own/references.csv` (weldpath's own instances, whose
+//! reference is the best of OR-Tools and weldpath given 300 s each; see
+//! `benches/data/PROVENANCE.md`) this program builds that
 //! layout, solves it under a wall-time limit, re-measures the best plan's
 //! longest tour independently (exiting with code 1 if it differs from the
 //! reported makespan), then runs the OR-Tools peer
@@ -522,13 +525,14 @@ fn main() -> ExitCode {
 /// Runs every selected row and prints the table.
 fn run(options: &Options) -> Result<(), String> {
     let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/data");
-    let references = read_references(&data.join("references.csv"))?;
+    let mut references = read_references(&data.join("references.csv"))?;
+    references.extend(read_references(&data.join("own/references.csv"))?);
     let selected: Vec<&Reference> =
         references.iter().filter(|r| options.only.as_ref().is_none_or(|o| *o == r.instance)).collect();
     if selected.is_empty() {
         return Err(match &options.only {
-            Some(o) => format!("no row of references.csv has instance {o:?}"),
-            None => "references.csv has no rows".into(),
+            Some(o) => format!("no row of the reference files has instance {o:?}"),
+            None => "the reference files have no rows".into(),
         });
     }
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
