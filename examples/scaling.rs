@@ -14,7 +14,8 @@
 //! --stagnation 10000000 --seed S --history CSV`, where T is the last of
 //! `--at`, with the `weldpath` binary next to this program's directory, and
 //! then (with `--peer`) the hill climber of `benches/peers/hill_climber.rs` on
-//! one thread for the same time.
+//! one thread for the same time. A cell with a committed reference plan
+//! (`CELL.best.plan.json`) also gets its J and the gap to it at the end.
 
 #[path = "../benches/peers/hill_climber.rs"]
 mod hill_climber;
@@ -35,7 +36,7 @@ usage: scaling simulate CELL [--repeat N] [--queue scan|heap] [--children full|i
        scaling solve [--cells A,B,…] [--at 30,60,120] [--seed N] [--threads T] [--peer]
 
 CELL is a name under examples/ without .json (trans-panel-C10R4); its naive
-plan is CELL.plan.json. The default cells are C10R2, C10R4 and C15R4.
+plan is CELL.plan.json, its reference plan (if any) CELL.best.plan.json. The default cells are C10R2, C10R4 and C15R4.
 --children simulates N children of the naive plan (a swap, move or reversal
 in one random robot's sequence each) instead of the naive plan N times:
 each in full, or resumed from the naive plan's recorded run.";
@@ -70,6 +71,15 @@ fn load(cell: &str) -> Result<(Layout, Plan), String> {
     let plan = Plan::from_json_str(&layout, &read(dir.join(format!("{cell}.plan.json")))?)
         .map_err(|p| format!("{cell} plan: {p:?}"))?;
     Ok((layout, plan))
+}
+
+/// J of the cell's committed reference plan, `CELL.best.plan.json`, if it has one.
+fn reference(layout: &Layout, cell: &str) -> Result<Option<f64>, String> {
+    let path = examples_dir().join(format!("{cell}.best.plan.json"));
+    let Ok(text) = std::fs::read_to_string(&path) else { return Ok(None) };
+    let plan = Plan::from_json_str(layout, &text).map_err(|p| format!("{}: {p:?}", path.display()))?;
+    let outcome = Simulator::new(layout, DEFAULT_LAMBDA).evaluate(&plan).map_err(|e| e.to_string())?;
+    Ok(Some(outcome.objective))
 }
 
 /// Simulates one cell's naive plan `--repeat` times and prints its figures.
@@ -189,7 +199,7 @@ fn solve(args: &[String]) -> Result<(), String> {
     for t in &at {
         header += &format!(" makespan at {t} s | gap |");
     }
-    header += " generations/s |";
+    header += " generations/s | reference s | gap to it at the end |";
     if peer {
         for t in &at {
             header += &format!(" hill climber at {t} s |");
@@ -227,6 +237,10 @@ fn solve(args: &[String]) -> Result<(), String> {
             last = row.2;
         }
         line += &format!(" {:.1} |", generations / elapsed);
+        match reference(&layout, cell)? {
+            Some(r) => line += &format!(" {r:.1} | {:.2} % |", 100.0 * (last - r) / r),
+            None => line += " – | – |",
+        }
         if peer {
             eprintln!("{cell}: hill climber for {limit} s");
             let (_, checkpoints) = hill_climber::climb(&layout, seed, limit, &at).map_err(|e| e.to_string())?;
