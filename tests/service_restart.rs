@@ -82,6 +82,8 @@ async fn a_killed_job_resumes_from_its_checkpoint_with_the_same_result() {
             let params = ParameterRequest {
                 population: Some(POPULATION),
                 generations: Some(GENERATIONS),
+                // Runs to the generation limit: the search may stagnate before it.
+                stagnation_generations: Some(GENERATIONS),
                 seed: Some(SEED),
                 threads: Some(1),
                 ..Default::default()
@@ -96,7 +98,7 @@ async fn a_killed_job_resumes_from_its_checkpoint_with_the_same_result() {
 
     // Start, submit, let it checkpoint, then SIGKILL.
     let mut server = Server::start(&db, &[]);
-    let body = json!({"layout": layout_doc, "parameters": {"population": POPULATION, "generations": GENERATIONS, "seed": SEED}});
+    let body = json!({"layout": layout_doc, "parameters": {"population": POPULATION, "generations": GENERATIONS, "stagnation_generations": GENERATIONS, "seed": SEED}});
     let r = client.post(format!("{}/v1/jobs", server.base)).json(&body).send().await.unwrap();
     assert_eq!(r.status(), 202);
     let job: Value = r.json().await.unwrap();
