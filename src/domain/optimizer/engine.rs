@@ -841,6 +841,11 @@ mod tests {
         assert_eq!(resumed.state().operators, s.state().operators);
         assert_eq!(resumed.state().population, s.state().population);
         assert_eq!(resumed.state().evaluations, s.state().evaluations);
+        // The result reports both kinds of simulation, as the state counts them.
+        let result = resumed.result(StopReason::Generations).unwrap();
+        assert_eq!(result.evaluations, s.state().evaluations);
+        assert_eq!(result.incremental_evaluations, s.state().incremental_evaluations);
+        assert!(result.incremental_evaluations > 0 && result.incremental_evaluations < result.evaluations);
         // Weights that do not fit this version are refused on resume.
         let mut bad = s.state().clone();
         bad.operators.weights.pop();

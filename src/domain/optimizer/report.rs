@@ -55,6 +55,11 @@ pub struct SolveResult {
     pub generations: u64,
     /// Simulator evaluations.
     pub evaluations: u64,
+    /// Of `evaluations`, the simulations resumed from a recorded run of a
+    /// parent plan (`Simulator::evaluate_from`); the rest ran from the start.
+    /// 0 in results stored before it was counted.
+    #[serde(default)]
+    pub incremental_evaluations: u64,
     /// Wall time, s.
     #[serde(serialize_with = "finite::number")]
     pub elapsed_s: f64,

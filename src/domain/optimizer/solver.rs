@@ -248,6 +248,7 @@ impl Solver<'_> {
             improvement: (base.makespan > 0.0).then(|| 1.0 - summary.makespan / base.makespan),
             generations: self.state.generation,
             evaluations: self.state.evaluations,
+            incremental_evaluations: self.state.incremental_evaluations,
             elapsed_s: self.elapsed(),
             seed: self.state.parameters.seed,
             stop_reason,
