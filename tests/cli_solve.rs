@@ -47,6 +47,7 @@ fn solve_prints_the_documented_summary_and_writes_out_and_history() {
             "improvement",
             "generations",
             "evaluations",
+            "incremental_evaluations",
             "elapsed_s",
             "seed",
             "stop_reason",

@@ -149,7 +149,16 @@ async fn twenty_jobs_on_two_nodes_survive_a_sigkill_and_succeed_exactly_once() {
         .await;
         assert_eq!(done["status"], "succeeded", "{done}");
         let result = get(&client, format!("{}/v1/jobs/{id}/result", server.base)).await;
-        for key in ["plan", "objective", "makespan", "deadlocks", "generations", "evaluations", "stop_reason"] {
+        for key in [
+            "plan",
+            "objective",
+            "makespan",
+            "deadlocks",
+            "generations",
+            "evaluations",
+            "incremental_evaluations",
+            "stop_reason",
+        ] {
             assert_eq!(result[key], references[i][key], "job {i}: {key}");
         }
         let generations = parameters(i as u64)["generations"].as_u64().unwrap();

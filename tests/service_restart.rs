@@ -129,7 +129,17 @@ async fn a_killed_job_resumes_from_its_checkpoint_with_the_same_result() {
     let result = get(&client, format!("{}/v1/jobs/{id}/result", server.base)).await;
 
     let reference = reference.await.unwrap();
-    for key in ["plan", "objective", "makespan", "deadlocks", "generations", "evaluations", "stop_reason", "robots"] {
+    for key in [
+        "plan",
+        "objective",
+        "makespan",
+        "deadlocks",
+        "generations",
+        "evaluations",
+        "incremental_evaluations",
+        "stop_reason",
+        "robots",
+    ] {
         assert_eq!(result[key], reference[key], "{key}");
     }
     // Every generation is stored exactly once.
