@@ -339,16 +339,17 @@ mod postgres_nodes {
     /// this test's runtime is blocked: what a second node sees at once,
     /// before anything queued on this runtime (a dropped transaction's
     /// lazy rollback) had a chance to run.
-    fn seen_by_another_node_now(location: &Location, sql: &'static str) -> Option<String> {
+    fn seen_by_another_node_now(location: &Location, sql: &str) -> Option<String> {
         let Location::Postgres(url) = location else { panic!("a PostgreSQL store") };
-        let url = url.clone();
+        let (url, sql) = (url.clone(), sql.to_string());
         std::thread::spawn(move || {
             let runtime = tokio::runtime::Builder::new_current_thread().enable_all().build().expect("a runtime");
             runtime.block_on(async move {
                 use sqlx::Connection;
                 let mut conn = sqlx::PgConnection::connect(&url).await.expect("another connection");
                 let mut tx = conn.begin().await.expect("a transaction");
-                let seen: Option<(String,)> = sqlx::query_as(sql).fetch_optional(&mut *tx).await.expect("the query");
+                let seen: Option<(String,)> =
+                    sqlx::query_as(sqlx::AssertSqlSafe(sql)).fetch_optional(&mut *tx).await.expect("the query");
                 tx.rollback().await.expect("rolled back");
                 seen.map(|(v,)| v)
             })
@@ -371,7 +372,7 @@ mod postgres_nodes {
         let oldest = "SELECT id FROM jobs WHERE status = 'queued' ORDER BY seq LIMIT 1 FOR UPDATE SKIP LOCKED";
         assert_eq!(seen_by_another_node_now(&s.location, oldest).as_deref(), Some("wide"));
         assert_eq!(submit(&s.db, "third", 1, None, 2).await, Submitted::QueueFull);
-        let lock = "SELECT pg_try_advisory_xact_lock(8603401841799165032)::text";
+        let lock = &format!("SELECT pg_try_advisory_xact_lock({})::text", crate::db::postgres::SUBMIT_LOCK);
         assert_eq!(seen_by_another_node_now(&s.location, lock).as_deref(), Some("true"), "a full queue");
         let h = hash("a");
         let Submitted::Created(first) = submit(&s.db, "k1", 1, Some(("k", &h)), 10).await else { panic!("created") };

@@ -10,7 +10,7 @@ use crate::db::jobs::{BodyHash, CancelOutcome, ClaimedJob, JobRecord, JobStatus,
 use crate::db::{DbError, now};
 
 /// The advisory lock key that serialises submissions cluster-wide ("weldpath" in ASCII).
-const SUBMIT_LOCK: i64 = 0x7765_6c64_7061_7468; // 8603401841799165032, as the tests write it
+pub(crate) const SUBMIT_LOCK: i64 = 0x7765_6c64_7061_7468;
 
 /// A job row as PostgreSQL returns it: JSON as text.
 #[derive(FromRow)]

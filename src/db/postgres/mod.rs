@@ -14,6 +14,8 @@
 
 mod generations;
 mod jobs;
+#[cfg(test)]
+pub(crate) use jobs::SUBMIT_LOCK;
 mod layouts;
 mod leases;
 mod results;
