@@ -127,7 +127,7 @@ proptest! {
         let layout = random_layout(seed, true);
         let plan = random_plan(&layout, seed);
         let mut sim = Simulator::new(&layout, DEFAULT_LAMBDA);
-        let reference = SimulatorOptions { all_pairs: true, queue: QueueKind::Scan };
+        let reference = SimulatorOptions { all_pairs: true, queue: QueueKind::Scan, check_static_motions: true };
         let mut old = Simulator::with_options(&layout, DEFAULT_LAMBDA, reference);
         prop_assert_eq!(sim.trace(&plan).unwrap(), old.trace(&plan).unwrap());
         prop_assert_eq!(sim.last_events(), old.last_events());

@@ -44,7 +44,7 @@ fn naive_plans_on_the_scaled_cells_keep_their_figures_bit_for_bit() {
 
 #[test]
 fn the_heap_queue_traces_equal_the_scanned_reference_on_the_scaled_cells() {
-    let reference = SimulatorOptions { all_pairs: true, queue: QueueKind::Scan };
+    let reference = SimulatorOptions { all_pairs: true, queue: QueueKind::Scan, check_static_motions: true };
     for (name, ..) in PINNED {
         let (layout, plan) = load(name);
         let heap = Simulator::new(&layout, DEFAULT_LAMBDA).trace(&plan).unwrap();

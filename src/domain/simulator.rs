@@ -75,6 +75,10 @@ pub struct SimulatorOptions {
     pub all_pairs: bool,
     /// The start queue's layout: the heap, or the scanned array as a reference.
     pub queue: QueueKind,
+    /// Check every static motion's start too, as the reference does; by
+    /// default a robot whose region is clean starts one unchecked (see
+    /// [`RobotState::clean`]).
+    pub check_static_motions: bool,
 }
 
 /// Per-robot state of the event loop.
@@ -104,6 +108,20 @@ struct RobotState {
     /// Down (standing in place) until then: a block by it is a deadlock, as a
     /// parked robot's. −∞ for a robot that was never down.
     down_until: f64,
+    /// No neighbour's region interferes with this robot's, and until either
+    /// starts again each one's later regions lie inside its current one.
+    ///
+    /// A static motion (descend, sense, ascend, service) stands exactly in
+    /// the region its robot holds once its previous motion has ended, and
+    /// every region a neighbour takes until its next start lies inside the
+    /// one that was checked against this robot, with the same axes; on the
+    /// same axes the overlap of contained rectangles is no larger. So the
+    /// start of a static motion of a clean robot is never blocked, and the
+    /// simulator skips its check. A checked start that finds no blocker
+    /// makes a robot clean; an override (a deadlock) makes it and its
+    /// blockers unclean. Robots start clean only when no two homes interfere,
+    /// and never from a start state, which may place robots anywhere.
+    clean: bool,
 }
 
 impl RobotState {
@@ -122,6 +140,7 @@ impl RobotState {
             wait: 0.0,
             envelope: Aabb { min: home, max: home },
             down_until: f64::NEG_INFINITY,
+            clean: false,
         }
     }
 
@@ -302,6 +321,11 @@ pub struct Simulator<'l> {
     queue: StartQueue,
     blockers: Vec<RobotIndex>,
     chain: Vec<RobotIndex>,
+    /// Whether each robot starts clean at home (no neighbour's home region
+    /// interferes with its own); all false when static starts are checked.
+    clean_at_home: Vec<bool>,
+    /// Whether a clean robot starts its static motions unchecked.
+    skip_static_checks: bool,
 }
 
 /// For each robot, the robots whose reach rectangles, each grown by the
@@ -331,6 +355,14 @@ impl<'l> Simulator<'l> {
         } else {
             neighbour_lists(layout)
         };
+        let (d1, d2) = (layout.interference.delta_along, layout.interference.delta_across);
+        let home_region = |r: RobotIndex| Region::stationary(layout.robots[r].home, Vec2::UNIT_X, d1, d2);
+        let clean_at_home = (0..n)
+            .map(|k| {
+                !options.check_static_motions
+                    && neighbours.of(k).all(|m| !regions_interfere(&home_region(k), &home_region(m)))
+            })
+            .collect();
         Simulator {
             layout,
             lambda,
@@ -349,6 +381,8 @@ impl<'l> Simulator<'l> {
             queue: StartQueue::new(n, options.queue),
             blockers: Vec::with_capacity(n),
             chain: Vec::with_capacity(n + 1),
+            clean_at_home,
+            skip_static_checks: !options.check_static_motions,
         }
     }
 
@@ -558,6 +592,7 @@ impl Simulator<'_> {
         for (r, robot) in self.layout.robots.iter().enumerate() {
             let mut s = RobotState::parked_at_home(robot.home);
             s.envelope = Region::stationary(robot.home, Vec2::UNIT_X, self.delta_along, self.delta_across).aabb();
+            s.clean = self.clean_at_home[r];
             if !self.motions[r].is_empty() {
                 s.finished = false;
                 self.queue.push(r, 0.0, order);
@@ -580,9 +615,15 @@ impl Simulator<'_> {
             if events > limit {
                 return Err(SimulationError::NoProgress(events));
             }
-            let (dk, dk_bounds) = self.regions[k][self.states[k].next];
+            let next = self.states[k].next;
+            let (dk, dk_bounds) = self.regions[k][next];
+            if self.skip_static_checks && self.states[k].clean && !self.motions[k][next].is_move() {
+                self.start(k, t, &dk_bounds, false, &mut order, rec);
+                continue;
+            }
             self.collect_blockers(k, &dk, &dk_bounds, t);
             if self.blockers.is_empty() {
+                self.states[k].clean = true;
                 self.start(k, t, &dk_bounds, false, &mut order, rec);
                 continue;
             }
@@ -590,6 +631,10 @@ impl Simulator<'_> {
             if self.find_deadlock(k, t) {
                 deadlocks += 1;
                 rec.deadlock(t, k, &self.chain);
+                self.states[k].clean = false;
+                for &b in &self.blockers {
+                    self.states[b].clean = false;
+                }
                 self.start(k, t, &dk_bounds, true, &mut order, rec);
                 continue;
             }

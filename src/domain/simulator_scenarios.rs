@@ -306,3 +306,29 @@ fn a_perturbed_trace_has_the_summary_of_the_perturbed_evaluation() {
         Err(SimulationError::BadFactor(f)) if f.is_nan()
     ));
 }
+
+#[test]
+fn a_static_first_motion_next_to_an_interfering_home_is_still_checked() {
+    // R1's home (100,500) is 150 mm from R2's home (250,500): with δ = 100 mm
+    // their standing regions overlap by 50 mm. R1's spot weld W1 starts at its
+    // home, so its first motion is the descend there (no approach), a static
+    // motion: R1 holds no region checked against R2's, so the descend is
+    // checked, finds R2 parked at home and is a deadlock. The override leaves
+    // R1 unclean, so its sense and ascend are checked too: three deadlocks.
+    // A simulator that started every robot clean would skip every check.
+    let layout = cell(
+        json!([{"id": "R1", "home": [100, 500], "reach": full_reach()},
+               {"id": "R2", "home": [250, 500], "reach": full_reach()}]),
+        json!([{"id": "W1", "start": [100, 500], "end": [100, 500]}]),
+        [1.0, 1.0, 1.0, 0.0],
+    );
+    let p = plan(&layout, json!({"R1": ["W1"]}));
+    let mut sim = Simulator::new(&layout, DEFAULT_LAMBDA);
+    let trace = sim.trace(&p).unwrap();
+    assert_eq!(trace.motions[0].kind, MotionKind::Descend);
+    assert_eq!(trace.motions.len(), 3);
+    assert!(trace.motions.iter().all(|m| m.deadlock));
+    assert_eq!(trace.summary.deadlocks, 3);
+    let reference = SimulatorOptions { check_static_motions: true, ..SimulatorOptions::default() };
+    assert_eq!(trace, Simulator::with_options(&layout, DEFAULT_LAMBDA, reference).trace(&p).unwrap());
+}

@@ -100,6 +100,7 @@ impl Simulator<'_> {
                 wait: 0.0,
                 envelope: if s.absent { NOWHERE } else { s.envelope },
                 down_until: if s.absent { f64::NEG_INFINITY } else { s.down_until },
+                clean: false,
             };
             if has {
                 let (mut t, rank) = match s.pending {
