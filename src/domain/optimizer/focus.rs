@@ -19,7 +19,7 @@ use rand::RngExt;
 
 use super::operators::{GaRng, assignment};
 use super::proxy::Proxy;
-use super::ruin::Ruin;
+use super::ruin::{Recreation, Ruin};
 use crate::domain::layout::{Layout, RobotIndex, WeldIndex};
 use crate::domain::plan::Plan;
 use crate::domain::simulator::{Outcome, SimulationError, Simulator, Snapshots};
@@ -65,6 +65,13 @@ pub struct Focus<'a> {
     recorded: Snapshots,
     touched: Vec<RobotIndex>,
     deadlocked: Vec<WeldIndex>,
+    removed: Vec<WeldIndex>,
+    recreation: Recreation,
+    /// The candidate being built and the round's pick so far, kept for their buffers.
+    candidate: Plan,
+    picked: Plan,
+    /// Each robot's proxy time in the current plan, NaN until asked for.
+    current_times: Vec<f64>,
 }
 
 /// J, then the sum of completions: the order in which a candidate must improve.
@@ -94,12 +101,30 @@ impl<'a> Focus<'a> {
             recorded: Snapshots::new(),
             touched: Vec::new(),
             deadlocked: Vec::new(),
+            removed: Vec::new(),
+            recreation: Recreation::default(),
+            candidate: Plan::empty(0),
+            picked: Plan::empty(0),
+            current_times: Vec::new(),
         }
     }
 
     /// The longest proxy route among the touched robots of `plan`.
     fn touched_time(&self, plan: &Plan) -> f64 {
         self.touched.iter().map(|&r| self.proxy.route_time(r, &plan.sequences[r])).fold(0.0, f64::max)
+    }
+
+    /// The longest proxy route among the touched robots of `current`, whose
+    /// robots' times `current_times` holds where known.
+    fn touched_time_of_current(&mut self, current: &Plan) -> f64 {
+        let mut longest = 0.0;
+        for &r in &self.touched {
+            if self.current_times[r].is_nan() {
+                self.current_times[r] = self.proxy.route_time(r, &current.sequences[r]);
+            }
+            longest = f64::max(longest, self.current_times[r]);
+        }
+        longest
     }
 
     /// Runs `rounds` rounds from `plan`, removing about `average` welds each.
@@ -118,6 +143,8 @@ impl<'a> Focus<'a> {
         let mut best_key = key(&outcome, &self.sim);
         let mut neck = bottleneck(&self.sim);
         let mut owner = assignment(&current, welds);
+        self.current_times.clear();
+        self.current_times.resize(current.sequences.len(), f64::NAN);
         for _ in 0..rounds {
             if current.sequences[neck].is_empty() {
                 break;
@@ -126,7 +153,8 @@ impl<'a> Focus<'a> {
             if self.sim.lambda() > 0.0 {
                 self.deadlocked.extend(self.recorded.deadlocked_welds());
             }
-            let mut pick: Option<(f64, f64, Plan)> = None;
+            // The pick's touched robots' longest proxy route, after and before.
+            let mut pick: Option<(f64, f64)> = None;
             for _ in 0..SCREEN {
                 let seed = if self.deadlocked.is_empty() {
                     let seq = &current.sequences[neck];
@@ -134,21 +162,32 @@ impl<'a> Focus<'a> {
                 } else {
                     self.deadlocked[rng.random_range(0..self.deadlocked.len())]
                 };
-                let mut candidate = current.clone();
-                let removed = self.ruin.ruin(&mut candidate, &owner, seed, average, &mut self.touched, rng);
-                self.ruin.recreate(self.layout, self.proxy, &mut candidate, removed, &mut self.touched, rng);
-                let before = self.touched_time(&current);
-                let after = self.touched_time(&candidate);
-                if pick.as_ref().is_none_or(|(a, b, _)| after / before < a / b) {
-                    pick = Some((after, before, candidate));
+                self.candidate.sequences.clone_from(&current.sequences);
+                let candidate = &mut self.candidate;
+                self.ruin.ruin(candidate, &owner, seed, average, &mut self.removed, &mut self.touched, rng);
+                self.ruin.recreate(
+                    self.layout,
+                    self.proxy,
+                    candidate,
+                    &mut self.removed,
+                    &mut self.touched,
+                    &mut self.recreation,
+                    rng,
+                );
+                let before = self.touched_time_of_current(&current);
+                let after = self.touched_time(&self.candidate);
+                if pick.is_none_or(|(a, b)| after / before < a / b) {
+                    pick = Some((after, before));
+                    std::mem::swap(&mut self.candidate, &mut self.picked);
                 }
             }
-            let Some((after, before, candidate)) = pick else { break };
-            if after > before * SCREEN_SLACK || candidate == current {
+            let Some((after, before)) = pick else { break };
+            if after > before * SCREEN_SLACK || self.picked == current {
                 sims.screened += 1;
                 continue;
             }
-            let o = self.sim.evaluate_from(&candidate, &self.recorded)?;
+            let candidate = &self.picked;
+            let o = self.sim.evaluate_from(candidate, &self.recorded)?;
             if self.sim.last_resumed_at() > 0 {
                 sims.incremental += 1;
             } else {
@@ -159,8 +198,9 @@ impl<'a> Focus<'a> {
                 best_key = k;
                 outcome = o;
                 neck = bottleneck(&self.sim);
-                current = candidate;
+                std::mem::swap(&mut current, &mut self.picked);
                 owner = assignment(&current, welds);
+                self.current_times.fill(f64::NAN);
                 self.sim.evaluate_recording(&current, &mut self.recorded)?;
                 sims.full += 1;
             }
@@ -228,5 +268,21 @@ mod tests {
             focus.improve(naive.clone(), 10, 8, &mut GaRng::seed_from_u64(7)).unwrap()
         };
         assert_eq!(run(), run());
+    }
+
+    #[test]
+    fn a_search_that_kept_its_buffers_searches_as_a_new_one() {
+        // The buffers a search keeps between calls (candidate plans, proxy
+        // times, legs, slots) carry nothing from one call into the next.
+        let (layout, naive) = example("trans-panel.json", "trans-panel.plan.json");
+        let proxy = Proxy::new(&layout);
+        let ruin = Ruin::new(&layout);
+        let mut used = Focus::new(&layout, &proxy, &ruin, 0.0);
+        let other = used.improve(naive.clone(), 12, 20, &mut GaRng::seed_from_u64(5)).unwrap();
+        assert_ne!(other.plan, naive);
+        let again = used.improve(naive.clone(), 10, 8, &mut GaRng::seed_from_u64(7)).unwrap();
+        let fresh =
+            Focus::new(&layout, &proxy, &ruin, 0.0).improve(naive, 10, 8, &mut GaRng::seed_from_u64(7)).unwrap();
+        assert_eq!(again, fresh);
     }
 }

@@ -20,6 +20,57 @@ pub struct Proxy {
     ends: Vec<Vec2>,
 }
 
+/// The legs of one robot's sequence, kept while welds are inserted into it
+/// so that each insertion's cost needs only the legs into and out of the new
+/// weld ([`Proxy::insertion`]).
+#[derive(Debug, Clone, Default)]
+pub struct Legs {
+    /// `replaced[i]`: the leg into position `i`, the way home at the end
+    /// (see [`Proxy::leg`]).
+    replaced: Vec<f64>,
+    /// For a robot with a service position, which it leaves every weld
+    /// from: `onward[i]`, the leg from there to position `i` (home at the
+    /// end), the leg out of any weld inserted at `i`. Empty otherwise.
+    onward: Vec<f64>,
+}
+
+/// The costs of inserting one weld into one sequence ([`Proxy::insertion`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Insertion<'p> {
+    proxy: &'p Proxy,
+    r: RobotIndex,
+    w: WeldIndex,
+    seq: &'p [WeldIndex],
+    legs: &'p Legs,
+    fixed: f64,
+    /// The leg into `w` from home, at position 0.
+    from_home: f64,
+    /// The leg into `w` from the service position, at every later position.
+    from_service: Option<f64>,
+}
+
+impl Insertion<'_> {
+    /// The time added by inserting the weld at position `i`: bit for bit
+    /// [`Proxy::insertion_cost`], from the same legs computed the same way.
+    #[inline]
+    pub fn cost(&self, i: usize) -> f64 {
+        let Insertion { proxy, r, w, seq, .. } = *self;
+        let into = match (i, self.from_service) {
+            (0, _) => self.from_home,
+            (_, Some(t)) => t,
+            (_, None) => proxy.edge(r, Some(seq[i - 1]), w),
+        };
+        let out = if self.from_service.is_some() {
+            self.legs.onward[i]
+        } else if i < seq.len() {
+            proxy.edge(r, Some(w), seq[i])
+        } else {
+            proxy.closing(r, w)
+        };
+        into + self.fixed + out - self.legs.replaced[i]
+    }
+}
+
 impl Proxy {
     /// Precomputes the model for `layout`.
     pub fn new(layout: &Layout) -> Proxy {
@@ -83,7 +134,13 @@ impl Proxy {
     /// Travel time of robot `r` home after weld `last`, if it returns home.
     #[inline]
     pub fn closing(&self, r: RobotIndex, last: WeldIndex) -> f64 {
-        if self.return_home[r] { distance(self.after(r, last), self.homes[r]) / self.travel_speed[r] } else { 0.0 }
+        self.closing_from(r, self.after(r, last))
+    }
+
+    /// Travel time of robot `r` home from `from`, if it returns home.
+    #[inline]
+    fn closing_from(&self, r: RobotIndex, from: Vec2) -> f64 {
+        if self.return_home[r] { distance(from, self.homes[r]) / self.travel_speed[r] } else { 0.0 }
     }
 
     /// The time robot `r` needs for `seq` without interference.
@@ -110,18 +167,64 @@ impl Proxy {
         (into, out)
     }
 
-    /// The time added by inserting `w` at position `i` of robot `r`'s `seq`.
-    pub fn insertion_cost(&self, r: RobotIndex, seq: &[WeldIndex], i: usize, w: WeldIndex) -> f64 {
-        let (into, out) = self.link(r, seq, i, w);
-        let old = if i < seq.len() {
+    /// Travel time of the leg into position `i` of `seq`, where position
+    /// `seq.len()` stands for the way home (none for an empty sequence): the
+    /// leg an insertion at `i` replaces.
+    #[inline]
+    fn leg(&self, r: RobotIndex, seq: &[WeldIndex], i: usize) -> f64 {
+        if i < seq.len() {
             let prev = if i == 0 { None } else { Some(seq[i - 1]) };
             self.edge(r, prev, seq[i])
         } else if let Some(&last) = seq.last() {
             self.closing(r, last)
         } else {
             0.0
-        };
-        into + self.fixed(r, w) + out - old
+        }
+    }
+
+    /// The time added by inserting `w` at position `i` of robot `r`'s `seq`.
+    pub fn insertion_cost(&self, r: RobotIndex, seq: &[WeldIndex], i: usize, w: WeldIndex) -> f64 {
+        let (into, out) = self.link(r, seq, i, w);
+        into + self.fixed(r, w) + out - self.leg(r, seq, i)
+    }
+
+    /// Fills `legs` with the legs of robot `r`'s `seq`.
+    pub fn legs(&self, r: RobotIndex, seq: &[WeldIndex], legs: &mut Legs) {
+        legs.replaced.clear();
+        legs.replaced.extend((0..=seq.len()).map(|i| self.leg(r, seq, i)));
+        legs.onward.clear();
+        if let Some(service) = self.service[r] {
+            legs.onward.extend(seq.iter().map(|&x| self.approach_from(r, service, x)));
+            legs.onward.push(self.closing_from(r, service));
+        }
+    }
+
+    /// Updates `legs`, the legs of robot `r`'s sequence, after `seq[i]` was
+    /// inserted into it: the same as [`Proxy::legs`] on `seq`.
+    pub fn legs_after_insertion(&self, r: RobotIndex, seq: &[WeldIndex], i: usize, legs: &mut Legs) {
+        legs.replaced.insert(i, self.leg(r, seq, i));
+        legs.replaced[i + 1] = self.leg(r, seq, i + 1);
+        if let Some(service) = self.service[r] {
+            legs.onward.insert(i, self.approach_from(r, service, seq[i]));
+        }
+    }
+
+    /// The costs of inserting `w` into robot `r`'s `seq`, whose legs are
+    /// `legs`: each position then computes only the legs into and out of `w`,
+    /// and none at all between welds of a robot that leaves every weld from
+    /// its service position.
+    pub fn insertion<'p>(&'p self, r: RobotIndex, seq: &'p [WeldIndex], legs: &'p Legs, w: WeldIndex) -> Insertion<'p> {
+        debug_assert_eq!(legs.replaced.len(), seq.len() + 1);
+        Insertion {
+            proxy: self,
+            r,
+            w,
+            seq,
+            legs,
+            fixed: self.fixed(r, w),
+            from_home: self.edge(r, None, w),
+            from_service: self.service[r].map(|service| self.approach_from(r, service, w)),
+        }
     }
 
     /// The cheapest position to insert `w` into `seq`, and the time it adds.
@@ -194,5 +297,64 @@ mod tests {
         }
         let (pos, cost) = proxy.cheapest_insertion(1, &seq, 1);
         assert!(pos <= 1 && cost.is_finite());
+    }
+
+    fn same_legs(a: &Legs, b: &Legs) -> bool {
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        bits(&a.replaced) == bits(&b.replaced) && bits(&a.onward) == bits(&b.onward)
+    }
+
+    /// On random plans of `layout`, every cost from kept legs is bit for bit
+    /// `insertion_cost`, and legs updated after an insertion are those
+    /// computed afresh. Returns how many costs it compared.
+    fn insertion_from_legs_is_insertion_cost(layout: &Layout, seed: u64) -> usize {
+        use crate::domain::optimizer::operators::{GaRng, random_plan};
+        use rand::{RngExt, SeedableRng};
+        let proxy = Proxy::new(layout);
+        let mut rng = GaRng::seed_from_u64(seed);
+        let mut compared = 0;
+        for _ in 0..4 {
+            let mut plan = random_plan(layout, &mut rng);
+            for r in 0..layout.robots.len() {
+                let seq = &mut plan.sequences[r];
+                // Short sequences too, down to empty ones.
+                seq.truncate(rng.random_range(0..=seq.len()));
+                let mut legs = Legs::default();
+                proxy.legs(r, seq, &mut legs);
+                for w in (0..layout.welds.len()).filter(|&w| layout.welds[w].candidates().contains(&r)) {
+                    let insertion = proxy.insertion(r, seq, &legs, w);
+                    for i in 0..=seq.len() {
+                        let (got, want) = (insertion.cost(i), proxy.insertion_cost(r, seq, i, w));
+                        assert_eq!(got.to_bits(), want.to_bits(), "robot {r}, weld {w} at {i}: {got} vs {want}");
+                        compared += 1;
+                    }
+                    if !seq.contains(&w) && rng.random_bool(0.2) {
+                        let i = rng.random_range(0..=seq.len());
+                        seq.insert(i, w);
+                        proxy.legs_after_insertion(r, seq, i, &mut legs);
+                        let mut fresh = Legs::default();
+                        proxy.legs(r, seq, &mut fresh);
+                        assert!(same_legs(&legs, &fresh), "robot {r} after inserting {w} at {i}");
+                    }
+                }
+            }
+        }
+        compared
+    }
+
+    #[test]
+    fn costs_from_kept_legs_are_exactly_insertion_cost() {
+        let (mut layout, _) = crate::domain::examples::example("trans-panel.json", "trans-panel.plan.json");
+        assert!(layout.robots.iter().all(|r| r.service_position.is_some() && r.return_home));
+        assert!(insertion_from_legs_is_insertion_cost(&layout, 1) > 10_000);
+        // Without service positions every leg depends on the welds at both
+        // ends, and some robots stay where they end.
+        for (r, robot) in layout.robots.iter_mut().enumerate() {
+            robot.service_position = None;
+            robot.return_home = r % 2 == 0;
+        }
+        assert!(insertion_from_legs_is_insertion_cost(&layout, 2) > 10_000);
+        // R1 has no service position, R2 has one.
+        assert!(insertion_from_legs_is_insertion_cost(&solo_layout(), 3) > 0);
     }
 }

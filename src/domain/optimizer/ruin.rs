@@ -9,9 +9,10 @@
 //! one of its welds are its own and its neighbours'.
 
 use rand::RngExt;
+use rand::distr::Bernoulli;
 
 use super::operators::GaRng;
-use super::proxy::Proxy;
+use super::proxy::{Legs, Proxy};
 use crate::domain::geometry::distance;
 use crate::domain::layout::{Layout, RobotIndex, WeldIndex};
 use crate::domain::plan::Plan;
@@ -68,32 +69,32 @@ impl Ruin {
 
     /// Removes strings of consecutive welds from `plan`: one through `seed`,
     /// then through the nearest welds whose sequences are not yet ruined,
-    /// about `average` welds in all. Returns the removed welds, and marks the
-    /// ruined robots in `touched`.
+    /// about `average` welds in all. Puts the removed welds in `removed`, and
+    /// the ruined robots in `touched`.
+    #[allow(clippy::too_many_arguments)]
     pub fn ruin(
         &self,
         plan: &mut Plan,
         owner: &[RobotIndex],
         seed: WeldIndex,
         average: usize,
+        removed: &mut Vec<WeldIndex>,
         touched: &mut Vec<RobotIndex>,
         rng: &mut GaRng,
-    ) -> Vec<WeldIndex> {
+    ) {
+        removed.clear();
         touched.clear();
-        let robots = plan.sequences.len();
         let welds: usize = plan.sequences.iter().map(Vec::len).sum();
         let busy = plan.sequences.iter().filter(|s| !s.is_empty()).count().max(1);
         let longest = MAX_STRING.min(welds / busy).max(1);
         let most_strings = (4.0 * average as f64 / (1.0 + longest as f64) - 1.0).max(1.0);
         let strings = rng.random_range(1.0..most_strings + 1.0) as usize;
-        let mut removed = Vec::new();
-        let mut ruined = vec![false; robots];
         for &w in std::iter::once(&seed).chain(&self.near[seed]) {
             if touched.len() >= strings {
                 break;
             }
             let r = owner[w];
-            if ruined[r] {
+            if touched.contains(&r) {
                 continue;
             }
             let seq = &mut plan.sequences[r];
@@ -104,48 +105,48 @@ impl Ruin {
             let hi = at.min(seq.len() - len);
             let start = rng.random_range(lo..=hi);
             removed.extend(seq.drain(start..start + len));
-            ruined[r] = true;
             touched.push(r);
         }
-        removed
     }
 
-    /// Reinserts `removed` into `plan` by regret-2 on the proxy: each round
-    /// inserts the weld whose best robot beats its second best by the most
-    /// (a weld with one robot first), at its best position there. `touched`
-    /// gains the robots that receive welds.
+    /// Reinserts `removed` (leaving it empty) into `plan` by regret-2 on the
+    /// proxy: each round inserts the weld whose best robot beats its second
+    /// best by the most (a weld with one robot first), at its best position
+    /// there. `touched` gains the robots that receive welds.
+    #[allow(clippy::too_many_arguments)]
     pub fn recreate(
         &self,
         layout: &Layout,
         proxy: &Proxy,
         plan: &mut Plan,
-        mut removed: Vec<WeldIndex>,
+        removed: &mut Vec<WeldIndex>,
         touched: &mut Vec<RobotIndex>,
+        work: &mut Recreation,
         rng: &mut GaRng,
     ) {
-        let mut times: Vec<f64> = vec![f64::NAN; plan.sequences.len()];
-        let time_of = |r: RobotIndex, plan: &Plan, times: &mut Vec<f64>| {
-            if times[r].is_nan() {
-                times[r] = proxy.route_time(r, &plan.sequences[r]);
-            }
-            times[r]
-        };
-        let level = touched.iter().map(|&r| time_of(r, plan, &mut times)).fold(0.0, f64::max);
+        let blink = Bernoulli::new(BLINK).expect("BLINK is a probability");
+        let robots = plan.sequences.len();
+        work.reset(robots);
+        let level = touched.iter().map(|&r| work.time(proxy, plan, r)).fold(0.0, f64::max);
         // Best slot per (removed weld, candidate robot), refreshed when that robot changes.
-        let mut slots: Vec<Vec<Slot>> = removed
-            .iter()
-            .map(|&w| {
-                layout.welds[w]
-                    .candidates()
-                    .iter()
-                    .map(|&r| best_slot(proxy, plan, r, w, time_of(r, plan, &mut times), level, rng))
-                    .collect()
-            })
-            .collect();
-        while !removed.is_empty() {
+        if work.slots.len() < removed.len() {
+            work.slots.resize_with(removed.len(), Vec::new);
+        }
+        for (i, &w) in removed.iter().enumerate() {
+            let mut slots = std::mem::take(&mut work.slots[i]);
+            slots.clear();
+            for &r in layout.welds[w].candidates() {
+                let time = work.time(proxy, plan, r);
+                let legs = work.legs(proxy, plan, r);
+                slots.push(best_slot(proxy, plan, legs, r, w, time, level, blink, rng));
+            }
+            work.slots[i] = slots;
+        }
+        let mut live = removed.len();
+        while live > 0 {
             let mut pick = 0;
             let mut pick_key = (f64::NEG_INFINITY, f64::INFINITY);
-            for (i, s) in slots.iter().enumerate() {
+            for (i, s) in work.slots[..live].iter().enumerate() {
                 let (first, second) = two_best(s);
                 let regret = second.map_or(f64::INFINITY, |b| b.score - first.score);
                 // Largest regret, then the cheapest best insertion.
@@ -155,18 +156,63 @@ impl Ruin {
                 }
             }
             let w = removed.swap_remove(pick);
-            let (slot, _) = two_best(&slots.swap_remove(pick));
-            plan.sequences[slot.robot].insert(slot.position, w);
-            times[slot.robot] += slot.added;
-            if !touched.contains(&slot.robot) {
-                touched.push(slot.robot);
+            let (slot, _) = two_best(&work.slots[pick]);
+            // As `swap_remove`, keeping the removed list for its buffer.
+            work.slots.swap(pick, live - 1);
+            live -= 1;
+            let r = slot.robot;
+            plan.sequences[r].insert(slot.position, w);
+            proxy.legs_after_insertion(r, &plan.sequences[r], slot.position, &mut work.legs[r]);
+            work.times[r] += slot.added;
+            if !touched.contains(&r) {
+                touched.push(r);
             }
-            for (i, s) in slots.iter_mut().enumerate() {
-                for c in s.iter_mut().filter(|c| c.robot == slot.robot) {
-                    *c = best_slot(proxy, plan, slot.robot, removed[i], times[slot.robot], level, rng);
+            for (i, s) in work.slots[..live].iter_mut().enumerate() {
+                for c in s.iter_mut().filter(|c| c.robot == r) {
+                    *c = best_slot(proxy, plan, &work.legs[r], r, removed[i], work.times[r], level, blink, rng);
                 }
             }
         }
+    }
+}
+
+/// Working memory of [`Ruin::recreate`], kept from call to call.
+#[derive(Debug, Default)]
+pub struct Recreation {
+    /// Each robot's proxy time, NaN until asked for.
+    times: Vec<f64>,
+    /// Each robot's legs, current where `fresh`.
+    legs: Vec<Legs>,
+    fresh: Vec<bool>,
+    /// The best slots of each weld still to insert; buffers beyond them are kept for reuse.
+    slots: Vec<Vec<Slot>>,
+}
+
+impl Recreation {
+    /// Forgets the last plan, for one with `robots` robots.
+    fn reset(&mut self, robots: usize) {
+        self.times.clear();
+        self.times.resize(robots, f64::NAN);
+        self.fresh.clear();
+        self.fresh.resize(robots, false);
+        self.legs.resize_with(robots, Legs::default);
+    }
+
+    /// Robot `r`'s proxy time in `plan`, computed the first time it is asked for.
+    fn time(&mut self, proxy: &Proxy, plan: &Plan, r: RobotIndex) -> f64 {
+        if self.times[r].is_nan() {
+            self.times[r] = proxy.route_time(r, &plan.sequences[r]);
+        }
+        self.times[r]
+    }
+
+    /// Robot `r`'s legs in `plan`, computed the first time they are asked for.
+    fn legs(&mut self, proxy: &Proxy, plan: &Plan, r: RobotIndex) -> &Legs {
+        if !self.fresh[r] {
+            proxy.legs(r, &plan.sequences[r], &mut self.legs[r]);
+            self.fresh[r] = true;
+        }
+        &self.legs[r]
     }
 }
 
@@ -185,16 +231,28 @@ fn two_best(slots: &[Slot]) -> (Slot, Option<Slot>) {
     (first, second)
 }
 
-/// The cheapest position of `w` on robot `r` (whose proxy time is `time`),
-/// skipping each position with probability [`BLINK`].
-fn best_slot(proxy: &Proxy, plan: &Plan, r: RobotIndex, w: WeldIndex, time: f64, level: f64, rng: &mut GaRng) -> Slot {
+/// The cheapest position of `w` on robot `r` (whose proxy time is `time` and
+/// whose legs are `legs`), skipping each position with probability [`BLINK`].
+#[allow(clippy::too_many_arguments)]
+fn best_slot(
+    proxy: &Proxy,
+    plan: &Plan,
+    legs: &Legs,
+    r: RobotIndex,
+    w: WeldIndex,
+    time: f64,
+    level: f64,
+    blink: Bernoulli,
+    rng: &mut GaRng,
+) -> Slot {
     let seq = &plan.sequences[r];
+    let insertion = proxy.insertion(r, seq, legs, w);
     let mut best = (0, f64::INFINITY);
     for i in 0..=seq.len() {
-        if seq.len() > 1 && rng.random_bool(BLINK) {
+        if seq.len() > 1 && rng.sample(blink) {
             continue;
         }
-        let c = proxy.insertion_cost(r, seq, i, w);
+        let c = insertion.cost(i);
         if c < best.1 {
             best = (i, c);
         }
@@ -219,24 +277,115 @@ mod tests {
         let proxy = Proxy::new(&layout);
         let ruin = Ruin::new(&layout);
         let mut rng = GaRng::seed_from_u64(4);
-        let mut touched = Vec::new();
+        let (mut touched, mut removed, mut work) = (Vec::new(), Vec::new(), Recreation::default());
         for round in 0..200 {
             let base = if round % 2 == 0 { naive.clone() } else { random_plan(&layout, &mut rng) };
             let owner = assignment(&base, layout.welds.len());
             let mut plan = base.clone();
             let seed = rng.random_range(0..layout.welds.len());
-            let removed = ruin.ruin(&mut plan, &owner, seed, 10, &mut touched, &mut rng);
+            ruin.ruin(&mut plan, &owner, seed, 10, &mut removed, &mut touched, &mut rng);
             assert!(!removed.is_empty() && removed.contains(&seed) || touched.is_empty());
             let ruined = touched.clone();
             for &w in &removed {
                 assert!(ruined.contains(&owner[w]), "weld {w} came from an unruined robot");
             }
-            ruin.recreate(&layout, &proxy, &mut plan, removed, &mut touched, &mut rng);
+            ruin.recreate(&layout, &proxy, &mut plan, &mut removed, &mut touched, &mut work, &mut rng);
+            assert!(removed.is_empty());
             plan.validate(&layout).unwrap();
             for r in 0..layout.robots.len() {
                 if !touched.contains(&r) {
                     assert_eq!(plan.sequences[r], base.sequences[r], "robot {r} changed untouched");
                 }
+            }
+        }
+    }
+
+    /// Regret-2 reinsertion as first written: every slot from
+    /// `Proxy::insertion_cost`, every buffer new. The kept legs and buffers
+    /// of `Ruin::recreate` must not change a single choice or random draw.
+    fn recreate_from_scratch(
+        layout: &Layout,
+        proxy: &Proxy,
+        plan: &mut Plan,
+        mut removed: Vec<WeldIndex>,
+        touched: &mut Vec<RobotIndex>,
+        rng: &mut GaRng,
+    ) {
+        let slot = |plan: &Plan, r: RobotIndex, w: WeldIndex, time: f64, level: f64, rng: &mut GaRng| {
+            let seq = &plan.sequences[r];
+            let mut best = (0, f64::INFINITY);
+            for i in 0..=seq.len() {
+                if seq.len() > 1 && rng.random_bool(BLINK) {
+                    continue;
+                }
+                let c = proxy.insertion_cost(r, seq, i, w);
+                if c < best.1 {
+                    best = (i, c);
+                }
+            }
+            if !best.1.is_finite() {
+                best = proxy.cheapest_insertion(r, seq, w);
+            }
+            let over = (time + best.1 - level).max(0.0);
+            Slot { robot: r, position: best.0, added: best.1, score: best.1 + OVERLOAD * over }
+        };
+        let mut times: Vec<f64> = (0..plan.sequences.len()).map(|r| proxy.route_time(r, &plan.sequences[r])).collect();
+        let level = touched.iter().map(|&r| times[r]).fold(0.0, f64::max);
+        let mut slots: Vec<Vec<Slot>> = removed
+            .iter()
+            .map(|&w| layout.welds[w].candidates().iter().map(|&r| slot(plan, r, w, times[r], level, rng)).collect())
+            .collect();
+        while !removed.is_empty() {
+            let mut pick = (0, f64::NEG_INFINITY, f64::INFINITY);
+            for (i, s) in slots.iter().enumerate() {
+                let (first, second) = two_best(s);
+                let regret = second.map_or(f64::INFINITY, |b| b.score - first.score);
+                if regret > pick.1 || (regret == pick.1 && first.score < pick.2) {
+                    pick = (i, regret, first.score);
+                }
+            }
+            let w = removed.swap_remove(pick.0);
+            let (best, _) = two_best(&slots.swap_remove(pick.0));
+            plan.sequences[best.robot].insert(best.position, w);
+            times[best.robot] += best.added;
+            if !touched.contains(&best.robot) {
+                touched.push(best.robot);
+            }
+            for (i, s) in slots.iter_mut().enumerate() {
+                for c in s.iter_mut().filter(|c| c.robot == best.robot) {
+                    *c = slot(plan, best.robot, removed[i], times[best.robot], level, rng);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn recreate_chooses_exactly_as_from_scratch() {
+        // trans-panel's robots leave every weld from a service position; the
+        // second layout's do not, so every leg there depends on both welds.
+        let (layout, naive) = example("trans-panel.json", "trans-panel.plan.json");
+        let mut bare = layout.clone();
+        for (r, robot) in bare.robots.iter_mut().enumerate() {
+            robot.service_position = None;
+            robot.return_home = r % 3 != 0;
+        }
+        for layout in [layout, bare] {
+            let proxy = Proxy::new(&layout);
+            let ruin = Ruin::new(&layout);
+            let mut rng = GaRng::seed_from_u64(11);
+            let (mut touched, mut removed, mut work) = (Vec::new(), Vec::new(), Recreation::default());
+            for round in 0..300 {
+                let base = if round % 3 == 0 { naive.clone() } else { random_plan(&layout, &mut rng) };
+                let owner = assignment(&base, layout.welds.len());
+                let mut plan = base.clone();
+                let seed = rng.random_range(0..layout.welds.len());
+                ruin.ruin(&mut plan, &owner, seed, 2 + round % 20, &mut removed, &mut touched, &mut rng);
+                let (mut want, mut want_touched, mut want_rng) = (plan.clone(), touched.clone(), rng.clone());
+                recreate_from_scratch(&layout, &proxy, &mut want, removed.clone(), &mut want_touched, &mut want_rng);
+                ruin.recreate(&layout, &proxy, &mut plan, &mut removed, &mut touched, &mut work, &mut rng);
+                assert_eq!(plan, want, "round {round}");
+                assert_eq!(touched, want_touched, "round {round}");
+                assert_eq!(rng, want_rng, "round {round}: another sequence of random draws");
             }
         }
     }
@@ -265,14 +414,14 @@ mod tests {
         let ruin = Ruin::new(&layout);
         let line = Plan { sequences: vec![(0..8).collect()] };
         let best = proxy.route_time(0, &line.sequences[0]);
-        let mut touched = Vec::new();
+        let (mut touched, mut removed, mut work) = (Vec::new(), Vec::new(), Recreation::default());
         for seed in 0..20 {
             let mut rng = GaRng::seed_from_u64(seed);
             let owner = assignment(&line, 8);
             let mut plan = line.clone();
-            let removed = ruin.ruin(&mut plan, &owner, (seed % 8) as usize, 4, &mut touched, &mut rng);
+            ruin.ruin(&mut plan, &owner, (seed % 8) as usize, 4, &mut removed, &mut touched, &mut rng);
             assert!(!removed.is_empty() && plan.sequences[0].len() + removed.len() == 8);
-            ruin.recreate(&layout, &proxy, &mut plan, removed, &mut touched, &mut rng);
+            ruin.recreate(&layout, &proxy, &mut plan, &mut removed, &mut touched, &mut work, &mut rng);
             plan.validate(&layout).unwrap();
             let got = proxy.route_time(0, &plan.sequences[0]);
             assert!((got - best).abs() < 1e-9, "seed {seed}: {got} vs {best}, {:?}", plan.sequences[0]);
