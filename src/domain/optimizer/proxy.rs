@@ -29,9 +29,10 @@ pub struct Legs {
     /// (see [`Proxy::leg`]).
     replaced: Vec<f64>,
     /// For a robot with a service position, which it leaves every weld
-    /// from: `onward[i]`, the leg from there to position `i` (home at the
-    /// end), the leg out of any weld inserted at `i`. Empty otherwise.
-    onward: Vec<f64>,
+    /// from: the leg from there to position 0 (home for an empty sequence).
+    /// A weld inserted at 0 leaves on it, and one inserted at `i > 0` on
+    /// `replaced[i]`, which starts there too.
+    first_onward: Option<f64>,
 }
 
 /// The costs of inserting one weld into one sequence ([`Proxy::insertion`]).
@@ -54,20 +55,49 @@ impl Insertion<'_> {
     /// [`Proxy::insertion_cost`], from the same legs computed the same way.
     #[inline]
     pub fn cost(&self, i: usize) -> f64 {
-        let Insertion { proxy, r, w, seq, .. } = *self;
-        let into = match (i, self.from_service) {
-            (0, _) => self.from_home,
-            (_, Some(t)) => t,
-            (_, None) => proxy.edge(r, Some(seq[i - 1]), w),
+        let Insertion { proxy, r, w, seq, legs, .. } = *self;
+        let (into, out) = match (self.from_service, legs.first_onward) {
+            // Every leg from a weld starts at the service position.
+            (Some(_), Some(first_onward)) if i == 0 => (self.from_home, first_onward),
+            (Some(from_service), Some(_)) => (from_service, legs.replaced[i]),
+            _ => (
+                if i == 0 { self.from_home } else { proxy.edge(r, Some(seq[i - 1]), w) },
+                if i < seq.len() { proxy.edge(r, Some(w), seq[i]) } else { proxy.closing(r, w) },
+            ),
         };
-        let out = if self.from_service.is_some() {
-            self.legs.onward[i]
-        } else if i < seq.len() {
-            proxy.edge(r, Some(w), seq[i])
-        } else {
-            proxy.closing(r, w)
+        into + self.fixed + out - legs.replaced[i]
+    }
+
+    /// The cheapest position and what it adds (the first of equals), among
+    /// those that `skip`, asked once per position in order, keeps; `(0, ∞)`
+    /// when it keeps none. The same as comparing [`Insertion::cost`] at each.
+    #[inline]
+    pub fn cheapest(&self, mut skip: impl FnMut() -> bool) -> (usize, f64) {
+        let mut best = (0, f64::INFINITY);
+        let (Some(from_service), Some(first_onward)) = (self.from_service, self.legs.first_onward) else {
+            for i in 0..=self.seq.len() {
+                if !skip() {
+                    let c = self.cost(i);
+                    if c < best.1 {
+                        best = (i, c);
+                    }
+                }
+            }
+            return best;
         };
-        into + self.fixed + out - self.legs.replaced[i]
+        // `cost`, with the legs read in order.
+        let mut into = self.from_home;
+        for (i, &old) in self.legs.replaced.iter().enumerate() {
+            if !skip() {
+                let out = if i == 0 { first_onward } else { old };
+                let c = into + self.fixed + out - old;
+                if c < best.1 {
+                    best = (i, c);
+                }
+            }
+            into = from_service;
+        }
+        best
     }
 }
 
@@ -192,11 +222,26 @@ impl Proxy {
     pub fn legs(&self, r: RobotIndex, seq: &[WeldIndex], legs: &mut Legs) {
         legs.replaced.clear();
         legs.replaced.extend((0..=seq.len()).map(|i| self.leg(r, seq, i)));
-        legs.onward.clear();
-        if let Some(service) = self.service[r] {
-            legs.onward.extend(seq.iter().map(|&x| self.approach_from(r, service, x)));
-            legs.onward.push(self.closing_from(r, service));
+        legs.first_onward = self.first_onward(r, seq);
+    }
+
+    /// The leg from robot `r`'s service position, if it has one, to the
+    /// first weld of `seq` (home when it is empty).
+    fn first_onward(&self, r: RobotIndex, seq: &[WeldIndex]) -> Option<f64> {
+        let service = self.service[r]?;
+        Some(seq.first().map_or_else(|| self.closing_from(r, service), |&x| self.approach_from(r, service, x)))
+    }
+
+    /// [`Proxy::route_time`] of robot `r`'s `seq` from its legs, bit for bit.
+    pub fn route_time_from_legs(&self, r: RobotIndex, seq: &[WeldIndex], legs: &Legs) -> f64 {
+        let mut total = 0.0;
+        for (&w, &leg) in seq.iter().zip(&legs.replaced) {
+            total += leg + self.fixed(r, w);
         }
+        if !seq.is_empty() {
+            total += legs.replaced[seq.len()];
+        }
+        total
     }
 
     /// Updates `legs`, the legs of robot `r`'s sequence, after `seq[i]` was
@@ -204,8 +249,8 @@ impl Proxy {
     pub fn legs_after_insertion(&self, r: RobotIndex, seq: &[WeldIndex], i: usize, legs: &mut Legs) {
         legs.replaced.insert(i, self.leg(r, seq, i));
         legs.replaced[i + 1] = self.leg(r, seq, i + 1);
-        if let Some(service) = self.service[r] {
-            legs.onward.insert(i, self.approach_from(r, service, seq[i]));
+        if i == 0 {
+            legs.first_onward = self.first_onward(r, seq);
         }
     }
 
@@ -301,7 +346,7 @@ mod tests {
 
     fn same_legs(a: &Legs, b: &Legs) -> bool {
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-        bits(&a.replaced) == bits(&b.replaced) && bits(&a.onward) == bits(&b.onward)
+        bits(&a.replaced) == bits(&b.replaced) && a.first_onward.map(f64::to_bits) == b.first_onward.map(f64::to_bits)
     }
 
     /// On random plans of `layout`, every cost from kept legs is bit for bit
@@ -321,6 +366,8 @@ mod tests {
                 seq.truncate(rng.random_range(0..=seq.len()));
                 let mut legs = Legs::default();
                 proxy.legs(r, seq, &mut legs);
+                let (got, want) = (proxy.route_time_from_legs(r, seq, &legs), proxy.route_time(r, seq));
+                assert_eq!(got.to_bits(), want.to_bits(), "robot {r}'s route time: {got} vs {want}");
                 for w in (0..layout.welds.len()).filter(|&w| layout.welds[w].candidates().contains(&r)) {
                     let insertion = proxy.insertion(r, seq, &legs, w);
                     for i in 0..=seq.len() {
@@ -328,6 +375,20 @@ mod tests {
                         assert_eq!(got.to_bits(), want.to_bits(), "robot {r}, weld {w} at {i}: {got} vs {want}");
                         compared += 1;
                     }
+                    // Some positions skipped, at times all of them.
+                    let keep = rng.random_range(0.0..1.0);
+                    let skipped: Vec<bool> = (0..=seq.len()).map(|_| !rng.random_bool(keep)).collect();
+                    let mut want = (0, f64::INFINITY);
+                    for i in (0..=seq.len()).filter(|&i| !skipped[i]) {
+                        let c = proxy.insertion_cost(r, seq, i, w);
+                        if c < want.1 {
+                            want = (i, c);
+                        }
+                    }
+                    let mut asked = skipped.iter();
+                    let got = insertion.cheapest(|| *asked.next().expect("asked once per position"));
+                    assert!(asked.next().is_none(), "a position went unasked");
+                    assert_eq!((got.0, got.1.to_bits()), (want.0, want.1.to_bits()), "robot {r}, weld {w}");
                     if !seq.contains(&w) && rng.random_bool(0.2) {
                         let i = rng.random_range(0..=seq.len());
                         seq.insert(i, w);

@@ -127,7 +127,7 @@ impl Ruin {
         let blink = Bernoulli::new(BLINK).expect("BLINK is a probability");
         let robots = plan.sequences.len();
         work.reset(robots);
-        let level = touched.iter().map(|&r| work.time(proxy, plan, r)).fold(0.0, f64::max);
+        let level = touched.iter().map(|&r| work.robot(proxy, plan, r).0).fold(0.0, f64::max);
         // Best slot per (removed weld, candidate robot), refreshed when that robot changes.
         if work.slots.len() < removed.len() {
             work.slots.resize_with(removed.len(), Vec::new);
@@ -136,8 +136,7 @@ impl Ruin {
             let mut slots = std::mem::take(&mut work.slots[i]);
             slots.clear();
             for &r in layout.welds[w].candidates() {
-                let time = work.time(proxy, plan, r);
-                let legs = work.legs(proxy, plan, r);
+                let (time, legs) = work.robot(proxy, plan, r);
                 slots.push(best_slot(proxy, plan, legs, r, w, time, level, blink, rng));
             }
             work.slots[i] = slots;
@@ -179,9 +178,8 @@ impl Ruin {
 /// Working memory of [`Ruin::recreate`], kept from call to call.
 #[derive(Debug, Default)]
 pub struct Recreation {
-    /// Each robot's proxy time, NaN until asked for.
+    /// Each robot's proxy time and legs, current where `fresh`.
     times: Vec<f64>,
-    /// Each robot's legs, current where `fresh`.
     legs: Vec<Legs>,
     fresh: Vec<bool>,
     /// The best slots of each weld still to insert; buffers beyond them are kept for reuse.
@@ -191,28 +189,22 @@ pub struct Recreation {
 impl Recreation {
     /// Forgets the last plan, for one with `robots` robots.
     fn reset(&mut self, robots: usize) {
-        self.times.clear();
-        self.times.resize(robots, f64::NAN);
+        self.times.resize(robots, 0.0);
         self.fresh.clear();
         self.fresh.resize(robots, false);
         self.legs.resize_with(robots, Legs::default);
     }
 
-    /// Robot `r`'s proxy time in `plan`, computed the first time it is asked for.
-    fn time(&mut self, proxy: &Proxy, plan: &Plan, r: RobotIndex) -> f64 {
-        if self.times[r].is_nan() {
-            self.times[r] = proxy.route_time(r, &plan.sequences[r]);
-        }
-        self.times[r]
-    }
-
-    /// Robot `r`'s legs in `plan`, computed the first time they are asked for.
-    fn legs(&mut self, proxy: &Proxy, plan: &Plan, r: RobotIndex) -> &Legs {
+    /// Robot `r`'s proxy time and legs in `plan`, computed the first time
+    /// they are asked for.
+    fn robot(&mut self, proxy: &Proxy, plan: &Plan, r: RobotIndex) -> (f64, &Legs) {
         if !self.fresh[r] {
-            proxy.legs(r, &plan.sequences[r], &mut self.legs[r]);
+            let seq = &plan.sequences[r];
+            proxy.legs(r, seq, &mut self.legs[r]);
+            self.times[r] = proxy.route_time_from_legs(r, seq, &self.legs[r]);
             self.fresh[r] = true;
         }
-        &self.legs[r]
+        (self.times[r], &self.legs[r])
     }
 }
 
@@ -246,17 +238,8 @@ fn best_slot(
     rng: &mut GaRng,
 ) -> Slot {
     let seq = &plan.sequences[r];
-    let insertion = proxy.insertion(r, seq, legs, w);
-    let mut best = (0, f64::INFINITY);
-    for i in 0..=seq.len() {
-        if seq.len() > 1 && rng.sample(blink) {
-            continue;
-        }
-        let c = insertion.cost(i);
-        if c < best.1 {
-            best = (i, c);
-        }
-    }
+    let blinks = seq.len() > 1;
+    let mut best = proxy.insertion(r, seq, legs, w).cheapest(|| blinks && rng.sample(blink));
     if !best.1.is_finite() {
         best = proxy.cheapest_insertion(r, seq, w);
     }
