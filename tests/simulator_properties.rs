@@ -136,6 +136,38 @@ proptest! {
     }
 
     #[test]
+    fn a_bounded_run_gives_up_only_on_plans_above_its_bound(seed in any::<u64>(), slack in -0.05f64..0.05) {
+        // A chain of children, each resumed from its parent's recording with
+        // a bound near the parent's J: a run that finishes is the full run,
+        // and one that gives up is of a plan whose J is above the bound.
+        let layout = random_layout(seed, true);
+        let mut parent = random_plan(&layout, seed);
+        let mut sim = Simulator::new(&layout, DEFAULT_LAMBDA);
+        let mut full = Simulator::new(&layout, DEFAULT_LAMBDA);
+        let mut snapshots = Snapshots::with_interval(2);
+        for step in 0..6u64 {
+            let recorded = sim.evaluate_recording(&parent, &mut snapshots).unwrap();
+            let child = mutated_plan(&layout, &parent, seed.wrapping_add(step));
+            let bound = recorded.objective * (1.0 + slack);
+            let expected = full.evaluate(&child).unwrap();
+            match sim.evaluate_from_within(&child, &snapshots, bound).unwrap() {
+                Some(o) => {
+                    prop_assert_eq!(o, expected, "step {}", step);
+                    prop_assert_eq!(sim.robot_outcomes(), full.robot_outcomes());
+                    prop_assert_eq!(sim.last_events(), full.last_events());
+                }
+                None => {
+                    prop_assert!(expected.objective > bound, "step {}: J {} gave up at bound {}", step, expected.objective, bound);
+                    prop_assert!(sim.last_events() <= full.last_events());
+                }
+            }
+            // The unbounded run after a bounded one is the full run.
+            prop_assert_eq!(sim.evaluate_from(&child, &snapshots).unwrap(), expected);
+            parent = child;
+        }
+    }
+
+    #[test]
     fn resuming_a_parents_run_equals_a_full_run(seed in any::<u64>(), interval in 1u64..4) {
         // Snapshots before nearly every event, so that resumption is tried at
         // every kind of point, then a chain of children each from the last.

@@ -55,6 +55,51 @@ fn the_heap_queue_traces_equal_the_scanned_reference_on_the_scaled_cells() {
 }
 
 #[test]
+fn bounded_runs_of_children_give_up_early_and_only_above_the_bound() {
+    // The bottleneck search's use: children of the naive plan, each bounded
+    // by the naive plan's J. Those that finish are the full runs; those that
+    // give up are worse, and they give up before their last event.
+    for name in ["trans-panel", "trans-panel-C10R4"] {
+        let (layout, naive) = load(name);
+        let mut sim = Simulator::new(&layout, DEFAULT_LAMBDA);
+        let mut full = Simulator::new(&layout, DEFAULT_LAMBDA);
+        let mut snapshots = Snapshots::new();
+        let bound = sim.evaluate_recording(&naive, &mut snapshots).unwrap().objective;
+        let (mut abandoned, mut handled, mut events) = (0, 0, 0);
+        for seed in 0..40 {
+            let child = support::mutated_plan(&layout, &naive, seed);
+            let expected = full.evaluate(&child).unwrap();
+            match sim.evaluate_from_within(&child, &snapshots, bound).unwrap() {
+                Some(o) => assert_eq!(o, expected, "{name}, child {seed}"),
+                None => {
+                    assert!(expected.objective > bound, "{name}, child {seed}");
+                    abandoned += 1;
+                    handled += sim.last_events();
+                    events += full.last_events();
+                }
+            }
+        }
+        assert!(abandoned > 0, "{name}: no child gave up");
+        assert!(handled < events, "{name}: the abandoned runs handled all {events} events");
+    }
+}
+
+#[test]
+fn an_incremental_load_after_a_perturbed_run_rebuilds_the_motions() {
+    // A perturbed run scales the loaded motions' durations; the next
+    // incremental evaluation of the same plan must not reuse them.
+    let (layout, naive) = load("trans-panel");
+    let mut sim = Simulator::new(&layout, DEFAULT_LAMBDA);
+    let nominal = sim.evaluate(&naive).unwrap();
+    let slow = sim.evaluate_perturbed(&naive, &mut |_, _| 1.5).unwrap();
+    assert!(slow.makespan > nominal.makespan);
+    let mut snapshots = Snapshots::new();
+    assert_eq!(sim.evaluate_recording(&naive, &mut snapshots).unwrap(), nominal);
+    sim.evaluate_perturbed(&naive, &mut |_, _| 1.5).unwrap();
+    assert_eq!(sim.evaluate_from(&naive, &snapshots).unwrap(), nominal);
+}
+
+#[test]
 fn children_of_the_naive_plans_resume_bit_for_bit_and_skip_events() {
     for name in ["trans-panel", "trans-panel-C10R4"] {
         let (layout, naive) = load(name);

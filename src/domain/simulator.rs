@@ -12,7 +12,7 @@
 
 use super::broad_phase::Neighbours;
 use super::geometry::{Aabb, Region, Vec2, regions_interfere, sweep_clear_fraction};
-use super::layout::{Layout, RobotIndex};
+use super::layout::{Layout, RobotIndex, WeldIndex};
 use super::motion::{Motion, build_motions, start_regions};
 use super::plan::Plan;
 use super::start_queue::{QueueKind, StartQueue};
@@ -310,6 +310,17 @@ pub struct Simulator<'l> {
     /// The earliest start of every motion (a late workpiece's `not_before`
     /// holds back its approach); empty without a start state.
     earliest: Vec<Vec<f64>>,
+    /// The sequences whose motions `motions` and `regions` hold, when
+    /// `loaded_valid`: the incremental evaluations rebuild only the robots
+    /// whose sequence differs from them.
+    loaded: Vec<Vec<WeldIndex>>,
+    loaded_valid: bool,
+    /// For a run with a bound only: the duration of each motion and all its
+    /// robot's motions after it, a lower bound on the robot's completion
+    /// from the moment it attempts that motion (waits only add).
+    remaining: Vec<Vec<f64>>,
+    /// The run gives up once its J is certain to exceed this (+∞: never).
+    abandon_above: f64,
     last_deadlocks: u32,
     /// Queue events (starts and blocked attempts) of the last simulation.
     last_events: u64,
@@ -373,6 +384,10 @@ impl<'l> Simulator<'l> {
             motions: vec![Vec::new(); n],
             regions: vec![Vec::new(); n],
             earliest: vec![Vec::new(); n],
+            loaded: vec![Vec::new(); n],
+            loaded_valid: false,
+            remaining: vec![Vec::new(); n],
+            abandon_above: f64::INFINITY,
             last_deadlocks: 0,
             last_events: 0,
             last_resumed_at: 0,
@@ -433,6 +448,7 @@ impl<'l> Simulator<'l> {
     }
 
     fn perturb(&mut self, factor: &mut dyn FnMut(RobotIndex, &Motion) -> f64) -> Result<(), SimulationError> {
+        self.loaded_valid = false;
         for (r, motions) in self.motions.iter_mut().enumerate() {
             for m in motions.iter_mut() {
                 let f = factor(r, m);
@@ -526,18 +542,42 @@ impl<'l> Simulator<'l> {
         }
         let layout = self.layout;
         if let Some(start) = &layout.start {
+            self.loaded_valid = false;
             self.load_from(start, plan);
             return Ok(());
         }
-        let (d1, d2) = (self.delta_along, self.delta_across);
         for (r, seq) in plan.sequences.iter().enumerate() {
-            build_motions(self.layout, r, seq, &mut self.motions[r]);
-            let regions = &mut self.regions[r];
-            regions.clear();
-            regions.extend(start_regions(&self.motions[r], d1, d2).map(|region| (region, region.aabb())));
-            self.outcomes[r] = RobotOutcome { completion: 0.0, wait: 0.0, welds: seq.len() };
+            self.load_robot(r, seq);
+        }
+        self.loaded_valid = true;
+        Ok(())
+    }
+
+    /// [`Simulator::load`] that keeps the motions of every robot whose
+    /// sequence is the one loaded last: the incremental evaluations'
+    /// candidates differ from each other in a few robots.
+    fn load_changed(&mut self, plan: &Plan) -> Result<(), SimulationError> {
+        if !self.loaded_valid || plan.sequences.len() != self.loaded.len() || self.layout.start.is_some() {
+            return self.load(plan);
+        }
+        for (r, seq) in plan.sequences.iter().enumerate() {
+            if self.loaded[r] != *seq {
+                self.load_robot(r, seq);
+            }
         }
         Ok(())
+    }
+
+    /// Builds robot `r`'s motions and start regions for `seq`.
+    fn load_robot(&mut self, r: RobotIndex, seq: &[WeldIndex]) {
+        let (d1, d2) = (self.delta_along, self.delta_across);
+        build_motions(self.layout, r, seq, &mut self.motions[r]);
+        let regions = &mut self.regions[r];
+        regions.clear();
+        regions.extend(start_regions(&self.motions[r], d1, d2).map(|region| (region, region.aabb())));
+        self.outcomes[r] = RobotOutcome { completion: 0.0, wait: 0.0, welds: seq.len() };
+        self.loaded[r].clear();
+        self.loaded[r].extend_from_slice(seq);
     }
 }
 
@@ -605,8 +645,35 @@ impl Simulator<'_> {
 
     /// Runs the event loop from `cursor` and the current states and queue.
     fn resume<R: Recorder>(&mut self, cursor: Cursor, rec: &mut R) -> Result<Outcome, SimulationError> {
+        // Without a bound the loop never gives up.
+        self.resume_within::<R, false>(cursor, rec)?.ok_or(SimulationError::NoProgress(self.last_events))
+    }
+
+    /// Sets `remaining` from the loaded motions, for a run with a bound.
+    fn fill_remaining(&mut self) {
+        for (remaining, motions) in self.remaining.iter_mut().zip(&self.motions) {
+            remaining.clear();
+            remaining.resize(motions.len(), 0.0);
+            let mut after = 0.0;
+            for (r, m) in remaining.iter_mut().zip(motions).rev() {
+                after += m.duration;
+                *r = after;
+            }
+        }
+    }
+
+    /// [`Simulator::resume`], which, when `BOUNDED`, gives up and returns
+    /// `None` as soon as J is certain to exceed `abandon_above`: a robot that
+    /// attempts motion i at t completes no earlier than t + `remaining[i]`,
+    /// and every deadlock so far costs λ.
+    fn resume_within<R: Recorder, const BOUNDED: bool>(
+        &mut self,
+        cursor: Cursor,
+        rec: &mut R,
+    ) -> Result<Option<Outcome>, SimulationError> {
         let Cursor { mut order, mut deadlocks, mut events } = cursor;
         let limit = self.event_limit();
+        let mut latest = 0.0f64;
         // The first robot stays queued while it is handled; every branch below
         // re-queues or drops it.
         while let Some((k, t)) = self.queue.first() {
@@ -614,6 +681,13 @@ impl Simulator<'_> {
             events += 1;
             if events > limit {
                 return Err(SimulationError::NoProgress(events));
+            }
+            if BOUNDED {
+                latest = latest.max(t + self.remaining[k][self.states[k].next]);
+                if latest + self.lambda * f64::from(deadlocks) > self.abandon_above {
+                    self.last_events = events;
+                    return Ok(None);
+                }
             }
             let next = self.states[k].next;
             let (dk, dk_bounds) = self.regions[k][next];
@@ -655,7 +729,7 @@ impl Simulator<'_> {
         }
         self.last_deadlocks = deadlocks;
         self.last_events = events;
-        Ok(self.last_outcome())
+        Ok(Some(self.last_outcome()))
     }
 
     /// The region robot `m` occupies at time `t`.

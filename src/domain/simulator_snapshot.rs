@@ -18,7 +18,7 @@
 
 use super::{
     Cursor, Layout, Motion, NoRecord, Outcome, Plan, Recorder, RobotIndex, RobotState, SimulationError, Simulator,
-    StartQueue,
+    StartQueue, WeldIndex,
 };
 
 /// One moment of a run: everything the event loop needs to go on from there.
@@ -35,6 +35,9 @@ struct Snapshot {
 pub struct Snapshots {
     /// The parent's motions, to find where a child first differs.
     motions: Vec<Vec<Motion>>,
+    /// The parent's sequences: a robot whose sequence is the same has the
+    /// same motions, and its motions need not be compared.
+    sequences: Vec<Vec<WeldIndex>>,
     /// For every robot and motion, the events handled before its first attempt.
     first_attempt: Vec<Vec<u64>>,
     /// Snapshots in event order; only the first `used` are of this run.
@@ -85,9 +88,10 @@ impl Snapshots {
         self.deadlocked.iter().filter(|&&w| w != crate::domain::motion::NO_WELD).map(|&w| w as usize)
     }
 
-    fn begin(&mut self, layout: &Layout, motions: &[Vec<Motion>]) {
+    fn begin(&mut self, layout: &Layout, plan: &Plan, motions: &[Vec<Motion>]) {
         self.layout = std::ptr::from_ref(layout) as usize;
         let n = motions.len();
+        self.sequences.clone_from(&plan.sequences);
         self.motions.resize_with(n, Vec::new);
         for (mine, theirs) in self.motions.iter_mut().zip(motions) {
             mine.clone_from(theirs);
@@ -104,12 +108,19 @@ impl Snapshots {
     }
 
     /// The snapshot a child with these motions can resume from, if any.
-    fn resume_point(&self, layout: &Layout, motions: &[Vec<Motion>]) -> Option<&Snapshot> {
-        if !self.complete || self.layout != std::ptr::from_ref(layout) as usize || motions.len() != self.motions.len() {
+    fn resume_point(&self, layout: &Layout, plan: &Plan, motions: &[Vec<Motion>]) -> Option<&Snapshot> {
+        if !self.complete
+            || self.layout != std::ptr::from_ref(layout) as usize
+            || motions.len() != self.motions.len()
+            || plan.sequences.len() != self.sequences.len()
+        {
             return None;
         }
         let mut diverge = u64::MAX;
         for (k, (child, parent)) in motions.iter().zip(&self.motions).enumerate() {
+            if plan.sequences[k] == self.sequences[k] {
+                continue;
+            }
             let same = child.iter().zip(parent).take_while(|(a, b)| a == b).count();
             if same == child.len() && same == parent.len() {
                 continue;
@@ -162,8 +173,8 @@ impl Simulator<'_> {
     /// `snapshots`, so that plans that differ from it a little can be
     /// simulated from where they first differ.
     pub fn evaluate_recording(&mut self, plan: &Plan, snapshots: &mut Snapshots) -> Result<Outcome, SimulationError> {
-        self.load(plan)?;
-        snapshots.begin(self.layout, &self.motions);
+        self.load_changed(plan)?;
+        snapshots.begin(self.layout, plan, &self.motions);
         let out = self.run(snapshots)?;
         snapshots.complete = true;
         Ok(out)
@@ -175,8 +186,8 @@ impl Simulator<'_> {
     /// bit-identical to [`Simulator::evaluate`]'s; [`Simulator::last_resumed_at`]
     /// tells how many events were skipped.
     pub fn evaluate_from(&mut self, plan: &Plan, parent: &Snapshots) -> Result<Outcome, SimulationError> {
-        self.load(plan)?;
-        let Some(snapshot) = parent.resume_point(self.layout, &self.motions) else {
+        self.load_changed(plan)?;
+        let Some(snapshot) = parent.resume_point(self.layout, plan, &self.motions) else {
             self.last_resumed_at = 0;
             return self.run(&mut NoRecord);
         };
@@ -184,6 +195,39 @@ impl Simulator<'_> {
         self.queue.clone_from(&snapshot.queue);
         self.last_resumed_at = snapshot.cursor.events;
         self.resume(snapshot.cursor, &mut NoRecord)
+    }
+
+    /// [`Simulator::evaluate_from`] for a search that only wants plans whose
+    /// J is at most `bound`: the run is abandoned, and `None` returned, as
+    /// soon as J is certain to exceed it (by more than a relative 10⁻⁹, far
+    /// above the rounding of the bound's sums). A run that finishes is
+    /// bit-identical to [`Simulator::evaluate_from`]'s; an abandoned one
+    /// leaves the per-robot figures undefined, and [`Simulator::last_events`]
+    /// counts the events it handled.
+    pub fn evaluate_from_within(
+        &mut self,
+        plan: &Plan,
+        parent: &Snapshots,
+        bound: f64,
+    ) -> Result<Option<Outcome>, SimulationError> {
+        self.load_changed(plan)?;
+        self.fill_remaining();
+        self.abandon_above = bound + 1e-9 * bound.abs().max(1.0);
+        let cursor = match parent.resume_point(self.layout, plan, &self.motions) {
+            Some(snapshot) => {
+                self.states.copy_from_slice(&snapshot.states);
+                self.queue.clone_from(&snapshot.queue);
+                self.last_resumed_at = snapshot.cursor.events;
+                snapshot.cursor
+            }
+            None => {
+                self.last_resumed_at = 0;
+                self.begin()
+            }
+        };
+        let run = self.resume_within::<NoRecord, true>(cursor, &mut NoRecord);
+        self.abandon_above = f64::INFINITY;
+        run
     }
 
     /// The events the last [`Simulator::evaluate_from`] took from its

@@ -41,6 +41,9 @@ pub struct Simulations {
     pub incremental: u64,
     /// Candidates the proxy screened out.
     pub screened: u64,
+    /// Of the runs, those abandoned once the candidate's J was certain to
+    /// exceed the current plan's.
+    pub abandoned: u64,
 }
 
 /// Where a search ended.
@@ -187,12 +190,17 @@ impl<'a> Focus<'a> {
                 continue;
             }
             let candidate = &self.picked;
-            let o = self.sim.evaluate_from(candidate, &self.recorded)?;
+            // A candidate must not raise J, so its run stops once it must.
+            let run = self.sim.evaluate_from_within(candidate, &self.recorded, best_key.0)?;
             if self.sim.last_resumed_at() > 0 {
                 sims.incremental += 1;
             } else {
                 sims.full += 1;
             }
+            let Some(o) = run else {
+                sims.abandoned += 1;
+                continue;
+            };
             let k = key(&o, &self.sim);
             if k < best_key {
                 best_key = k;
