@@ -258,24 +258,9 @@ pub fn penetration_depth(a: &Region, b: &Region) -> f64 {
 
 /// The two regions interfere: their penetration depth exceeds
 /// [`INTERFERENCE_EPSILON`].
-///
-/// The same four overlaps as [`penetration_depth`], by the same expressions,
-/// tested one at a time: the minimum exceeds the threshold exactly when each
-/// does, and most pairs the broad phase lets through are told apart by the
-/// first axis.
 #[inline]
 pub fn regions_interfere(a: &Region, b: &Region) -> bool {
-    let ua = a.axis;
-    let va = ua.perp();
-    let ub = b.axis;
-    let vb = ub.perp();
-    let d = b.center.minus(a.center);
-    let c = ua.dot(ub).abs();
-    let s = ua.cross(ub).abs();
-    a.half_along + b.half_along * c + b.half_across * s - ua.dot(d).abs() > INTERFERENCE_EPSILON
-        && a.half_across + b.half_along * s + b.half_across * c - va.dot(d).abs() > INTERFERENCE_EPSILON
-        && b.half_along + a.half_along * c + a.half_across * s - ub.dot(d).abs() > INTERFERENCE_EPSILON
-        && b.half_across + a.half_along * s + a.half_across * c - vb.dot(d).abs() > INTERFERENCE_EPSILON
+    penetration_depth(a, b) > INTERFERENCE_EPSILON
 }
 
 /// The earliest fraction of a move from `from` to `to` (unit direction
