@@ -186,15 +186,23 @@ impl Simulator<'_> {
     /// bit-identical to [`Simulator::evaluate`]'s; [`Simulator::last_resumed_at`]
     /// tells how many events were skipped.
     pub fn evaluate_from(&mut self, plan: &Plan, parent: &Snapshots) -> Result<Outcome, SimulationError> {
+        let cursor = self.restore(plan, parent)?;
+        self.resume(cursor, &mut NoRecord)
+    }
+
+    /// Loads `plan` and puts the event loop where the run recorded in
+    /// `parent` can first differ from its run (at the start when it can
+    /// resume from no snapshot), setting [`Simulator::last_resumed_at`].
+    fn restore(&mut self, plan: &Plan, parent: &Snapshots) -> Result<Cursor, SimulationError> {
         self.load_changed(plan)?;
         let Some(snapshot) = parent.resume_point(self.layout, plan, &self.motions) else {
             self.last_resumed_at = 0;
-            return self.run(&mut NoRecord);
+            return Ok(self.begin());
         };
         self.states.copy_from_slice(&snapshot.states);
         self.queue.clone_from(&snapshot.queue);
         self.last_resumed_at = snapshot.cursor.events;
-        self.resume(snapshot.cursor, &mut NoRecord)
+        Ok(snapshot.cursor)
     }
 
     /// [`Simulator::evaluate_from`] for a search that only wants plans whose
@@ -210,21 +218,9 @@ impl Simulator<'_> {
         parent: &Snapshots,
         bound: f64,
     ) -> Result<Option<Outcome>, SimulationError> {
-        self.load_changed(plan)?;
+        let cursor = self.restore(plan, parent)?;
         self.fill_remaining();
         self.abandon_above = bound + 1e-9 * bound.abs().max(1.0);
-        let cursor = match parent.resume_point(self.layout, plan, &self.motions) {
-            Some(snapshot) => {
-                self.states.copy_from_slice(&snapshot.states);
-                self.queue.clone_from(&snapshot.queue);
-                self.last_resumed_at = snapshot.cursor.events;
-                snapshot.cursor
-            }
-            None => {
-                self.last_resumed_at = 0;
-                self.begin()
-            }
-        };
         let run = self.resume_within::<NoRecord, true>(cursor, &mut NoRecord);
         self.abandon_above = f64::INFINITY;
         run
