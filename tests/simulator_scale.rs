@@ -97,6 +97,10 @@ fn an_incremental_load_after_a_perturbed_run_rebuilds_the_motions() {
     assert_eq!(sim.evaluate_recording(&naive, &mut snapshots).unwrap(), nominal);
     sim.evaluate_perturbed(&naive, &mut |_, _| 1.5).unwrap();
     assert_eq!(sim.evaluate_from(&naive, &snapshots).unwrap(), nominal);
+    // Nor may a bounded run reuse the lower bounds of perturbed durations.
+    assert_eq!(sim.evaluate_from_within(&naive, &snapshots, nominal.objective).unwrap(), Some(nominal));
+    sim.evaluate_perturbed(&naive, &mut |_, _| 1.5).unwrap();
+    assert_eq!(sim.evaluate_from_within(&naive, &snapshots, nominal.objective).unwrap(), Some(nominal));
 }
 
 #[test]

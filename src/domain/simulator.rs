@@ -317,7 +317,8 @@ pub struct Simulator<'l> {
     loaded_valid: bool,
     /// For a run with a bound only: the duration of each motion and all its
     /// robot's motions after it, a lower bound on the robot's completion
-    /// from the moment it attempts that motion (waits only add).
+    /// from the moment it attempts that motion (waits only add). Emptied
+    /// whenever its robot's motions change, and filled again only then.
     remaining: Vec<Vec<f64>>,
     /// The run gives up once its J is certain to exceed this (+∞: never).
     abandon_above: f64,
@@ -449,6 +450,7 @@ impl<'l> Simulator<'l> {
 
     fn perturb(&mut self, factor: &mut dyn FnMut(RobotIndex, &Motion) -> f64) -> Result<(), SimulationError> {
         self.loaded_valid = false;
+        self.remaining.iter_mut().for_each(Vec::clear);
         for (r, motions) in self.motions.iter_mut().enumerate() {
             for m in motions.iter_mut() {
                 let f = factor(r, m);
@@ -543,6 +545,7 @@ impl<'l> Simulator<'l> {
         let layout = self.layout;
         if let Some(start) = &layout.start {
             self.loaded_valid = false;
+            self.remaining.iter_mut().for_each(Vec::clear);
             self.load_from(start, plan);
             return Ok(());
         }
@@ -578,6 +581,7 @@ impl<'l> Simulator<'l> {
         self.outcomes[r] = RobotOutcome { completion: 0.0, wait: 0.0, welds: seq.len() };
         self.loaded[r].clear();
         self.loaded[r].extend_from_slice(seq);
+        self.remaining[r].clear();
     }
 }
 
@@ -649,10 +653,13 @@ impl Simulator<'_> {
         self.resume_within::<R, false>(cursor, rec)?.ok_or(SimulationError::NoProgress(self.last_events))
     }
 
-    /// Sets `remaining` from the loaded motions, for a run with a bound.
+    /// Sets `remaining` from the loaded motions, for a run with a bound:
+    /// only for the robots whose motions changed since it was last set.
     fn fill_remaining(&mut self) {
         for (remaining, motions) in self.remaining.iter_mut().zip(&self.motions) {
-            remaining.clear();
+            if remaining.len() == motions.len() {
+                continue;
+            }
             remaining.resize(motions.len(), 0.0);
             let mut after = 0.0;
             for (r, m) in remaining.iter_mut().zip(motions).rev() {
