@@ -13,7 +13,7 @@
 use super::broad_phase::Neighbours;
 use super::geometry::{Aabb, Region, Vec2, regions_interfere, sweep_clear_fraction};
 use super::layout::{Layout, RobotIndex, WeldIndex};
-use super::motion::{Motion, build_motions, start_regions};
+use super::motion::{Motion, append_motions, build_motions, start_regions};
 use super::plan::Plan;
 use super::start_queue::{QueueKind, StartQueue};
 use super::trace::{DeadlockEvent, MotionRecord, RobotSummary, Summary, Trace};
@@ -338,6 +338,8 @@ pub struct Simulator<'l> {
     clean_at_home: Vec<bool>,
     /// Whether a clean robot starts its static motions unchecked.
     skip_static_checks: bool,
+    /// The motions of each weld after a robot's first, built once.
+    templates: Templates,
 }
 
 /// For each robot, the robots whose reach rectangles, each grown by the
@@ -399,6 +401,7 @@ impl<'l> Simulator<'l> {
             chain: Vec::with_capacity(n + 1),
             clean_at_home,
             skip_static_checks: !options.check_static_motions,
+            templates: Templates::new(layout),
         }
     }
 
@@ -571,13 +574,34 @@ impl<'l> Simulator<'l> {
         Ok(())
     }
 
-    /// Builds robot `r`'s motions and start regions for `seq`.
+    /// Builds robot `r`'s motions and start regions for `seq`: from the
+    /// templates for every weld after the first when the robot has a service
+    /// position, else by expanding the whole sequence.
     fn load_robot(&mut self, r: RobotIndex, seq: &[WeldIndex]) {
         let (d1, d2) = (self.delta_along, self.delta_across);
-        build_motions(self.layout, r, seq, &mut self.motions[r]);
+        let layout = self.layout;
+        let robot = &layout.robots[r];
+        let motions = &mut self.motions[r];
         let regions = &mut self.regions[r];
         regions.clear();
-        regions.extend(start_regions(&self.motions[r], d1, d2).map(|region| (region, region.aabb())));
+        match (robot.service_position, seq.split_first()) {
+            (Some(service), Some((&first, rest))) => {
+                motions.clear();
+                append_motions(layout, r, robot.home, &[first], false, motions);
+                regions.extend(start_regions(motions, d1, d2).map(with_bounds));
+                for &w in rest {
+                    self.templates.append_after_service(layout, r, w, (d1, d2), motions, regions);
+                }
+                // The return home is a move: its region needs no heading.
+                let at = motions.len();
+                append_motions(layout, r, service, &[], true, motions);
+                regions.extend(start_regions(&motions[at..], d1, d2).map(with_bounds));
+            }
+            _ => {
+                build_motions(layout, r, seq, motions);
+                regions.extend(start_regions(motions, d1, d2).map(with_bounds));
+            }
+        }
         self.outcomes[r] = RobotOutcome { completion: 0.0, wait: 0.0, welds: seq.len() };
         self.loaded[r].clear();
         self.loaded[r].extend_from_slice(seq);
@@ -873,7 +897,11 @@ mod scenarios;
 
 #[path = "simulator_snapshot.rs"]
 mod snapshot;
+
+#[path = "simulator_templates.rs"]
+mod templates;
 pub use snapshot::Snapshots;
+use templates::{Templates, with_bounds};
 
 #[path = "simulator_start.rs"]
 mod from_start;
