@@ -27,6 +27,8 @@ struct Snapshot {
     cursor: Cursor,
     states: Vec<RobotState>,
     queue: StartQueue,
+    /// How many entries `Snapshots::deadlocked` had then.
+    deadlocked: usize,
 }
 
 /// A parent plan's run, recorded by [`Simulator::evaluate_recording`] for
@@ -89,12 +91,20 @@ impl Snapshots {
     }
 
     fn begin(&mut self, layout: &Layout, plan: &Plan, motions: &[Vec<Motion>]) {
-        self.layout = std::ptr::from_ref(layout) as usize;
+        let address = std::ptr::from_ref(layout) as usize;
         let n = motions.len();
-        self.sequences.clone_from(&plan.sequences);
+        // The motions of a robot whose sequence is the one recorded last
+        // on this layout are the ones kept: the simulator loads every
+        // recording unperturbed.
+        let kept = if self.layout == address && self.sequences.len() == n && self.motions.len() == n { n } else { 0 };
+        self.layout = address;
         self.motions.resize_with(n, Vec::new);
-        for (mine, theirs) in self.motions.iter_mut().zip(motions) {
-            mine.clone_from(theirs);
+        self.sequences.resize_with(n, Vec::new);
+        for (r, (mine, theirs)) in self.motions.iter_mut().zip(motions).enumerate() {
+            if r >= kept || self.sequences[r] != plan.sequences[r] {
+                mine.clone_from(theirs);
+                self.sequences[r].clone_from(&plan.sequences[r]);
+            }
         }
         self.first_attempt.resize_with(n, Vec::new);
         self.first_attempt.iter_mut().for_each(Vec::clear);
@@ -109,6 +119,42 @@ impl Snapshots {
 
     /// The snapshot a child with these motions can resume from, if any.
     fn resume_point(&self, layout: &Layout, plan: &Plan, motions: &[Vec<Motion>]) -> Option<&Snapshot> {
+        self.resume_index(layout, plan, motions).map(|i| &self.taken[i])
+    }
+
+    /// Makes this recording (of a parent plan) the start of `plan`'s, whose
+    /// loaded motions are `motions`: kept up to the snapshot `plan`'s run can
+    /// resume from, whose index it returns, and begun afresh when there is
+    /// none. The events before that snapshot are the same in both runs, and
+    /// so are the snapshots, first attempts and deadlocks recorded for them.
+    fn rebase(&mut self, layout: &Layout, plan: &Plan, motions: &[Vec<Motion>]) -> Option<usize> {
+        let Some(i) = self.resume_index(layout, plan, motions) else {
+            self.begin(layout, plan, motions);
+            return None;
+        };
+        for (r, seq) in plan.sequences.iter().enumerate() {
+            if self.sequences[r] != *seq {
+                self.motions[r].clone_from(&motions[r]);
+                self.sequences[r].clone_from(seq);
+            }
+        }
+        let at = self.taken[i].cursor.events;
+        for (first, attempted) in self.first_attempt.iter_mut().zip(&mut self.attempted) {
+            // One entry per motion attempted, in order: the last kept is
+            // the motion the robot attempted last before `at`.
+            first.truncate(first.partition_point(|&e| e < at));
+            *attempted = first.len().checked_sub(1).unwrap_or(usize::MAX);
+        }
+        self.deadlocked.truncate(self.taken[i].deadlocked);
+        // The resumed run's first attempt takes snapshot i again.
+        self.used = i;
+        self.next_at = at;
+        self.complete = false;
+        Some(i)
+    }
+
+    /// The index of [`Snapshots::resume_point`].
+    fn resume_index(&self, layout: &Layout, plan: &Plan, motions: &[Vec<Motion>]) -> Option<usize> {
         if !self.complete
             || self.layout != std::ptr::from_ref(layout) as usize
             || motions.len() != self.motions.len()
@@ -131,7 +177,7 @@ impl Snapshots {
             diverge = diverge.min(self.first_attempt[k][same - 1]);
         }
         let i = self.taken[..self.used].partition_point(|s| s.cursor.events <= diverge);
-        i.checked_sub(1).map(|i| &self.taken[i])
+        i.checked_sub(1)
     }
 }
 
@@ -150,12 +196,14 @@ impl Recorder for Snapshots {
 
     fn attempt(&mut self, k: RobotIndex, cursor: Cursor, states: &[RobotState], queue: &StartQueue) {
         if cursor.events >= self.next_at {
+            let deadlocked = self.deadlocked.len();
             if let Some(s) = self.taken.get_mut(self.used) {
                 s.cursor = cursor;
                 s.states.clone_from_slice(states);
                 s.queue.clone_from(queue);
+                s.deadlocked = deadlocked;
             } else {
-                self.taken.push(Snapshot { cursor, states: states.to_vec(), queue: queue.clone() });
+                self.taken.push(Snapshot { cursor, states: states.to_vec(), queue: queue.clone(), deadlocked });
             }
             self.used += 1;
             self.next_at = cursor.events + self.every;
@@ -171,11 +219,27 @@ impl Recorder for Snapshots {
 impl Simulator<'_> {
     /// Simulates `plan` like [`Simulator::evaluate`] and records its run into
     /// `snapshots`, so that plans that differ from it a little can be
-    /// simulated from where they first differ.
+    /// simulated from where they first differ. The run already recorded
+    /// there (of another plan on the same layout) is kept up to where the two
+    /// can first differ, and `plan`'s run resumes from that point
+    /// ([`Simulator::last_resumed_at`] tells how many events it skipped);
+    /// outcome and recording are those of a run from the start.
     pub fn evaluate_recording(&mut self, plan: &Plan, snapshots: &mut Snapshots) -> Result<Outcome, SimulationError> {
         self.load_changed(plan)?;
-        snapshots.begin(self.layout, plan, &self.motions);
-        let out = self.run(snapshots)?;
+        let cursor = match snapshots.rebase(self.layout, plan, &self.motions) {
+            Some(i) => {
+                let snapshot = &snapshots.taken[i];
+                self.states.copy_from_slice(&snapshot.states);
+                self.queue.clone_from(&snapshot.queue);
+                self.last_resumed_at = snapshot.cursor.events;
+                snapshot.cursor
+            }
+            None => {
+                self.last_resumed_at = 0;
+                self.begin()
+            }
+        };
+        let out = self.resume(cursor, snapshots)?;
         snapshots.complete = true;
         Ok(out)
     }
@@ -230,5 +294,79 @@ impl Simulator<'_> {
     /// snapshot instead of simulating them (0 for a full run).
     pub fn last_resumed_at(&self) -> u64 {
         self.last_resumed_at
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::{RngExt, SeedableRng};
+
+    use super::*;
+    use crate::domain::examples::example;
+    use crate::domain::optimizer::operators::GaRng;
+
+    /// Everything of a recording that later runs read, as text (floats in
+    /// full): the snapshots in use, first attempts, deadlocks and motions.
+    fn live(s: &Snapshots) -> String {
+        let taken: Vec<_> = s.taken[..s.used].iter().map(|t| format!("{t:?}")).collect();
+        format!(
+            "{taken:?} {:?} {:?} {:?} {:?} {:?} {} {} {}",
+            s.first_attempt, s.attempted, s.deadlocked, s.motions, s.sequences, s.every, s.next_at, s.complete
+        )
+    }
+
+    /// A swap, move or reversal in each of one to three random robots.
+    fn child_of(plan: &Plan, rng: &mut GaRng) -> Plan {
+        let mut child = plan.clone();
+        for _ in 0..rng.random_range(1..=3) {
+            let r = rng.random_range(0..child.sequences.len());
+            let seq = &mut child.sequences[r];
+            if seq.len() < 2 {
+                continue;
+            }
+            let (i, j) = (rng.random_range(0..seq.len()), rng.random_range(0..seq.len()));
+            match rng.random_range(0..3u8) {
+                0 => seq.swap(i, j),
+                1 => {
+                    let w = seq.remove(i);
+                    seq.insert(j, w);
+                }
+                _ => seq[i.min(j)..=i.max(j)].reverse(),
+            }
+        }
+        child
+    }
+
+    #[test]
+    fn a_recording_made_over_another_plans_equals_one_made_afresh() {
+        let (layout, naive) = example("trans-panel.json", "trans-panel.plan.json");
+        let mut sim = Simulator::new(&layout, 1000.0);
+        let mut fresh_sim = Simulator::new(&layout, 1000.0);
+        let mut rng = GaRng::seed_from_u64(5);
+        let mut recorded = Snapshots::new();
+        sim.evaluate_recording(&naive, &mut recorded).unwrap();
+        let (mut plan, mut resumed, mut with_deadlocks) = (naive, 0, 0);
+        for i in 0..300 {
+            // Mostly children of the last plan; now and then one whose first
+            // robot starts with another weld, which begins afresh and keeps
+            // only the other robots' motions.
+            let next = if i % 25 == 24 {
+                let mut p = plan.clone();
+                p.sequences[0].reverse();
+                p
+            } else {
+                child_of(&plan, &mut rng)
+            };
+            let out = sim.evaluate_recording(&next, &mut recorded).unwrap();
+            resumed += usize::from(sim.last_resumed_at() > 0);
+            let mut fresh = Snapshots::new();
+            let expected = fresh_sim.evaluate_recording(&next, &mut fresh).unwrap();
+            assert_eq!(out, expected, "step {i}");
+            assert_eq!(live(&recorded), live(&fresh), "step {i}");
+            with_deadlocks += usize::from(out.deadlocks > 0);
+            plan = next;
+        }
+        assert!((150..=288).contains(&resumed), "{resumed} of 300 recordings resumed");
+        assert!(with_deadlocks > 0, "no run had a deadlock");
     }
 }

@@ -139,6 +139,9 @@ impl<'a> Focus<'a> {
         rng: &mut GaRng,
     ) -> Result<Focused, SimulationError> {
         let welds = self.layout.welds.len();
+        // The start plan's recording resumes from this worker's last one
+        // where it can, but counts as a full run: which plans a worker saw
+        // before depends on the threads, and the counts must not.
         let mut sims = Simulations { full: 1, ..Simulations::default() };
         let mut current = plan;
         let mut outcome = self.sim.evaluate_recording(&current, &mut self.recorded)?;
@@ -209,8 +212,14 @@ impl<'a> Focus<'a> {
                 std::mem::swap(&mut current, &mut self.picked);
                 owner = assignment(&current, welds);
                 self.current_times.fill(f64::NAN);
+                // Recorded from where its run first differs from the last
+                // plan's, which this search recorded itself.
                 self.sim.evaluate_recording(&current, &mut self.recorded)?;
-                sims.full += 1;
+                if self.sim.last_resumed_at() > 0 {
+                    sims.incremental += 1;
+                } else {
+                    sims.full += 1;
+                }
             }
         }
         Ok(Focused { plan: current, outcome, start_objective, simulations: sims })
