@@ -294,7 +294,8 @@ impl Recorder for TraceRecorder<'_> {
 }
 
 /// A simulator for one layout. It owns reusable buffers: after the first
-/// call on a plan of a given size, [`Simulator::evaluate`] allocates nothing.
+/// call on a plan of a given size, [`Simulator::evaluate`] allocates nothing
+/// but the motion template of a (robot, weld) pair it has not loaded before.
 pub struct Simulator<'l> {
     layout: &'l Layout,
     lambda: f64,
@@ -590,7 +591,7 @@ impl<'l> Simulator<'l> {
                 append_motions(layout, r, robot.home, &[first], false, motions);
                 regions.extend(start_regions(motions, d1, d2).map(with_bounds));
                 for &w in rest {
-                    self.templates.append_after_service(layout, r, w, (d1, d2), motions, regions);
+                    self.templates.append_after_service(layout, (r, service), w, (d1, d2), motions, regions);
                 }
                 // The return home is a move: its region needs no heading.
                 let at = motions.len();

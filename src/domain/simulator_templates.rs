@@ -45,22 +45,18 @@ impl Templates {
     }
 
     /// Appends robot `r`'s motions for weld `w`, done from its service
-    /// position after an earlier weld, and their start regions; `motions`
+    /// position `service` after an earlier weld, and their start regions; `motions`
     /// and `regions` end at that service position. The same values as
     /// [`append_motions`] and [`start_regions_from`] give there.
     pub(super) fn append_after_service(
         &mut self,
         layout: &Layout,
-        r: RobotIndex,
+        (r, service): (RobotIndex, Vec2),
         w: WeldIndex,
         deltas: (f64, f64),
         motions: &mut Vec<Motion>,
         regions: &mut Vec<(Region, Aabb)>,
     ) {
-        let Some(service) = layout.robots[r].service_position else {
-            expand(layout, r, w, deltas, motions, regions);
-            return;
-        };
         if self.index[r].is_empty() {
             self.index[r] = vec![UNBUILT; layout.welds.len()];
         }
