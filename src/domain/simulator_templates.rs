@@ -45,8 +45,8 @@ impl Templates {
     }
 
     /// Appends robot `r`'s motions for weld `w`, done from its service
-    /// position `service` after an earlier weld, and their start regions; `motions`
-    /// and `regions` end at that service position. The same values as
+    /// position `service` after an earlier weld, and their start regions;
+    /// `motions` and `regions` end at that service position. The same values as
     /// [`append_motions`] and [`start_regions_from`] give there.
     pub(super) fn append_after_service(
         &mut self,
@@ -77,7 +77,7 @@ impl Templates {
             self.index[r][w] = block;
         }
         if block == EXPANDED {
-            expand(layout, r, w, deltas, motions, regions);
+            expand(layout, (r, service), w, deltas, motions, regions);
             return;
         }
         let (start, len) = self.blocks[block as usize];
@@ -87,21 +87,20 @@ impl Templates {
     }
 }
 
-/// The expansion of weld `w` from where `motions` end, without a template:
-/// its static motions before the first move stand along the last heading.
+/// The expansion of weld `w` from the service position, where `motions`
+/// end, without a template: its static motions before the first move stand
+/// along the last heading.
 fn expand(
     layout: &Layout,
-    r: RobotIndex,
+    (r, service): (RobotIndex, Vec2),
     w: WeldIndex,
     (d1, d2): (f64, f64),
     motions: &mut Vec<Motion>,
     regions: &mut Vec<(Region, Aabb)>,
 ) {
-    let robot = &layout.robots[r];
-    let from = motions.last().map_or(robot.home, |m| m.to);
     let heading = motions.iter().rev().find(|m| m.is_move()).map_or(Vec2::UNIT_X, |m| m.axis);
     let at = motions.len();
-    append_motions(layout, r, from, &[w], false, motions);
+    append_motions(layout, r, service, &[w], false, motions);
     regions.extend(start_regions_from(heading, &motions[at..], d1, d2).map(with_bounds));
 }
 
