@@ -162,11 +162,21 @@ pub fn start_regions_from(
     motions.iter().map(move |m| {
         if m.is_move() {
             heading = m.axis;
-            Region::sweep(m.from, m.to, m.axis, delta_along, delta_across)
-        } else {
-            Region::stationary(m.from, heading, delta_along, delta_across)
         }
+        start_region(m, heading, delta_along, delta_across)
     })
+}
+
+/// Motion `m`'s region at its start, for a robot whose last move before it
+/// had direction `heading`: a move's spans its whole segment, a static
+/// motion's stands along `heading`.
+#[inline]
+pub fn start_region(m: &Motion, heading: Vec2, delta_along: f64, delta_across: f64) -> Region {
+    if m.is_move() {
+        Region::sweep(m.from, m.to, m.axis, delta_along, delta_across)
+    } else {
+        Region::stationary(m.from, heading, delta_along, delta_across)
+    }
 }
 
 #[cfg(test)]

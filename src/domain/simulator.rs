@@ -13,7 +13,7 @@
 use super::broad_phase::Neighbours;
 use super::geometry::{Aabb, Region, Vec2, regions_interfere, sweep_clear_fraction};
 use super::layout::{Layout, RobotIndex, WeldIndex};
-use super::motion::{Motion, append_motions, build_motions, start_regions};
+use super::motion::{Motion, append_motions, build_motions, start_region};
 use super::plan::Plan;
 use super::start_queue::{QueueKind, StartQueue};
 use super::trace::{DeadlockEvent, MotionRecord, RobotSummary, Summary, Trace};
@@ -303,15 +303,16 @@ pub struct Simulator<'l> {
     delta_along: f64,
     delta_across: f64,
     neighbours: Neighbours,
+    /// Each robot's motions. A motion's start region D_k is not stored: the
+    /// loop derives it when the robot attempts the motion, from the motion
+    /// and the heading of the last move the robot started
+    /// ([`start_region`]), which is the region the expansion defines. Half
+    /// the bytes per motion to load and to read.
     motions: Vec<Vec<Motion>>,
-    /// D_k of every motion and its bounding box. A move's region at its start
-    /// spans its whole segment; a static motion's uses the heading of the last
-    /// move before it. Both are known once the plan is loaded.
-    regions: Vec<Vec<(Region, Aabb)>>,
     /// The earliest start of every motion (a late workpiece's `not_before`
     /// holds back its approach); empty without a start state.
     earliest: Vec<Vec<f64>>,
-    /// The sequences whose motions `motions` and `regions` hold, when
+    /// The sequences whose motions `motions` holds, when
     /// `loaded_valid`: the incremental evaluations rebuild only the robots
     /// whose sequence differs from them.
     loaded: Vec<Vec<WeldIndex>>,
@@ -386,7 +387,6 @@ impl<'l> Simulator<'l> {
             delta_across: layout.interference.delta_across,
             neighbours,
             motions: vec![Vec::new(); n],
-            regions: vec![Vec::new(); n],
             earliest: vec![Vec::new(); n],
             loaded: vec![Vec::new(); n],
             loaded_valid: false,
@@ -575,33 +575,23 @@ impl<'l> Simulator<'l> {
         Ok(())
     }
 
-    /// Builds robot `r`'s motions and start regions for `seq`: from the
+    /// Builds robot `r`'s motions for `seq`: from the
     /// templates for every weld after the first when the robot has a service
     /// position, else by expanding the whole sequence.
     fn load_robot(&mut self, r: RobotIndex, seq: &[WeldIndex]) {
-        let (d1, d2) = (self.delta_along, self.delta_across);
         let layout = self.layout;
         let robot = &layout.robots[r];
         let motions = &mut self.motions[r];
-        let regions = &mut self.regions[r];
-        regions.clear();
         match (robot.service_position, seq.split_first()) {
             (Some(service), Some((&first, rest))) => {
                 motions.clear();
                 append_motions(layout, r, robot.home, &[first], false, motions);
-                regions.extend(start_regions(motions, d1, d2).map(with_bounds));
                 for &w in rest {
-                    self.templates.append_after_service(layout, (r, service), w, (d1, d2), motions, regions);
+                    self.templates.append_after_service(layout, (r, service), w, motions);
                 }
-                // The return home is a move: its region needs no heading.
-                let at = motions.len();
                 append_motions(layout, r, service, &[], true, motions);
-                regions.extend(start_regions(&motions[at..], d1, d2).map(with_bounds));
             }
-            _ => {
-                build_motions(layout, r, seq, motions);
-                regions.extend(start_regions(motions, d1, d2).map(with_bounds));
-            }
+            _ => build_motions(layout, r, seq, motions),
         }
         self.outcomes[r] = RobotOutcome { completion: 0.0, wait: 0.0, welds: seq.len() };
         self.loaded[r].clear();
@@ -721,9 +711,11 @@ impl Simulator<'_> {
                     return Ok(None);
                 }
             }
-            let next = self.states[k].next;
-            let (dk, dk_bounds) = self.regions[k][next];
-            if self.skip_static_checks && self.states[k].clean && !self.motions[k][next].is_move() {
+            let s = &self.states[k];
+            let m = &self.motions[k][s.next];
+            let dk = start_region(m, s.heading, self.delta_along, self.delta_across);
+            let dk_bounds = dk.aabb();
+            if self.skip_static_checks && s.clean && !m.is_move() {
                 self.start(k, t, &dk_bounds, false, &mut order, rec);
                 continue;
             }
@@ -902,11 +894,82 @@ mod snapshot;
 #[path = "simulator_templates.rs"]
 mod templates;
 pub use snapshot::Snapshots;
-use templates::{Templates, with_bounds};
+use templates::Templates;
 
 #[path = "simulator_start.rs"]
 mod from_start;
 pub use from_start::StateError;
+
+/// The loop derives each motion's start region when its robot attempts it;
+/// these tests hold that region to the expansion's ([`start_regions_from`]).
+#[cfg(test)]
+mod derived_regions {
+    use rand::SeedableRng;
+    use rand::seq::SliceRandom;
+
+    use super::*;
+    use crate::domain::examples::example;
+    use crate::domain::motion::start_regions_from;
+    use crate::domain::optimizer::operators::GaRng;
+
+    /// Every attempt: who, which motion, and the heading the loop had.
+    struct Attempts(Vec<(RobotIndex, usize, Vec2)>);
+
+    impl Recorder for Attempts {
+        fn blocked(&mut self, _: RobotIndex, _: f64, _: &[RobotIndex]) {}
+        fn started(&mut self, _: RobotIndex, _: &Motion, _: f64, _: f64, _: bool) {}
+        fn deadlock(&mut self, _: f64, _: RobotIndex, _: &[RobotIndex]) {}
+        fn attempt(&mut self, k: RobotIndex, _: Cursor, states: &[RobotState], _: &StartQueue) {
+            self.0.push((k, states[k].next, states[k].heading));
+        }
+    }
+
+    /// Runs `plan` and compares the region of every attempt with the
+    /// expansion's start region of that motion; `heading` is each robot's
+    /// heading before its first motion. Returns the attempts checked.
+    fn check(sim: &mut Simulator<'_>, plan: &Plan, heading: impl Fn(RobotIndex) -> Vec2) -> usize {
+        sim.load(plan).unwrap();
+        let mut attempts = Attempts(Vec::new());
+        sim.run(&mut attempts).unwrap();
+        let (d1, d2) = (sim.delta_along, sim.delta_across);
+        let expected: Vec<Vec<Region>> = (0..plan.sequences.len())
+            .map(|r| start_regions_from(heading(r), &sim.motions[r], d1, d2).collect())
+            .collect();
+        for &(k, next, h) in &attempts.0 {
+            assert_eq!(start_region(&sim.motions[k][next], h, d1, d2), expected[k][next], "robot {k}, motion {next}");
+        }
+        attempts.0.len()
+    }
+
+    #[test]
+    fn every_attempt_derives_the_expansions_start_region() {
+        let (layout, naive) = example("trans-panel.json", "trans-panel.plan.json");
+        let mut sim = Simulator::new(&layout, DEFAULT_LAMBDA);
+        let mut rng = GaRng::seed_from_u64(11);
+        let mut plan = naive.clone();
+        let mut checked = 0;
+        for _ in 0..30 {
+            checked += check(&mut sim, &plan, |_| Vec2::UNIT_X);
+            plan.sequences.iter_mut().for_each(|seq| seq.shuffle(&mut rng));
+        }
+        assert!(checked > 30 * 1000, "{checked} attempts");
+        // From a start state, mid-cycle, each robot's first heading is the state's.
+        let state = sim.state_at(&naive, 1200.0, &[]).unwrap();
+        let residual = state.residual(&layout).unwrap();
+        let rest = residual.project(&layout, &naive);
+        let start = residual.layout.start.clone().unwrap();
+        let mut sim = Simulator::new(&residual.layout, DEFAULT_LAMBDA);
+        assert!(check(&mut sim, &rest, |r| start.robots[r].heading) > 100);
+        // A weld that starts at the service position: its static motions
+        // before its first move stand along the last weld's heading.
+        let layout = super::templates::tests::edges();
+        let mut sim = Simulator::new(&layout, DEFAULT_LAMBDA);
+        for seqs in [[vec![0, 1], vec![3, 0, 2], vec![1, 0, 2, 3]], [vec![], vec![2, 0, 1], vec![3, 2, 1, 0]]] {
+            let plan = Plan { sequences: seqs.to_vec() };
+            assert!(check(&mut sim, &plan, |_| Vec2::UNIT_X) > 10);
+        }
+    }
+}
 
 #[cfg(test)]
 mod scale {

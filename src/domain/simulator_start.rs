@@ -8,7 +8,7 @@ use super::{
     Aabb, Cursor, Layout, Motion, NOBODY, Plan, Recorder, RobotIndex, RobotState, SimulationError, Simulator,
     StartQueue, Trace, Vec2, position_on_move,
 };
-use crate::domain::motion::{MotionKind, NO_WELD, start_regions_from};
+use crate::domain::motion::{MotionKind, NO_WELD};
 use crate::domain::start_state::{
     Availability, InProgress, Pending, RobotAt, Start, StartState, WhenDown, weld_finished,
 };
@@ -60,14 +60,9 @@ impl Simulator<'_> {
     /// Expands `plan` (of the remaining welds) after each robot's rest of cycle.
     pub(super) fn load_from(&mut self, start: &Start, plan: &Plan) {
         let layout: &Layout = self.layout;
-        let (d1, d2) = (self.delta_along, self.delta_across);
         for (r, seq) in plan.sequences.iter().enumerate() {
-            let s = &start.robots[r];
             let motions = &mut self.motions[r];
             start.motions(layout, r, seq, motions);
-            let regions = &mut self.regions[r];
-            regions.clear();
-            regions.extend(start_regions_from(s.heading, motions, d1, d2).map(|region| (region, region.aabb())));
             let earliest = &mut self.earliest[r];
             earliest.clear();
             if !start.not_before.is_empty() {
