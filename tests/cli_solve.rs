@@ -48,6 +48,8 @@ fn solve_prints_the_documented_summary_and_writes_out_and_history() {
             "generations",
             "evaluations",
             "incremental_evaluations",
+            "abandoned_evaluations",
+            "screened_candidates",
             "elapsed_s",
             "seed",
             "stop_reason",

@@ -157,6 +157,8 @@ async fn twenty_jobs_on_two_nodes_survive_a_sigkill_and_succeed_exactly_once() {
             "generations",
             "evaluations",
             "incremental_evaluations",
+            "abandoned_evaluations",
+            "screened_candidates",
             "stop_reason",
         ] {
             assert_eq!(result[key], references[i][key], "job {i}: {key}");

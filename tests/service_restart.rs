@@ -137,6 +137,8 @@ async fn a_killed_job_resumes_from_its_checkpoint_with_the_same_result() {
         "generations",
         "evaluations",
         "incremental_evaluations",
+        "abandoned_evaluations",
+        "screened_candidates",
         "stop_reason",
         "robots",
     ] {

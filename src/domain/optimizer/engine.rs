@@ -279,6 +279,14 @@ pub struct EngineState<P: Policy> {
     /// Of `evaluations`, the simulations resumed from a recorded run.
     #[serde(default)]
     pub incremental_evaluations: u64,
+    /// Of `evaluations`, the runs given up once J was certain to exceed the
+    /// current plan's (the bottleneck search's losing candidates).
+    #[serde(default)]
+    pub abandoned_evaluations: u64,
+    /// Rounds of the bottleneck search whose candidate the proxy kept from
+    /// the simulator (not in `evaluations`).
+    #[serde(default)]
+    pub screened_candidates: u64,
     /// The policy's own state.
     #[serde(flatten)]
     pub policy: P::State,
@@ -372,12 +380,15 @@ struct Workspace<'a, P: Policy> {
 }
 
 /// What one offspring adds: individuals for the pool, the simulations
-/// used (all, and resumed ones), and its operator and success when the
-/// operator was chosen adaptively.
+/// used (all, resumed ones and abandoned ones), the candidates the proxy
+/// screened out, and its operator and success when the operator was chosen
+/// adaptively.
 struct Offspring<M> {
     members: Vec<M>,
     simulations: u64,
     incremental: u64,
+    abandoned: u64,
+    screened: u64,
     operator: Option<(Operator, Success)>,
 }
 
@@ -463,6 +474,8 @@ impl<'l, P: Policy> Engine<'l, P> {
                 beat_baseline: None,
                 operators: OperatorWeights::default(),
                 incremental_evaluations: 0,
+                abandoned_evaluations: 0,
+                screened_candidates: 0,
                 policy,
             },
         };
@@ -567,6 +580,8 @@ impl<'l, P: Policy> Engine<'l, P> {
                 members: vec![member],
                 simulations: s.full + s.incremental + extra,
                 incremental: s.incremental,
+                abandoned: s.abandoned,
+                screened: s.screened,
                 operator: operator.map(|o| (o, success(found.start_objective, objective))),
             });
         }
@@ -589,6 +604,8 @@ impl<'l, P: Policy> Engine<'l, P> {
             members,
             simulations: used,
             incremental: 0,
+            abandoned: 0,
+            screened: 0,
             operator: operator.map(|o| (o, success(P::objective(&population[first]), outcome))),
         })
     }
@@ -638,6 +655,8 @@ impl<'l, P: Policy> Engine<'l, P> {
         for child in children {
             self.state.evaluations += child.simulations;
             self.state.incremental_evaluations += child.incremental;
+            self.state.abandoned_evaluations += child.abandoned;
+            self.state.screened_candidates += child.screened;
             outcomes.extend(child.operator);
             pool.extend(child.members);
         }
@@ -831,6 +850,8 @@ mod tests {
         }
         assert_ne!(s.state().operators, OperatorWeights::default(), "four generations left every weight at its start");
         assert!(s.state().incremental_evaluations > 0 && s.state().incremental_evaluations < s.state().evaluations);
+        assert!(s.state().abandoned_evaluations > 0 && s.state().abandoned_evaluations < s.state().evaluations);
+        assert!(s.state().screened_candidates > 0);
         let back: SolverState = serde_json::from_str(&serde_json::to_string(s.state()).unwrap()).unwrap();
         assert_eq!(&back, s.state());
         let mut resumed = Solver::resume(&layout, back).unwrap();
@@ -841,10 +862,15 @@ mod tests {
         assert_eq!(resumed.state().operators, s.state().operators);
         assert_eq!(resumed.state().population, s.state().population);
         assert_eq!(resumed.state().evaluations, s.state().evaluations);
-        // The result reports both kinds of simulation, as the state counts them.
+        assert_eq!(resumed.state().abandoned_evaluations, s.state().abandoned_evaluations);
+        assert_eq!(resumed.state().screened_candidates, s.state().screened_candidates);
+        // The result reports both kinds of simulation, the abandoned runs and
+        // the screened candidates, as the state counts them.
         let result = resumed.result(StopReason::Generations).unwrap();
         assert_eq!(result.evaluations, s.state().evaluations);
         assert_eq!(result.incremental_evaluations, s.state().incremental_evaluations);
+        assert_eq!(result.abandoned_evaluations, s.state().abandoned_evaluations);
+        assert_eq!(result.screened_candidates, s.state().screened_candidates);
         assert!(result.incremental_evaluations > 0 && result.incremental_evaluations < result.evaluations);
         // Weights that do not fit this version are refused on resume.
         let mut bad = s.state().clone();
@@ -858,6 +884,7 @@ mod tests {
         p.step().unwrap();
         assert_eq!(p.state().operators, OperatorWeights::default());
         assert_eq!(p.state().incremental_evaluations, 0);
+        assert_eq!((p.state().abandoned_evaluations, p.state().screened_candidates), (0, 0));
         assert!(RobustSolver::new(&layout, params(8, 1), None).unwrap().ruin.is_none());
     }
 

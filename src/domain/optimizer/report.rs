@@ -60,6 +60,19 @@ pub struct SolveResult {
     /// 0 in results stored before it was counted.
     #[serde(default)]
     pub incremental_evaluations: u64,
+    /// Of `evaluations`, the runs of the bottleneck search given up once the
+    /// candidate's J was certain to exceed the current plan's: each decided
+    /// its candidate without running to the end. 0 in results stored before
+    /// it was counted.
+    #[serde(default)]
+    pub abandoned_evaluations: u64,
+    /// Rounds of the bottleneck search whose candidate (the best of three by
+    /// the interference-free proxy) the simulator never saw: the proxy found
+    /// its touched robots' longest route longer than before, or it was the
+    /// current plan. Not in `evaluations`. 0 in results stored before it was
+    /// counted.
+    #[serde(default)]
+    pub screened_candidates: u64,
     /// Wall time, s.
     #[serde(serialize_with = "finite::number")]
     pub elapsed_s: f64,

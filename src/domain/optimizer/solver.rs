@@ -249,6 +249,8 @@ impl Solver<'_> {
             generations: self.state.generation,
             evaluations: self.state.evaluations,
             incremental_evaluations: self.state.incremental_evaluations,
+            abandoned_evaluations: self.state.abandoned_evaluations,
+            screened_candidates: self.state.screened_candidates,
             elapsed_s: self.elapsed(),
             seed: self.state.parameters.seed,
             stop_reason,
