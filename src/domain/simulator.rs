@@ -312,9 +312,9 @@ pub struct Simulator<'l> {
     /// The earliest start of every motion (a late workpiece's `not_before`
     /// holds back its approach); empty without a start state.
     earliest: Vec<Vec<f64>>,
-    /// The sequences whose motions `motions` holds, when
-    /// `loaded_valid`: the incremental evaluations rebuild only the robots
-    /// whose sequence differs from them.
+    /// The sequences whose motions `motions` holds, when `loaded_valid`:
+    /// the incremental evaluations rebuild only the robots whose sequence
+    /// differs from them.
     loaded: Vec<Vec<WeldIndex>>,
     loaded_valid: bool,
     /// For a run with a bound only: the duration of each motion and all its
@@ -575,9 +575,9 @@ impl<'l> Simulator<'l> {
         Ok(())
     }
 
-    /// Builds robot `r`'s motions for `seq`: from the
-    /// templates for every weld after the first when the robot has a service
-    /// position, else by expanding the whole sequence.
+    /// Builds robot `r`'s motions for `seq`: from the templates for every
+    /// weld after the first when the robot has a service position, else by
+    /// expanding the whole sequence.
     fn load_robot(&mut self, r: RobotIndex, seq: &[WeldIndex]) {
         let layout = self.layout;
         let robot = &layout.robots[r];
