@@ -142,16 +142,11 @@ pub fn append_motions(
     }
 }
 
-/// Each motion's region at its start, in order: a move's spans its whole
-/// segment; a static motion's stands along the heading of the last move
-/// before it (+x before any move). Every later region of the motion, and the
-/// robot's standing region after it, lies inside.
-pub fn start_regions(motions: &[Motion], delta_along: f64, delta_across: f64) -> impl Iterator<Item = Region> + '_ {
-    start_regions_from(Vec2::UNIT_X, motions, delta_along, delta_across)
-}
-
-/// [`start_regions`] for a robot whose last move before these motions had
-/// direction `heading`.
+/// Each motion's region at its start, in order, for a robot whose last move
+/// before these motions had direction `heading` (+x for one at home): a
+/// move's spans its whole segment; a static motion's stands along the
+/// heading of the last move before it. Every later region of the motion, and
+/// the robot's standing region after it, lies inside.
 pub fn start_regions_from(
     heading: Vec2,
     motions: &[Motion],
