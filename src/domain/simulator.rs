@@ -763,7 +763,7 @@ impl Simulator<'_> {
     }
 
     /// Fills `self.blockers` with the robots whose region at `t` interferes with `dk`, in layout order.
-    #[inline]
+    #[inline(always)]
     fn collect_blockers(&mut self, k: RobotIndex, dk: &Region, bounds: &Aabb, t: f64) {
         self.blockers.clear();
         if !self.enabled {
@@ -848,6 +848,7 @@ impl Simulator<'_> {
     }
 
     /// Starts robot `k`'s next motion at `t`; `k` is the queue's first.
+    #[inline(always)]
     fn start<R: Recorder>(
         &mut self,
         k: RobotIndex,

@@ -144,7 +144,7 @@ impl StartQueue {
     }
 
     /// Re-queues the first robot at `t` with insertion number `order`.
-    #[inline]
+    #[inline(always)]
     pub fn requeue_first(&mut self, t: f64, order: u64) {
         let k = key(t, order);
         match self.kind {
