@@ -226,19 +226,8 @@ impl Simulator<'_> {
     /// outcome and recording are those of a run from the start.
     pub fn evaluate_recording(&mut self, plan: &Plan, snapshots: &mut Snapshots) -> Result<Outcome, SimulationError> {
         self.load_changed(plan)?;
-        let cursor = match snapshots.rebase(self.layout, plan, &self.motions) {
-            Some(i) => {
-                let snapshot = &snapshots.taken[i];
-                self.states.copy_from_slice(&snapshot.states);
-                self.queue.clone_from(&snapshot.queue);
-                self.last_resumed_at = snapshot.cursor.events;
-                snapshot.cursor
-            }
-            None => {
-                self.last_resumed_at = 0;
-                self.begin()
-            }
-        };
+        let from = snapshots.rebase(self.layout, plan, &self.motions);
+        let cursor = self.resume_at(from.map(|i| &snapshots.taken[i]));
         let out = self.resume(cursor, snapshots)?;
         snapshots.complete = true;
         Ok(out)
@@ -246,9 +235,10 @@ impl Simulator<'_> {
 
     /// Simulates `plan`, resuming the run recorded in `parent` (of another
     /// plan on the same layout) from the latest snapshot before the two runs
-    /// can differ; a recording made on another layout gives a full run. The outcome, per-robot figures and event count are
-    /// bit-identical to [`Simulator::evaluate`]'s; [`Simulator::last_resumed_at`]
-    /// tells how many events were skipped.
+    /// can differ; a recording made on another layout gives a full run. The
+    /// outcome, per-robot figures and event count are bit-identical to
+    /// [`Simulator::evaluate`]'s; [`Simulator::last_resumed_at`] tells how
+    /// many events were skipped.
     pub fn evaluate_from(&mut self, plan: &Plan, parent: &Snapshots) -> Result<Outcome, SimulationError> {
         let cursor = self.restore(plan, parent)?;
         self.resume(cursor, &mut NoRecord)
@@ -259,14 +249,21 @@ impl Simulator<'_> {
     /// resume from no snapshot), setting [`Simulator::last_resumed_at`].
     fn restore(&mut self, plan: &Plan, parent: &Snapshots) -> Result<Cursor, SimulationError> {
         self.load_changed(plan)?;
-        let Some(snapshot) = parent.resume_point(self.layout, plan, &self.motions) else {
+        let snapshot = parent.resume_point(self.layout, plan, &self.motions);
+        Ok(self.resume_at(snapshot))
+    }
+
+    /// Puts the event loop at `snapshot` (at the start without one) and sets
+    /// [`Simulator::last_resumed_at`]; returns the cursor to resume from.
+    fn resume_at(&mut self, snapshot: Option<&Snapshot>) -> Cursor {
+        let Some(snapshot) = snapshot else {
             self.last_resumed_at = 0;
-            return Ok(self.begin());
+            return self.begin();
         };
         self.states.copy_from_slice(&snapshot.states);
         self.queue.clone_from(&snapshot.queue);
         self.last_resumed_at = snapshot.cursor.events;
-        Ok(snapshot.cursor)
+        snapshot.cursor
     }
 
     /// [`Simulator::evaluate_from`] for a search that only wants plans whose
