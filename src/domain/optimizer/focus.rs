@@ -46,6 +46,18 @@ pub struct Simulations {
     pub abandoned: u64,
 }
 
+impl Simulations {
+    /// Counts a run that resumed `resumed_at` events into a recorded one
+    /// (0: from the start).
+    fn count(&mut self, resumed_at: u64) {
+        if resumed_at > 0 {
+            self.incremental += 1;
+        } else {
+            self.full += 1;
+        }
+    }
+}
+
 /// Where a search ended.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Focused {
@@ -195,11 +207,7 @@ impl<'a> Focus<'a> {
             let candidate = &self.picked;
             // A candidate must not raise J, so its run stops once it must.
             let run = self.sim.evaluate_from_within(candidate, &self.recorded, best_key.0)?;
-            if self.sim.last_resumed_at() > 0 {
-                sims.incremental += 1;
-            } else {
-                sims.full += 1;
-            }
+            sims.count(self.sim.last_resumed_at());
             let Some(o) = run else {
                 sims.abandoned += 1;
                 continue;
@@ -215,11 +223,7 @@ impl<'a> Focus<'a> {
                 // Recorded from where its run first differs from the last
                 // plan's, which this search recorded itself.
                 self.sim.evaluate_recording(&current, &mut self.recorded)?;
-                if self.sim.last_resumed_at() > 0 {
-                    sims.incremental += 1;
-                } else {
-                    sims.full += 1;
-                }
+                sims.count(self.sim.last_resumed_at());
             }
         }
         Ok(Focused { plan: current, outcome, start_objective, simulations: sims })
