@@ -627,11 +627,15 @@ fn blocks(s: &RobotState, dk: &Region, bounds: &Aabb, t: f64, delta_along: f64, 
 
 impl Simulator<'_> {
     /// Upper bound on events before the loop gives up: far above anything a
-    /// terminating run needs, so it only guards against a defect.
+    /// terminating run needs, so it only guards against a defect. It also
+    /// keeps every insertion number (at most one per event after one per
+    /// robot) within what the start queue holds.
     fn event_limit(&self) -> u64 {
         let motions: usize = self.motions.iter().map(Vec::len).sum();
-        let n = self.layout.robots.len() as u64;
-        1_000_000 + 64 * (motions as u64 + 1) * (n + 1)
+        let robots = self.layout.robots.len();
+        let n = robots as u64;
+        let limit = 1_000_000u64.saturating_add((motions as u64 + 1).saturating_mul(64).saturating_mul(n + 1));
+        limit.min(StartQueue::max_order(robots) - n - 1)
     }
 
     /// Runs the event loop on the loaded motions.

@@ -10,7 +10,8 @@
 //! with n. Measured with callgrind (README, "The simulator at scale"), the heap
 //! takes fewer instructions from 10 robots up and the same wall time at 10, so
 //! it is the default; the scan stays as the reference the property tests
-//! compare the heap with.
+//! compare the heap with. A heap entry is one 16-byte integer, the key with
+//! the robot in its lowest bits, so a sift moves and compares one word pair.
 
 use super::layout::RobotIndex;
 
@@ -39,8 +40,11 @@ pub struct StartQueue {
     pending: Vec<f64>,
     /// Each robot's key (the scan reads these; the heap keeps its own).
     keys: Vec<u128>,
-    /// The heap: (key, robot), smallest key first.
-    heap: Vec<(u128, RobotIndex)>,
+    /// The heap of the robots' keys with the robot in their lowest
+    /// `robot_bits` bits ([`StartQueue::entry`]), smallest first.
+    heap: Vec<u128>,
+    /// Bits that hold a robot index in a heap entry.
+    robot_bits: u32,
     /// The robot handed out by the last [`StartQueue::first`] (scan only).
     first: RobotIndex,
 }
@@ -52,6 +56,7 @@ impl Clone for StartQueue {
             pending: self.pending.clone(),
             keys: self.keys.clone(),
             heap: self.heap.clone(),
+            robot_bits: self.robot_bits,
             first: self.first,
         }
     }
@@ -62,6 +67,7 @@ impl Clone for StartQueue {
         self.pending.clone_from(&source.pending);
         self.keys.clone_from(&source.keys);
         self.heap.clone_from(&source.heap);
+        self.robot_bits = source.robot_bits;
         self.first = source.first;
     }
 }
@@ -74,8 +80,32 @@ impl StartQueue {
             pending: vec![f64::INFINITY; robots],
             keys: vec![u128::MAX; robots],
             heap: Vec::with_capacity(if kind == QueueKind::Heap { robots } else { 0 }),
+            robot_bits: usize::BITS - robots.saturating_sub(1).leading_zeros(),
             first: 0,
         }
+    }
+
+    /// The largest insertion number a queue for `robots` robots can hold:
+    /// a heap entry keeps the robot below the insertion number, in the low
+    /// 64 bits of its key. The simulator's event limit stays below it.
+    pub fn max_order(robots: usize) -> u64 {
+        u64::MAX >> (usize::BITS - robots.saturating_sub(1).leading_zeros())
+    }
+
+    /// Robot `r`'s heap entry: its key with the insertion number shifted up
+    /// to make room for `r`. Insertion numbers are unique, so entries order
+    /// like keys, and one 16-byte entry carries the robot as well.
+    #[inline(always)]
+    fn entry(&self, t: f64, order: u64, r: RobotIndex) -> u128 {
+        debug_assert!(order <= u64::MAX >> self.robot_bits);
+        (u128::from(t.to_bits()) << 64) | u128::from(order << self.robot_bits) | r as u128
+    }
+
+    /// The robot and time of a heap entry.
+    #[inline(always)]
+    fn robot_and_time(&self, entry: u128) -> (RobotIndex, f64) {
+        let mask = (1u64 << self.robot_bits) - 1;
+        ((entry as u64 & mask) as RobotIndex, f64::from_bits((entry >> 64) as u64))
     }
 
     /// Empties the queue.
@@ -92,7 +122,7 @@ impl StartQueue {
         let k = key(t, order);
         self.keys[r] = k;
         if self.kind == QueueKind::Heap {
-            self.heap.push((k, r));
+            self.heap.push(self.entry(t, order, r));
             self.sift_up(self.heap.len() - 1);
         }
     }
@@ -119,7 +149,7 @@ impl StartQueue {
                 self.first = best;
                 Some((best, self.pending[best]))
             }
-            QueueKind::Heap => self.heap.first().map(|&(_, r)| (r, self.pending[r])),
+            QueueKind::Heap => self.heap.first().map(|&e| self.robot_and_time(e)),
         }
     }
 
@@ -138,25 +168,27 @@ impl StartQueue {
         }
         let k = match self.kind {
             QueueKind::Scan => self.keys[r],
-            QueueKind::Heap => self.heap.iter().find(|&&(_, m)| m == r)?.0,
+            QueueKind::Heap => {
+                let e = *self.heap.iter().find(|&&e| self.robot_and_time(e).0 == r)?;
+                return Some(e as u64 >> self.robot_bits);
+            }
         };
-        Some((k & u128::from(u64::MAX)) as u64)
+        Some(k as u64)
     }
 
     /// Re-queues the first robot at `t` with insertion number `order`.
     #[inline(always)]
     pub fn requeue_first(&mut self, t: f64, order: u64) {
-        let k = key(t, order);
         match self.kind {
             QueueKind::Scan => {
                 self.pending[self.first] = t;
-                self.keys[self.first] = k;
+                self.keys[self.first] = key(t, order);
             }
             QueueKind::Heap => {
-                let r = self.heap[0].1;
+                let (r, _) = self.robot_and_time(self.heap[0]);
                 self.pending[r] = t;
-                self.heap[0].0 = k;
-                self.sift_down(0);
+                let e = self.entry(t, order, r);
+                sift_down(&mut self.heap, e);
             }
         }
     }
@@ -170,13 +202,12 @@ impl StartQueue {
                 self.keys[self.first] = u128::MAX;
             }
             QueueKind::Heap => {
-                let r = self.heap[0].1;
+                let (r, _) = self.robot_and_time(self.heap[0]);
                 self.pending[r] = f64::INFINITY;
-                let last = self.heap.len() - 1;
-                self.heap.swap(0, last);
-                self.heap.pop();
-                if !self.heap.is_empty() {
-                    self.sift_down(0);
+                if let Some(last) = self.heap.pop()
+                    && !self.heap.is_empty()
+                {
+                    sift_down(&mut self.heap, last);
                 }
             }
         }
@@ -186,7 +217,7 @@ impl StartQueue {
         let item = self.heap[i];
         while i > 0 {
             let parent = (i - 1) / 2;
-            if self.heap[parent].0 <= item.0 {
+            if self.heap[parent] <= item {
                 break;
             }
             self.heap[i] = self.heap[parent];
@@ -194,31 +225,65 @@ impl StartQueue {
         }
         self.heap[i] = item;
     }
+}
 
-    #[inline]
-    fn sift_down(&mut self, mut i: usize) {
-        let n = self.heap.len();
-        let item = self.heap[i];
-        loop {
-            let left = 2 * i + 1;
-            if left >= n {
-                break;
-            }
-            let right = left + 1;
-            let child = if right < n && self.heap[right].0 < self.heap[left].0 { right } else { left };
-            if item.0 <= self.heap[child].0 {
-                break;
-            }
-            self.heap[i] = self.heap[child];
-            i = child;
+/// Puts `item` at the root of the non-empty `heap` in place of its first
+/// entry and sifts it down.
+#[inline(always)]
+fn sift_down(heap: &mut [u128], item: u128) {
+    let n = heap.len();
+    let mut i = 0;
+    loop {
+        let left = 2 * i + 1;
+        let Some(&l) = heap.get(left) else { break };
+        let (child, c) = match heap.get(left + 1) {
+            Some(&r) if r < l => (left + 1, r),
+            _ => (left, l),
+        };
+        if item <= c {
+            break;
         }
-        self.heap[i] = item;
+        heap[i] = c;
+        i = child;
     }
+    debug_assert!(i < n);
+    heap[i] = item;
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A heap entry keeps the robot below the insertion number: the largest
+    /// robot and the largest insertion number of a queue survive, and ties in
+    /// time still go by insertion number, not by robot.
+    #[test]
+    fn heap_entries_keep_robot_and_insertion_number_apart() {
+        for robots in [1usize, 2, 10, 60, 64, 65, 100_000] {
+            let max = StartQueue::max_order(robots);
+            let mut q = StartQueue::new(robots, QueueKind::Heap);
+            let last = robots - 1;
+            q.push(last, 2.5, max);
+            assert_eq!(q.first(), Some((last, 2.5)));
+            assert_eq!(q.order(last), Some(max));
+            if robots > 1 {
+                // Same time, smaller insertion number, smaller robot: first.
+                q.push(0, 2.5, max - 1);
+                assert_eq!(q.first(), Some((0, 2.5)));
+                assert_eq!(q.order(0), Some(max - 1));
+                q.drop_first();
+                assert_eq!(q.first(), Some((last, 2.5)));
+                // Same time, larger insertion number: after, whatever the robot.
+                q.requeue_first(2.5, 0);
+                q.push(0, 2.5, 1);
+                assert_eq!(q.first(), Some((last, 2.5)));
+            }
+        }
+        assert_eq!(StartQueue::max_order(1), u64::MAX);
+        assert_eq!(StartQueue::max_order(10), u64::MAX >> 4);
+        assert_eq!(StartQueue::max_order(64), u64::MAX >> 6);
+        assert_eq!(StartQueue::max_order(65), u64::MAX >> 7);
+    }
 
     /// Drives both layouts with the same deterministic operations and checks
     /// that they hand out the same robots at the same times as a sorted model.
