@@ -30,6 +30,12 @@ pub struct LocalSearch<'a> {
     scratch: Vec<WeldIndex>,
     fwd: Vec<f64>,
     rev: Vec<f64>,
+    /// Whether the order moves of a robot that leaves every weld from its
+    /// service position try only the moves that change its first weld
+    /// ([`Proxy::leaves_from_service`]). Every other such move leaves its
+    /// time as it was, up to rounding far below [`IMPROVEMENT`], so it is
+    /// never accepted; off only in the test that shows the two agree.
+    first_weld_only: bool,
 }
 
 /// `(max, min)` of a pair, the leximax key of two robots' times.
@@ -47,7 +53,15 @@ fn pair_improves(new: (f64, f64), old: (f64, f64)) -> bool {
 impl<'a> LocalSearch<'a> {
     /// A local search for plans of `layout`.
     pub fn new(layout: &'a Layout, proxy: &'a Proxy) -> LocalSearch<'a> {
-        LocalSearch { layout, proxy, times: Vec::new(), scratch: Vec::new(), fwd: Vec::new(), rev: Vec::new() }
+        LocalSearch {
+            layout,
+            proxy,
+            times: Vec::new(),
+            scratch: Vec::new(),
+            fwd: Vec::new(),
+            rev: Vec::new(),
+            first_weld_only: true,
+        }
     }
 
     /// Improves `plan` until no move helps or `max_passes` passes are done.
@@ -89,12 +103,14 @@ impl<'a> LocalSearch<'a> {
 
     /// 2-opt: reverses a segment while that shortens the route. Welds keep
     /// their direction, so the reversed segment's legs are recomputed from
-    /// prefix sums of the backward legs.
+    /// prefix sums of the backward legs. For a robot that leaves every weld
+    /// from its service position only a segment from the first weld can.
     fn two_opt(&mut self, r: RobotIndex, seq: &mut [WeldIndex]) -> bool {
         let n = seq.len();
         if n < 2 {
             return false;
         }
+        let starts = if self.first_weld_only && self.proxy.leaves_from_service(r) { 1 } else { n - 1 };
         let mut changed = false;
         'restart: loop {
             self.fwd.clear();
@@ -107,7 +123,7 @@ impl<'a> LocalSearch<'a> {
                 self.fwd.push(f);
                 self.rev.push(b);
             }
-            for i in 0..n - 1 {
+            for i in 0..starts {
                 let prev = if i == 0 { None } else { Some(seq[i - 1]) };
                 let into_i = self.proxy.edge(r, prev, seq[i]);
                 for j in i + 1..n {
@@ -127,8 +143,11 @@ impl<'a> LocalSearch<'a> {
         }
     }
 
-    /// Or-opt: moves a block of one to three welds elsewhere in the sequence.
+    /// Or-opt: moves a block of one to three welds elsewhere in the
+    /// sequence. For a robot that leaves every weld from its service position
+    /// only a move from or to the front can shorten the route.
     fn or_opt(&mut self, r: RobotIndex, seq: &mut Vec<WeldIndex>) -> bool {
+        let front_only = self.first_weld_only && self.proxy.leaves_from_service(r);
         let mut changed = false;
         'restart: loop {
             let n = seq.len();
@@ -148,7 +167,8 @@ impl<'a> LocalSearch<'a> {
                     self.scratch.extend_from_slice(&seq[..i]);
                     self.scratch.extend_from_slice(&seq[i + len..]);
                     let rest = &self.scratch;
-                    for g in 0..=rest.len() {
+                    let last_place = if front_only && i > 0 { 0 } else { rest.len() };
+                    for g in 0..=last_place {
                         if g == i {
                             continue; // the block's own place
                         }
@@ -291,6 +311,32 @@ pub(crate) mod tests {
             "workpieces": [{"id": "P", "origin": [0, 0], "welds": welds}]
         }))
         .unwrap()
+    }
+
+    /// On trans-panel, where every robot leaves each weld from its service
+    /// position, trying only the order moves that change a robot's first weld
+    /// gives the plan that trying them all gives, bit for bit.
+    #[test]
+    fn first_weld_moves_alone_give_the_full_search_plan() {
+        let (layout, _) = crate::domain::examples::example("trans-panel.json", "trans-panel.plan.json");
+        assert!(layout.robots.iter().all(|r| r.service_position.is_some()));
+        let proxy = Proxy::new(&layout);
+        let mut quick = LocalSearch::new(&layout, &proxy);
+        let mut full = LocalSearch::new(&layout, &proxy);
+        full.first_weld_only = false;
+        let mut rng = GaRng::seed_from_u64(11);
+        let mut moved = 0;
+        for _ in 0..20 {
+            let start = random_plan(&layout, &mut rng);
+            let (mut a, mut b) = (start.clone(), start.clone());
+            let changed = quick.improve(&mut a, 50);
+            assert_eq!(changed, full.improve(&mut b, 50));
+            assert_eq!(a, b);
+            assert_eq!(quick.times, full.times);
+            moved += usize::from(a.sequences.iter().zip(&start.sequences).any(|(x, y)| x.first() != y.first()));
+        }
+        // The order moves did change first welds.
+        assert!(moved > 0);
     }
 
     #[test]

@@ -142,6 +142,14 @@ impl Proxy {
         self.fixed[r][w]
     }
 
+    /// Whether robot `r` leaves every weld from its service position. Then a
+    /// leg from a weld depends only on the weld it goes to, and of the order
+    /// of its welds only the first one changes the robot's proxy time.
+    #[inline]
+    pub fn leaves_from_service(&self, r: RobotIndex) -> bool {
+        self.service[r].is_some()
+    }
+
     /// Where robot `r` stands after weld `w`.
     #[inline]
     pub fn after(&self, r: RobotIndex, w: WeldIndex) -> Vec2 {
