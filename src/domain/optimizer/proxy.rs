@@ -16,6 +16,10 @@ pub struct Proxy {
     travel_speed: Vec<f64>,
     return_home: Vec<bool>,
     service: Vec<Option<Vec2>>,
+    /// `from_service[r][w]`: for a robot with a service position, the leg
+    /// from there to weld `w` ([`Proxy::approach_from`], computed once), which
+    /// is every leg from a weld; empty for a robot without one.
+    from_service: Vec<Vec<f64>>,
     starts: Vec<Vec2>,
     ends: Vec<Vec2>,
 }
@@ -120,15 +124,23 @@ impl Proxy {
                     .collect()
             })
             .collect();
-        Proxy {
+        let mut proxy = Proxy {
             fixed,
             homes: layout.robots.iter().map(|r| r.home).collect(),
             travel_speed: layout.robots.iter().map(|r| r.params.travel_speed).collect(),
             return_home: layout.robots.iter().map(|r| r.return_home).collect(),
             service: layout.robots.iter().map(|r| r.service_position).collect(),
+            from_service: Vec::new(),
             starts: layout.welds.iter().map(|w| w.start).collect(),
             ends: layout.welds.iter().map(|w| w.end).collect(),
-        }
+        };
+        proxy.from_service = (0..layout.robots.len())
+            .map(|r| match proxy.service[r] {
+                Some(service) => (0..layout.welds.len()).map(|w| proxy.approach_from(r, service, w)).collect(),
+                None => Vec::new(),
+            })
+            .collect();
+        proxy
     }
 
     /// Number of robots.
@@ -165,8 +177,11 @@ impl Proxy {
     /// Travel time of robot `r` from weld `a` (or home when `None`) to weld `b`.
     #[inline]
     pub fn edge(&self, r: RobotIndex, a: Option<WeldIndex>, b: WeldIndex) -> f64 {
-        let from = a.map_or(self.homes[r], |a| self.after(r, a));
-        self.approach_from(r, from, b)
+        match a {
+            Some(_) if self.service[r].is_some() => self.from_service[r][b],
+            Some(a) => self.approach_from(r, self.ends[a], b),
+            None => self.approach_from(r, self.homes[r], b),
+        }
     }
 
     /// Travel time of robot `r` home after weld `last`, if it returns home.
@@ -331,6 +346,28 @@ mod tests {
             let got = proxy.route_time(r, &plan.sequences[r]);
             let want = sim.robot_outcomes()[r].completion;
             assert!((got - want).abs() < 1e-9, "robot {r}: {got} vs {want}");
+        }
+    }
+
+    /// Every edge, from home or a weld, of every robot of trans-panel (all
+    /// with service positions) and of a cell without them, is the travel
+    /// time from where the robot stands to the weld's start, bit for bit.
+    #[test]
+    fn every_edge_is_the_travel_time_from_where_the_robot_stands() {
+        let (panel, _) = crate::domain::examples::example("trans-panel.json", "trans-panel.plan.json");
+        for layout in [panel, solo_layout()] {
+            let proxy = Proxy::new(&layout);
+            for r in 0..layout.robots.len() {
+                for b in 0..layout.welds.len() {
+                    let home = distance(layout.robots[r].home, layout.welds[b].start) / proxy.travel_speed[r];
+                    assert_eq!(proxy.edge(r, None, b).to_bits(), home.to_bits());
+                    for a in 0..layout.welds.len() {
+                        let at = layout.robots[r].service_position.unwrap_or(layout.welds[a].end);
+                        let want = distance(at, layout.welds[b].start) / proxy.travel_speed[r];
+                        assert_eq!(proxy.edge(r, Some(a), b).to_bits(), want.to_bits(), "robot {r}, {a} → {b}");
+                    }
+                }
+            }
         }
     }
 
