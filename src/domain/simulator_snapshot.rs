@@ -194,25 +194,37 @@ impl Recorder for Snapshots {
         }
     }
 
+    // Called at every event of a recording, so inlined into the loop; the
+    // snapshot, taken at one event in `every`, is not.
+    #[inline(always)]
     fn attempt(&mut self, k: RobotIndex, cursor: Cursor, states: &[RobotState], queue: &StartQueue) {
         if cursor.events >= self.next_at {
-            let deadlocked = self.deadlocked.len();
-            if let Some(s) = self.taken.get_mut(self.used) {
-                s.cursor = cursor;
-                s.states.clone_from_slice(states);
-                s.queue.clone_from(queue);
-                s.deadlocked = deadlocked;
-            } else {
-                self.taken.push(Snapshot { cursor, states: states.to_vec(), queue: queue.clone(), deadlocked });
-            }
-            self.used += 1;
-            self.next_at = cursor.events + self.every;
+            self.take(cursor, states, queue);
         }
         let next = states[k].next;
         if self.attempted[k] != next {
             self.attempted[k] = next;
             self.first_attempt[k].push(cursor.events);
         }
+    }
+}
+
+impl Snapshots {
+    /// Takes a snapshot at `cursor`, into the buffers of an earlier one where
+    /// there is one.
+    #[inline(never)]
+    fn take(&mut self, cursor: Cursor, states: &[RobotState], queue: &StartQueue) {
+        let deadlocked = self.deadlocked.len();
+        if let Some(s) = self.taken.get_mut(self.used) {
+            s.cursor = cursor;
+            s.states.clone_from_slice(states);
+            s.queue.clone_from(queue);
+            s.deadlocked = deadlocked;
+        } else {
+            self.taken.push(Snapshot { cursor, states: states.to_vec(), queue: queue.clone(), deadlocked });
+        }
+        self.used += 1;
+        self.next_at = cursor.events + self.every;
     }
 }
 
