@@ -312,6 +312,9 @@ pub struct Simulator<'l> {
     /// The earliest start of every motion (a late workpiece's `not_before`
     /// holds back its approach); empty without a start state.
     earliest: Vec<Vec<f64>>,
+    /// Whether any motion has an earliest start: only a layout with a start
+    /// state sets them, so the loop reads `earliest` only then.
+    timed: bool,
     /// The sequences whose motions `motions` holds, when `loaded_valid`:
     /// the incremental evaluations rebuild only the robots whose sequence
     /// differs from them.
@@ -388,6 +391,7 @@ impl<'l> Simulator<'l> {
             neighbours,
             motions: vec![Vec::new(); n],
             earliest: vec![Vec::new(); n],
+            timed: layout.start.is_some(),
             loaded: vec![Vec::new(); n],
             loaded_valid: false,
             remaining: vec![Vec::new(); n],
@@ -877,7 +881,7 @@ impl Simulator<'_> {
         s.waiting_for = NOBODY;
         s.next += 1;
         if s.next < self.motions[k].len() {
-            let at = self.earliest[k].get(s.next).map_or(end, |&e| end.max(e));
+            let at = if self.timed { self.earliest[k].get(s.next).map_or(end, |&e| end.max(e)) } else { end };
             self.queue.requeue_first(at, *order);
             *order += 1;
         } else {
