@@ -6,28 +6,34 @@ use serde::{Deserialize, Serialize};
 use super::geometry::{Region, Vec2, distance};
 use super::layout::{Layout, RobotIndex, WeldIndex};
 
-/// The kind of a basic motion.
+/// The kind of a basic motion, in the order of a weld cycle.
+// The moves are numbered first, so that `is_move`, which the simulator asks
+// twice per event, is one comparison; `cycle_index` gives the cycle order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 #[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
+#[repr(u8)]
 pub enum MotionKind {
     /// Move from the current position to the weld start at travel speed.
-    Approach,
+    Approach = 0,
     /// Lower the torch.
-    Descend,
+    Descend = 4,
     /// Sense the seam.
-    Sense,
+    Sense = 5,
     /// Weld from start to end at the weld speed.
-    Weld,
+    Weld = 1,
     /// Raise the torch.
-    Ascend,
+    Ascend = 6,
     /// Move to the service position at travel speed.
-    Retreat,
+    Retreat = 2,
     /// Wire cut, nozzle cleaning or exchange, torch turn.
-    Service,
+    Service = 7,
     /// Move home after the last weld.
-    Return,
+    Return = 3,
 }
+
+/// The kinds numbered below this are the moves.
+const FIRST_STATIC: u8 = 4;
 
 impl MotionKind {
     /// The name used in JSON and CSV.
@@ -44,9 +50,27 @@ impl MotionKind {
         }
     }
 
-    /// Whether the motion moves the robot in the xy plane.
+    /// The kind's place in a weld cycle, from 0 (approach) to 7 (return): a
+    /// number that stays when the discriminants change, for the drift
+    /// scenarios, whose duration factors are drawn from it.
+    pub fn cycle_index(self) -> u64 {
+        match self {
+            MotionKind::Approach => 0,
+            MotionKind::Descend => 1,
+            MotionKind::Sense => 2,
+            MotionKind::Weld => 3,
+            MotionKind::Ascend => 4,
+            MotionKind::Retreat => 5,
+            MotionKind::Service => 6,
+            MotionKind::Return => 7,
+        }
+    }
+
+    /// Whether the motion moves the robot in the xy plane: approach, weld,
+    /// retreat and return.
+    #[inline]
     pub fn is_move(self) -> bool {
-        matches!(self, MotionKind::Approach | MotionKind::Weld | MotionKind::Retreat | MotionKind::Return)
+        (self as u8) < FIRST_STATIC
     }
 }
 
@@ -198,6 +222,14 @@ mod tests {
             ]
         );
         assert_eq!(out[5].to, Vec2::new(1900.0, 100.0));
+    }
+
+    #[test]
+    fn the_moves_are_approach_weld_retreat_and_return() {
+        use MotionKind::*;
+        for kind in [Approach, Descend, Sense, Weld, Ascend, Retreat, Service, Return] {
+            assert_eq!(kind.is_move(), matches!(kind, Approach | Weld | Retreat | Return), "{kind:?}");
+        }
     }
 
     #[test]

@@ -290,7 +290,7 @@ fn a_perturbed_trace_has_the_summary_of_the_perturbed_evaluation() {
     let mut sim = Simulator::new(&layout, DEFAULT_LAMBDA);
     let nominal = sim.trace(&plan).unwrap();
     let factor = |r: RobotIndex, m: &Motion| {
-        1.0 + 0.3 * (((r * 7 + m.kind as usize * 3 + m.weld as usize) % 11) as f64 / 5.0 - 1.0)
+        1.0 + 0.3 * (((r * 7 + m.kind.cycle_index() as usize * 3 + m.weld as usize) % 11) as f64 / 5.0 - 1.0)
     };
     let evaluated = sim.evaluate_perturbed(&plan, &mut |r, m| factor(r, m)).unwrap();
     let summary = sim.summary();

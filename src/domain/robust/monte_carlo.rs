@@ -71,7 +71,7 @@ pub fn factor(p: Perturbation, seed: u64, scenario: u64, robot: usize, motion: &
     }
     // A weld's motions are tied to the weld; the return home to the robot.
     let owner = if motion.weld == NO_WELD { u64::MAX - robot as u64 } else { u64::from(motion.weld) };
-    let base = mix(seed ^ mix(scenario ^ mix(owner ^ mix(motion.kind as u64))));
+    let base = mix(seed ^ mix(scenario ^ mix(owner ^ mix(motion.kind.cycle_index()))));
     match p.distribution {
         Distribution::Uniform => 1.0 + p.amount * (2.0 * unit(base) - 1.0),
         Distribution::Normal => {

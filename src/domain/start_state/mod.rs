@@ -149,7 +149,7 @@ impl Start {
 pub(crate) fn weld_finished(cycle: &[Motion], kind: super::motion::MotionKind, ended: bool) -> bool {
     use super::motion::MotionKind;
     let Some(i) = cycle.iter().position(|m| m.kind == kind) else { return true };
-    match cycle.iter().rposition(|m| m.kind as u8 <= MotionKind::Weld as u8) {
+    match cycle.iter().rposition(|m| m.kind.cycle_index() <= MotionKind::Weld.cycle_index()) {
         Some(j) => i > j || (i == j && ended),
         None => true,
     }
