@@ -157,6 +157,30 @@ fn a_robot_down_after_its_weld_ended_finishes_the_cycle_when_back_and_the_weld_i
     assert!((r2[0].start - (at + 20.0)).abs() < 1e-12 && (r2[0].end - r2[0].start - 0.5).abs() < 1e-9);
 }
 
+/// A later weld's `not_before` holds back its approach too, not only a
+/// robot's first one: the loop reads it when the motion before ends.
+#[test]
+fn not_before_holds_back_a_later_approach() {
+    let mut doc = row().document().clone();
+    doc["workpieces"][0]["welds"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!({"id": "W3", "start": [1000, 900], "end": [1400, 900], "robot": "R2"}));
+    let layout = Layout::from_value(&doc).unwrap();
+    let s = state(json!({"t0": 5, "robots": [
+        {"id": "R1", "position": [0, 500], "heading": [1, 0]},
+        {"id": "R2", "position": [1000, 500], "heading": [1, 0]}], "not_before": {"W3": 200}}));
+    let residual = s.residual(&layout).unwrap();
+    let plan = Plan::from_value(&residual.layout, &json!({"sequences": {"R1": ["W1"], "R2": ["W2", "W3"]}})).unwrap();
+    let trace = Simulator::new(&residual.layout, DEFAULT_LAMBDA).trace_from_start(&plan).unwrap();
+    let approach = |w: &str| {
+        trace.motions.iter().find(|m| m.weld.as_deref() == Some(w) && m.kind == MotionKind::Approach).unwrap()
+    };
+    assert_eq!(approach("W2").start, 5.0);
+    assert!(approach("W2").end < 100.0);
+    assert_eq!(approach("W3").start, 200.0);
+}
+
 #[test]
 fn not_before_holds_back_the_approach() {
     let layout = row();
