@@ -335,7 +335,8 @@ pub(crate) mod tests {
             assert_eq!(quick.times, full.times);
             moved += usize::from(a.sequences.iter().zip(&start.sequences).any(|(x, y)| x.first() != y.first()));
         }
-        // The order moves did change first welds.
+        // Some first welds changed (by any of the moves), so the plans
+        // compared are not all ones the search left alone.
         assert!(moved > 0);
     }
 

@@ -178,7 +178,7 @@ impl Proxy {
     #[inline]
     pub fn edge(&self, r: RobotIndex, a: Option<WeldIndex>, b: WeldIndex) -> f64 {
         match a {
-            Some(_) if self.service[r].is_some() => self.from_service[r][b],
+            Some(_) if self.leaves_from_service(r) => self.from_service[r][b],
             Some(a) => self.approach_from(r, self.ends[a], b),
             None => self.approach_from(r, self.homes[r], b),
         }
@@ -291,7 +291,7 @@ impl Proxy {
             legs,
             fixed: self.fixed(r, w),
             from_home: self.edge(r, None, w),
-            from_service: self.service[r].map(|service| self.approach_from(r, service, w)),
+            from_service: self.leaves_from_service(r).then(|| self.from_service[r][w]),
         }
     }
 
