@@ -32,6 +32,11 @@ fn key(t: f64, order: u64) -> u128 {
     (u128::from(t.to_bits()) << 64) | u128::from(order)
 }
 
+/// Bits that hold any robot index of `robots` robots (0 for one robot).
+fn robot_bits(robots: usize) -> u32 {
+    usize::BITS - robots.saturating_sub(1).leading_zeros()
+}
+
 /// The pending starts of every robot.
 #[derive(Debug)]
 pub struct StartQueue {
@@ -80,7 +85,7 @@ impl StartQueue {
             pending: vec![f64::INFINITY; robots],
             keys: vec![u128::MAX; robots],
             heap: Vec::with_capacity(if kind == QueueKind::Heap { robots } else { 0 }),
-            robot_bits: usize::BITS - robots.saturating_sub(1).leading_zeros(),
+            robot_bits: robot_bits(robots),
             first: 0,
         }
     }
@@ -89,7 +94,7 @@ impl StartQueue {
     /// a heap entry keeps the robot below the insertion number, in the low
     /// 64 bits of its key. The simulator's event limit stays below it.
     pub fn max_order(robots: usize) -> u64 {
-        u64::MAX >> (usize::BITS - robots.saturating_sub(1).leading_zeros())
+        u64::MAX >> robot_bits(robots)
     }
 
     /// Robot `r`'s heap entry: its key with the insertion number shifted up
