@@ -83,6 +83,19 @@ impl Snapshots {
         self.used == 0
     }
 
+    /// The bytes the last recording takes, about: its snapshots, motions and
+    /// first attempts.
+    pub fn footprint(&self) -> usize {
+        use std::mem::size_of;
+        let snapshots: usize = self.taken[..self.used]
+            .iter()
+            .map(|s| size_of::<Snapshot>() + s.states.len() * size_of::<RobotState>() + s.queue.footprint())
+            .sum();
+        let motions: usize = self.motions.iter().map(|m| m.len() * size_of::<Motion>()).sum();
+        let attempts: usize = self.first_attempt.iter().map(|a| a.len() * size_of::<u64>()).sum();
+        size_of::<Snapshots>() + snapshots + motions + attempts
+    }
+
     /// The welds that the robots of the recorded run's deadlocks (the
     /// blocked robot, then the chain or the parked robot) were attempting
     /// when it was overridden, in run order; a weld may repeat.

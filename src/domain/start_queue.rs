@@ -113,6 +113,11 @@ impl StartQueue {
         ((entry as u64 & mask) as RobotIndex, f64::from_bits((entry >> 64) as u64))
     }
 
+    /// The bytes the queue's buffers take.
+    pub fn footprint(&self) -> usize {
+        self.pending.len() * size_of::<f64>() + (self.keys.len() + self.heap.capacity()) * size_of::<u128>()
+    }
+
     /// Empties the queue.
     pub fn clear(&mut self) {
         self.pending.fill(f64::INFINITY);

@@ -28,6 +28,7 @@ use super::local_search::LocalSearch;
 use super::operators::{GaRng, shared_welds};
 use super::params::Parameters;
 use super::proxy::Proxy;
+use super::recordings::{self, Recordings};
 use super::ruin::Ruin;
 use crate::domain::checkpoint::{Checkpoint, CheckpointRef};
 use crate::domain::layout::{Layout, WeldIndex};
@@ -334,6 +335,14 @@ fn limit_reached(p: &Parameters, progress: &Progress, cancel: &AtomicBool) -> Op
     }
 }
 
+/// The shelf for a run's recorded runs: up to two per member of the
+/// population. On trans-panel (seed 1, 100 generations, one thread) a start
+/// plan had been an end plan among the last 100 ends for 80 % of the
+/// searches, among the last 200 for 88 %, and never before for 12 %.
+fn recordings(params: &Parameters) -> Recordings {
+    Recordings::new(2 * params.population, recordings::BUDGET_BYTES)
+}
+
 /// A pool of `threads` named threads for fitness evaluation, or none for one thread.
 fn thread_pool(threads: usize, name: &'static str) -> Result<Option<rayon::ThreadPool>, SolverError> {
     if threads <= 1 {
@@ -408,6 +417,8 @@ pub struct Engine<'l, P: Policy> {
     pub(crate) pool: Option<rayon::ThreadPool>,
     /// The nearest-weld lists, when the bottleneck search runs.
     ruin: Option<Ruin>,
+    /// The bottleneck searches' recorded runs of the plans they ended at.
+    recordings: Recordings,
     started: Instant,
     elapsed_before: f64,
     ls_rate: f64,
@@ -449,6 +460,7 @@ impl<'l, P: Policy> Engine<'l, P> {
         let mut engine = Engine {
             layout,
             ruin: Self::focused(&params).then(|| Ruin::new(layout)),
+            recordings: recordings(&params),
             shared: shared_welds(layout),
             ls_rate: P::local_search_rate(layout),
             proxy,
@@ -503,6 +515,7 @@ impl<'l, P: Policy> Engine<'l, P> {
         Ok(Engine {
             layout,
             ruin: Self::focused(&state.parameters).then(|| Ruin::new(layout)),
+            recordings: recordings(&state.parameters),
             proxy: Proxy::new(layout),
             shared: shared_welds(layout),
             pool: thread_pool(state.parameters.threads, P::THREAD_NAME)?,
@@ -633,7 +646,10 @@ impl<'l, P: Policy> Engine<'l, P> {
             let workspace = || Workspace {
                 policy: P::workspace(&ctx),
                 ls: LocalSearch::new(self.layout, &self.proxy),
-                focus: self.ruin.as_ref().map(|ruin| Focus::new(self.layout, &self.proxy, ruin, lambda)),
+                focus: self
+                    .ruin
+                    .as_ref()
+                    .map(|ruin| Focus::new(self.layout, &self.proxy, ruin, &self.recordings, lambda)),
             };
             match &self.pool {
                 Some(pool) => pool.install(|| {

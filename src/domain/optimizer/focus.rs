@@ -19,10 +19,11 @@ use rand::RngExt;
 
 use super::operators::{GaRng, assignment};
 use super::proxy::Proxy;
+use super::recordings::Recordings;
 use super::ruin::{Recreation, Ruin};
 use crate::domain::layout::{Layout, RobotIndex, WeldIndex};
 use crate::domain::plan::Plan;
-use crate::domain::simulator::{Outcome, SimulationError, Simulator, Snapshots};
+use crate::domain::simulator::{Outcome, RobotOutcome, SimulationError, Simulator, Snapshots};
 
 /// Candidates built per round; the proxy picks one to simulate.
 pub const SCREEN: usize = 3;
@@ -76,8 +77,14 @@ pub struct Focus<'a> {
     layout: &'a Layout,
     proxy: &'a Proxy,
     ruin: &'a Ruin,
+    /// The recorded runs of the plans searches ended at, shared by the
+    /// threads: a search starting from one of them does not simulate it.
+    recordings: &'a Recordings,
     sim: Simulator<'a>,
+    /// The run of the current plan.
     recorded: Snapshots,
+    /// The current plan's robot figures.
+    current_robots: Vec<RobotOutcome>,
     touched: Vec<RobotIndex>,
     deadlocked: Vec<WeldIndex>,
     removed: Vec<WeldIndex>,
@@ -90,15 +97,15 @@ pub struct Focus<'a> {
 }
 
 /// J, then the sum of completions: the order in which a candidate must improve.
-fn key(outcome: &Outcome, sim: &Simulator<'_>) -> (f64, f64) {
-    (outcome.objective, sim.robot_outcomes().iter().map(|r| r.completion).sum())
+fn key(outcome: &Outcome, robots: &[RobotOutcome]) -> (f64, f64) {
+    (outcome.objective, robots.iter().map(|r| r.completion).sum())
 }
 
 /// The robot whose completion is latest (the first of equals).
-fn bottleneck(sim: &Simulator<'_>) -> RobotIndex {
+fn bottleneck(robots: &[RobotOutcome]) -> RobotIndex {
     let mut best = 0;
-    for (r, o) in sim.robot_outcomes().iter().enumerate() {
-        if o.completion > sim.robot_outcomes()[best].completion {
+    for (r, o) in robots.iter().enumerate() {
+        if o.completion > robots[best].completion {
             best = r;
         }
     }
@@ -106,14 +113,24 @@ fn bottleneck(sim: &Simulator<'_>) -> RobotIndex {
 }
 
 impl<'a> Focus<'a> {
-    /// A search on `layout` with deadlock penalty `lambda`.
-    pub fn new(layout: &'a Layout, proxy: &'a Proxy, ruin: &'a Ruin, lambda: f64) -> Focus<'a> {
+    /// A search on `layout` with deadlock penalty `lambda`, which takes the
+    /// recordings of its start plans from `recordings` where it can and
+    /// leaves those of its end plans there.
+    pub fn new(
+        layout: &'a Layout,
+        proxy: &'a Proxy,
+        ruin: &'a Ruin,
+        recordings: &'a Recordings,
+        lambda: f64,
+    ) -> Focus<'a> {
         Focus {
             layout,
             proxy,
             ruin,
+            recordings,
             sim: Simulator::new(layout, lambda),
             recorded: Snapshots::new(),
+            current_robots: Vec::new(),
             touched: Vec::new(),
             deadlocked: Vec::new(),
             removed: Vec::new(),
@@ -151,15 +168,27 @@ impl<'a> Focus<'a> {
         rng: &mut GaRng,
     ) -> Result<Focused, SimulationError> {
         let welds = self.layout.welds.len();
-        // The start plan's recording resumes from this worker's last one
-        // where it can, but counts as a full run: which plans a worker saw
-        // before depends on the threads, and the counts must not.
+        // The start plan's recording is one left by an earlier search, or
+        // resumes from this worker's last one where it can, but counts as a
+        // full run: which plans a worker saw before depends on the threads,
+        // and the counts must not.
         let mut sims = Simulations { full: 1, ..Simulations::default() };
         let mut current = plan;
-        let mut outcome = self.sim.evaluate_recording(&current, &mut self.recorded)?;
+        let mut outcome = match self.recordings.take(&current, &mut self.recorded) {
+            Some((outcome, robots)) => {
+                self.current_robots = robots;
+                outcome
+            }
+            None => {
+                let outcome = self.sim.evaluate_recording(&current, &mut self.recorded)?;
+                self.current_robots.clear();
+                self.current_robots.extend_from_slice(self.sim.robot_outcomes());
+                outcome
+            }
+        };
         let start_objective = outcome.objective;
-        let mut best_key = key(&outcome, &self.sim);
-        let mut neck = bottleneck(&self.sim);
+        let mut best_key = key(&outcome, &self.current_robots);
+        let mut neck = bottleneck(&self.current_robots);
         let mut owner = assignment(&current, welds);
         self.current_times.clear();
         self.current_times.resize(current.sequences.len(), f64::NAN);
@@ -212,11 +241,13 @@ impl<'a> Focus<'a> {
                 sims.abandoned += 1;
                 continue;
             };
-            let k = key(&o, &self.sim);
+            let k = key(&o, self.sim.robot_outcomes());
             if k < best_key {
                 best_key = k;
                 outcome = o;
-                neck = bottleneck(&self.sim);
+                self.current_robots.clear();
+                self.current_robots.extend_from_slice(self.sim.robot_outcomes());
+                neck = bottleneck(&self.current_robots);
                 std::mem::swap(&mut current, &mut self.picked);
                 owner = assignment(&current, welds);
                 self.current_times.fill(f64::NAN);
@@ -226,6 +257,8 @@ impl<'a> Focus<'a> {
                 sims.count(self.sim.last_resumed_at());
             }
         }
+        // The recording is of the plan accepted last, or of the start plan.
+        self.recordings.put(&current, outcome, &self.current_robots, &mut self.recorded);
         Ok(Focused { plan: current, outcome, start_objective, simulations: sims })
     }
 }
@@ -241,7 +274,8 @@ mod tests {
         let (layout, naive) = example("trans-panel.json", "trans-panel.plan.json");
         let proxy = Proxy::new(&layout);
         let ruin = Ruin::new(&layout);
-        let mut focus = Focus::new(&layout, &proxy, &ruin, 0.0);
+        let none = Recordings::new(0, 0);
+        let mut focus = Focus::new(&layout, &proxy, &ruin, &none, 0.0);
         let mut rng = GaRng::seed_from_u64(2);
         let mut plan = naive;
         let mut improved = false;
@@ -265,13 +299,14 @@ mod tests {
         let (layout, plan) = example("tiny-deadlock.json", "tiny-deadlock.plan.json");
         let proxy = Proxy::new(&layout);
         let ruin = Ruin::new(&layout);
+        let none = Recordings::new(0, 0);
         let mut sim = Simulator::new(&layout, crate::domain::simulator::DEFAULT_LAMBDA);
         let mut recorded = Snapshots::new();
         let o = sim.evaluate_recording(&plan, &mut recorded).unwrap();
         assert!(o.deadlocks > 0);
         let welds: Vec<WeldIndex> = recorded.deadlocked_welds().collect();
         assert!(!welds.is_empty() && welds.iter().all(|&w| w < layout.welds.len()), "{welds:?}");
-        let mut focus = Focus::new(&layout, &proxy, &ruin, crate::domain::simulator::DEFAULT_LAMBDA);
+        let mut focus = Focus::new(&layout, &proxy, &ruin, &none, crate::domain::simulator::DEFAULT_LAMBDA);
         let found = focus.improve(plan, 2, 20, &mut GaRng::seed_from_u64(3)).unwrap();
         assert_eq!(found.outcome.deadlocks, 0, "{:?}", found.plan);
         // A run without deadlocks records none.
@@ -284,8 +319,9 @@ mod tests {
         let (layout, naive) = example("trans-panel.json", "trans-panel.plan.json");
         let proxy = Proxy::new(&layout);
         let ruin = Ruin::new(&layout);
+        let none = Recordings::new(0, 0);
         let run = || {
-            let mut focus = Focus::new(&layout, &proxy, &ruin, 0.0);
+            let mut focus = Focus::new(&layout, &proxy, &ruin, &none, 0.0);
             focus.improve(naive.clone(), 10, 8, &mut GaRng::seed_from_u64(7)).unwrap()
         };
         assert_eq!(run(), run());
@@ -298,12 +334,33 @@ mod tests {
         let (layout, naive) = example("trans-panel.json", "trans-panel.plan.json");
         let proxy = Proxy::new(&layout);
         let ruin = Ruin::new(&layout);
-        let mut used = Focus::new(&layout, &proxy, &ruin, 0.0);
+        let none = Recordings::new(0, 0);
+        let mut used = Focus::new(&layout, &proxy, &ruin, &none, 0.0);
         let other = used.improve(naive.clone(), 12, 20, &mut GaRng::seed_from_u64(5)).unwrap();
         assert_ne!(other.plan, naive);
         let again = used.improve(naive.clone(), 10, 8, &mut GaRng::seed_from_u64(7)).unwrap();
         let fresh =
-            Focus::new(&layout, &proxy, &ruin, 0.0).improve(naive, 10, 8, &mut GaRng::seed_from_u64(7)).unwrap();
+            Focus::new(&layout, &proxy, &ruin, &none, 0.0).improve(naive, 10, 8, &mut GaRng::seed_from_u64(7)).unwrap();
         assert_eq!(again, fresh);
+    }
+
+    #[test]
+    fn a_search_from_a_plan_on_the_shelf_searches_as_one_that_simulates_it() {
+        let (layout, naive) = example("trans-panel.json", "trans-panel.plan.json");
+        let proxy = Proxy::new(&layout);
+        let ruin = Ruin::new(&layout);
+        let none = Recordings::new(0, 0);
+        let shelf = Recordings::new(4, usize::MAX);
+        let mut shelved = Focus::new(&layout, &proxy, &ruin, &shelf, 0.0);
+        let mut fresh = Focus::new(&layout, &proxy, &ruin, &none, 0.0);
+        let mut plan = naive;
+        for seed in 0..6 {
+            let found = shelved.improve(plan.clone(), 10, 8, &mut GaRng::seed_from_u64(seed)).unwrap();
+            let again = fresh.improve(plan, 10, 8, &mut GaRng::seed_from_u64(seed)).unwrap();
+            assert_eq!(found, again, "search {seed}");
+            assert_eq!(shelf.hits(), seed, "every search but the first starts from the last one's end");
+            plan = found.plan;
+        }
+        assert!(none.is_empty() && shelf.len() == 1);
     }
 }

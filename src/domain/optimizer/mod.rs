@@ -11,6 +11,7 @@ pub mod operators;
 pub mod params;
 pub mod progress;
 pub mod proxy;
+pub mod recordings;
 pub mod report;
 pub mod ruin;
 pub mod seeding;
