@@ -18,7 +18,10 @@ use weldpath::jobs::observer::ranked_stride;
 mod app;
 
 const POPULATION: usize = 16;
-const GENERATIONS: u64 = 250;
+/// Long enough for checkpoints mid-run (one at least every 2 s or 250
+/// generations): a release build runs these 250 generations in about a
+/// second, so it runs ten times as many.
+const GENERATIONS: u64 = if cfg!(debug_assertions) { 250 } else { 2_500 };
 const SEED: u64 = 11;
 
 /// GET a URL as JSON.
@@ -145,8 +148,12 @@ async fn a_killed_job_resumes_from_its_checkpoint_with_the_same_result() {
         assert_eq!(result[key], reference[key], "{key}");
     }
     // Every generation is stored exactly once.
-    let page = get(&client, format!("{}/v1/jobs/{id}/generations?limit=1000", server.base)).await;
-    let gens: Vec<u64> = page["items"].as_array().unwrap().iter().map(|g| g["generation"].as_u64().unwrap()).collect();
+    let (mut gens, mut from) = (Vec::new(), Some(0));
+    while let Some(f) = from {
+        let page = get(&client, format!("{}/v1/jobs/{id}/generations?from={f}&limit=1000", server.base)).await;
+        gens.extend(page["items"].as_array().unwrap().iter().map(|g| g["generation"].as_u64().unwrap()));
+        from = page["next_from"].as_u64();
+    }
     assert_eq!(gens, (0..=GENERATIONS).collect::<Vec<_>>());
     assert!(checkpoint_generation(&db, &id).await.is_none(), "a finished job keeps no checkpoint");
 }
