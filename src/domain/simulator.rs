@@ -694,7 +694,8 @@ impl Simulator<'_> {
 
     /// [`Simulator::resume`], which, when `BOUNDED`, gives up and returns
     /// `None` as soon as J is certain to exceed `abandon_above`: a robot that
-    /// attempts motion i at t completes no earlier than t + `remaining[i]`,
+    /// attempts motion i at t completes no earlier than t + `remaining[i]`
+    /// (a blocked one, re-queued at t', no earlier than t' + `remaining[i]`),
     /// and every deadlock so far costs λ.
     fn resume_within<R: Recorder, const BOUNDED: bool>(
         &mut self,
@@ -748,6 +749,10 @@ impl Simulator<'_> {
             for i in 0..self.blockers.len() {
                 let m = self.blockers[i];
                 resume = resume.max(self.release_time(m, &dk, t));
+            }
+            if BOUNDED {
+                // The robot attempts again no earlier than `resume`.
+                latest = latest.max(resume + self.remaining[k][self.states[k].next]);
             }
             let s = &mut self.states[k];
             s.waiting_for = self.blockers[0];
