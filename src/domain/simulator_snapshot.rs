@@ -83,11 +83,13 @@ impl Snapshots {
         self.used == 0
     }
 
-    /// The bytes the last recording takes, about: its snapshots, motions and
-    /// first attempts.
+    /// The bytes the recording holds, about: its snapshots (those of an
+    /// earlier, longer run whose buffers it kept too), motions and first
+    /// attempts.
     pub fn footprint(&self) -> usize {
         use std::mem::size_of;
-        let snapshots: usize = self.taken[..self.used]
+        let snapshots: usize = self
+            .taken
             .iter()
             .map(|s| size_of::<Snapshot>() + s.states.len() * size_of::<RobotState>() + s.queue.footprint())
             .sum();

@@ -339,7 +339,7 @@ fn limit_reached(p: &Parameters, progress: &Progress, cancel: &AtomicBool) -> Op
 /// population. On trans-panel (seed 1, 100 generations, one thread) a start
 /// plan had been an end plan among the last 100 ends for 80 % of the
 /// searches, among the last 200 for 88 %, and never before for 12 %.
-fn recordings(params: &Parameters) -> Recordings {
+fn shelf_for(params: &Parameters) -> Recordings {
     Recordings::new(2 * params.population, recordings::BUDGET_BYTES)
 }
 
@@ -460,7 +460,7 @@ impl<'l, P: Policy> Engine<'l, P> {
         let mut engine = Engine {
             layout,
             ruin: Self::focused(&params).then(|| Ruin::new(layout)),
-            recordings: recordings(&params),
+            recordings: shelf_for(&params),
             shared: shared_welds(layout),
             ls_rate: P::local_search_rate(layout),
             proxy,
@@ -515,7 +515,7 @@ impl<'l, P: Policy> Engine<'l, P> {
         Ok(Engine {
             layout,
             ruin: Self::focused(&state.parameters).then(|| Ruin::new(layout)),
-            recordings: recordings(&state.parameters),
+            recordings: shelf_for(&state.parameters),
             proxy: Proxy::new(layout),
             shared: shared_welds(layout),
             pool: thread_pool(state.parameters.threads, P::THREAD_NAME)?,
