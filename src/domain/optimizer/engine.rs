@@ -339,8 +339,8 @@ fn limit_reached(p: &Parameters, progress: &Progress, cancel: &AtomicBool) -> Op
 /// population. On trans-panel (seed 1, 100 generations, one thread) a start
 /// plan had been an end plan among the last 100 ends for 80 % of the
 /// searches, among the last 200 for 88 %, and never before for 12 %.
-fn shelf_for(params: &Parameters) -> Recordings {
-    Recordings::new(2 * params.population, recordings::BUDGET_BYTES)
+fn shelf_for(params: &Parameters, budget: usize) -> Recordings {
+    Recordings::new(2 * params.population, budget)
 }
 
 /// A pool of `threads` named threads for fitness evaluation, or none for one thread.
@@ -460,7 +460,7 @@ impl<'l, P: Policy> Engine<'l, P> {
         let mut engine = Engine {
             layout,
             ruin: Self::focused(&params).then(|| Ruin::new(layout)),
-            recordings: shelf_for(&params),
+            recordings: shelf_for(&params, recordings::BUDGET_BYTES),
             shared: shared_welds(layout),
             ls_rate: P::local_search_rate(layout),
             proxy,
@@ -515,7 +515,7 @@ impl<'l, P: Policy> Engine<'l, P> {
         Ok(Engine {
             layout,
             ruin: Self::focused(&state.parameters).then(|| Ruin::new(layout)),
-            recordings: shelf_for(&state.parameters),
+            recordings: shelf_for(&state.parameters, recordings::BUDGET_BYTES),
             proxy: Proxy::new(layout),
             shared: shared_welds(layout),
             pool: thread_pool(state.parameters.threads, P::THREAD_NAME)?,
@@ -524,6 +524,20 @@ impl<'l, P: Policy> Engine<'l, P> {
             ls_rate: P::local_search_rate(layout),
             state,
         })
+    }
+
+    /// Bounds the shelf of recorded runs that the bottleneck searches keep
+    /// ([`recordings`]) to `bytes` ([`recordings::BUDGET_BYTES`] unless set);
+    /// 0 keeps none. The shelf changes neither the search nor its counts,
+    /// only its speed and its memory; call this before the run goes on, as
+    /// it empties the shelf.
+    pub fn limit_recordings(&mut self, bytes: usize) {
+        self.recordings = shelf_for(&self.state.parameters, bytes);
+    }
+
+    /// How many bottleneck searches found their start plan's recording on the shelf.
+    pub fn recording_hits(&self) -> u64 {
+        self.recordings.hits()
     }
 
     /// Whether a run with `params` breeds by the bottleneck search too.
@@ -814,6 +828,32 @@ mod tests {
         let bad = Plan::empty(layout.robots.len());
         let err = RobustSolver::seeded(&layout, params(8, 1), None, vec![bad]).err().unwrap();
         assert!(matches!(err, SolverError::InvalidPlan(_)), "{err}");
+    }
+
+    #[test]
+    fn a_run_without_room_for_recordings_finds_none_and_searches_the_same() {
+        let (layout, _) = example("trans-panel.json", "trans-panel.plan.json");
+        let run = |budget: Option<usize>| {
+            let mut s = Solver::new(&layout, params(8, 12), None).unwrap();
+            if let Some(bytes) = budget {
+                s.limit_recordings(bytes);
+            }
+            for _ in 0..12 {
+                s.step().unwrap();
+            }
+            // All but the wall clock.
+            let mut state = s.state().clone();
+            state.elapsed_s = 0.0;
+            state.beat_baseline = state.beat_baseline.map(|(_, g)| (0.0, g));
+            (s.recording_hits(), state)
+        };
+        let (hits, state) = run(None);
+        assert!(hits > 0, "no search found its start plan's recording on the default shelf");
+        // One recording is a quarter of a megabyte here: 1 kB holds none.
+        let (none, bounded) = run(Some(1024));
+        assert_eq!(none, 0, "a shelf of 1 kB handed out a recording");
+        assert_eq!(bounded, state);
+        assert_eq!(run(Some(0)).0, 0);
     }
 
     #[test]

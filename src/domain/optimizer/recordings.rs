@@ -21,7 +21,8 @@ use crate::domain::layout::WeldIndex;
 use crate::domain::plan::Plan;
 use crate::domain::simulator::{Outcome, RobotOutcome, Snapshots};
 
-/// The bytes the recordings of one run may take.
+/// The bytes the recordings of one run may take unless the run is given
+/// another bound ([`super::engine::Engine::limit_recordings`]).
 pub const BUDGET_BYTES: usize = 128 << 20;
 
 /// A plan's run: its outcome, each robot's figures, and its recording.
