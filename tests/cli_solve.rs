@@ -116,6 +116,9 @@ fn bad_parameters_exit_2_with_a_clear_message() {
         (vec!["--generations", "0"], "--generations"),
         (vec!["--lambda", "-1"], "--lambda"),
         (vec!["--plan", "/nonexistent/plan.json"], "cannot read"),
+        (vec!["--recordings-mib", "-1"], "--recordings-mib"),
+        (vec!["--recordings-mib", "lots"], "--recordings-mib"),
+        (vec!["--recordings-mib", "2000000"], "--recordings-mib"),
     ] {
         let mut all = vec!["solve", layout.as_str()];
         all.extend(args.iter().copied());
@@ -127,4 +130,24 @@ fn bad_parameters_exit_2_with_a_clear_message() {
     }
     let o = weldpath(&["solve", "/nonexistent/layout.json"]);
     assert_eq!(o.status.code(), Some(2));
+}
+
+/// The bound on recorded runs changes the speed and memory of a solve, never
+/// its result.
+#[test]
+fn a_solve_without_recorded_runs_ends_where_one_with_them_does() {
+    let layout = example("trans-panel.json");
+    let run = |extra: &[&str]| {
+        let mut args =
+            vec!["solve", &layout, "--seed", "5", "--generations", "6", "--population", "8", "--threads", "1"];
+        args.extend_from_slice(extra);
+        let o = weldpath(&args);
+        assert!(o.status.success(), "{extra:?}: {}", String::from_utf8_lossy(&o.stderr));
+        let mut v: Value = serde_json::from_slice(&o.stdout).unwrap();
+        v.as_object_mut().unwrap().remove("elapsed_s");
+        v
+    };
+    let default = run(&[]);
+    assert_eq!(run(&["--recordings-mib", "0"]), default);
+    assert_eq!(run(&["--recordings-mib", "1"]), default);
 }

@@ -13,6 +13,7 @@ use super::CliError;
 use super::input::{print_json, read_layout, read_plan, write_json};
 use crate::domain::optimizer::engine::Observer;
 use crate::domain::optimizer::params::{Distribution, Objective, ParameterRequest, Robustness, Strategy};
+use crate::domain::optimizer::recordings;
 use crate::domain::optimizer::solver::{Elitism, GenerationRecord, Solver, SolverState};
 use crate::domain::robust::solver::{Nsga2, RobustRecord, RobustSolver, RobustState};
 
@@ -59,6 +60,11 @@ pub struct SolveArgs {
     /// Threads for fitness evaluation (default: available cores).
     #[arg(long, env = "WELDPATH_THREADS")]
     pub threads: Option<usize>,
+    /// MiB of recorded simulation runs the bottleneck search may keep (0: none). Speed and memory only:
+    /// the result is the same whatever the bound.
+    #[arg(long, allow_negative_numbers = true, env = "WELDPATH_RECORDINGS_MIB", default_value_t = DEFAULT_RECORDINGS_MIB,
+        value_parser = clap::value_parser!(u64).range(0..=MAX_RECORDINGS_MIB))]
+    pub recordings_mib: u64,
     /// Write the summary plus per-robot figures to this file.
     #[arg(long, env = "WELDPATH_OUT")]
     pub out: Option<PathBuf>,
@@ -83,6 +89,16 @@ pub struct SolveArgs {
     /// Perturbation distribution: uniform (default) or normal.
     #[arg(long, value_parser = |s: &str| s.parse::<Distribution>(), env = "WELDPATH_DISTRIBUTION")]
     pub distribution: Option<Distribution>,
+}
+
+/// The default of `--recordings-mib`: [`recordings::BUDGET_BYTES`] in MiB.
+pub const DEFAULT_RECORDINGS_MIB: u64 = (recordings::BUDGET_BYTES >> 20) as u64;
+/// The largest `--recordings-mib`: 1 TiB.
+pub const MAX_RECORDINGS_MIB: u64 = 1 << 20;
+
+/// `mib` MiB in bytes (within the address space).
+pub fn mib_to_bytes(mib: u64) -> usize {
+    usize::try_from(mib.saturating_mul(1 << 20)).unwrap_or(usize::MAX)
 }
 
 /// 64 random bits for a drawn seed, for runs that did not give one. Only the
@@ -226,14 +242,15 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
     });
     tracing::info!(seed = params.seed, population = params.population, threads = params.threads, "solving");
     let internal = |e: crate::domain::optimizer::solver::SolverError| CliError::Internal(e.to_string());
+    let recordings = mib_to_bytes(args.recordings_mib);
     if params.objective == Objective::Robust {
         return run_robust(&layout, params, warm, bar, args.out.as_deref());
     }
     let mut progress = Progress { bar, history, last_log: Instant::now(), error: None };
     let cancel = cancel_on_interrupt();
     if let (Some(residual), Some(current)) = (&residual, &current) {
-        let result =
-            crate::domain::start_state::replan(residual, current, params, &mut progress, &cancel).map_err(internal)?;
+        let result = crate::domain::start_state::replan(residual, current, params, recordings, &mut progress, &cancel)
+            .map_err(internal)?;
         finish_progress(&mut progress)?;
         let mut details = serde_json::to_value(&result).map_err(|e| CliError::Internal(e.to_string()))?;
         if let Some(path) = &args.out {
@@ -246,6 +263,7 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
         return print_json(&details);
     }
     let mut solver = Solver::new(&layout, params, warm).map_err(internal)?;
+    solver.limit_recordings(recordings);
     let reason = solver.run(&mut progress, &cancel).map_err(internal)?;
     finish_progress(&mut progress)?;
     let result = solver.result(reason).map_err(internal)?;

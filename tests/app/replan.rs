@@ -24,7 +24,15 @@ pub fn reference(layout: &Value, plan: &Value, state: &Value, population: usize,
     }
     .resolve(0, 1)
     .unwrap();
-    let result = replan(&residual, &current, params, &mut NoObserver, &AtomicBool::new(false)).unwrap();
+    let result = replan(
+        &residual,
+        &current,
+        params,
+        weldpath::domain::optimizer::recordings::BUDGET_BYTES,
+        &mut NoObserver,
+        &AtomicBool::new(false),
+    )
+    .unwrap();
     serde_json::to_value(result).unwrap()
 }
 

@@ -189,16 +189,20 @@ pub fn add_comparison(residual: &Residual, solver: &Solver<'_>, result: &mut Sol
 /// Re-optimises the remaining work of a start state: the greedy continuation
 /// of `current` (a plan of the remaining welds) warm-starts the search, so it
 /// is in the initial population and J_replan ≤ J_continuation; returns the
-/// search's result with its comparison from `t0` in `replan`.
+/// search's result with its comparison from `t0` in `replan`. The search
+/// keeps up to `recordings` bytes of recorded runs
+/// ([`Solver::limit_recordings`]).
 pub fn replan(
     residual: &Residual,
     current: &Plan,
     params: Parameters,
+    recordings: usize,
     observer: &mut dyn Observer<Elitism>,
     cancel: &AtomicBool,
 ) -> Result<SolveResult, SolverError> {
     let warm = replan_warm_start(residual, current)?;
     let mut solver = Solver::new(&residual.layout, params, Some(warm))?;
+    solver.limit_recordings(recordings);
     let reason = solver.run(observer, cancel)?;
     let mut result = solver.result(reason)?;
     add_comparison(residual, &solver, &mut result)?;
