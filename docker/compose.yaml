@@ -11,6 +11,7 @@ services:
       WELDPATH_ADDR: "0.0.0.0:8080"
       WELDPATH_DB: "/data/weldpath.db"
       # WELDPATH_WORKERS: "4"          # default: the container's available cores
+      # WELDPATH_RECORDINGS_MIB: "128" # per running job: recorded runs kept by the bottleneck search
       # WELDPATH_API_TOKEN: "change-me" # enables bearer-token auth
       RUST_LOG: "info"
     volumes:

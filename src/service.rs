@@ -30,6 +30,9 @@ pub struct Config {
     pub db: Location,
     /// Worker slots (threads).
     pub workers: usize,
+    /// Bytes of recorded runs each running job's bottleneck search may keep
+    /// (`Engine::limit_recordings`).
+    pub recordings: usize,
     /// The API's limits.
     pub limits: Limits,
     /// Bearer token; auth is off without one.
@@ -97,7 +100,7 @@ impl Service {
             OpenOptions { allow_corrupt: config.allow_corrupt, node: config.node.id.clone(), lease: config.node.lease };
         let db = Db::open(&config.db, &options).await?;
         tracing::info!(node = %options.node, db = %db.location(), "job store open");
-        let pool = JobPool::start(db.clone(), config.workers, config.limits.layout).await?;
+        let pool = JobPool::start(db.clone(), config.workers, config.limits.layout, config.recordings).await?;
         if config.demo {
             let id = start_demo(&db, &pool).await?;
             tracing::info!(job = %id, "demo job submitted: follow it at /v1/jobs/{id}/events");

@@ -292,6 +292,32 @@ async fn metric(app: &app::TestApp, name: &str) -> u64 {
     line.split_whitespace().nth(1).unwrap().parse().unwrap()
 }
 
+/// A service's `--recordings-mib` bounds each job's shelf of recorded runs:
+/// with none, no bottleneck search finds its start plan's run, and the job
+/// ends where it does with the default shelf.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_service_without_room_for_recordings_finds_none_and_solves_the_same() {
+    let mut finished = Vec::new();
+    for recordings in [weldpath::domain::optimizer::recordings::BUDGET_BYTES, 0] {
+        let app = spawn_app_with(Options { workers: 1, recordings, ..Options::default() }).await;
+        let layout_id = app.store_layout(&example_json("trans-panel.json")).await;
+        let job = app
+            .submit(&json!({"layout_id": layout_id,
+                "parameters": {"population": 8, "generations": 12, "seed": 3, "threads": 1}}))
+            .await;
+        let id = job["id"].as_str().unwrap();
+        assert_eq!(app.wait_finished(id).await["status"], "succeeded");
+        let (status, mut result) = app.get_json(&format!("/v1/jobs/{id}/result")).await;
+        assert_eq!(status, StatusCode::OK, "{result}");
+        result.as_object_mut().unwrap().remove("elapsed_s");
+        finished.push((metric(&app, "weldpath_recording_hits_total").await, result));
+        app.stop().await;
+    }
+    assert!(finished[0].0 > 0, "no search found its start plan's run on the default shelf");
+    assert_eq!(finished[1].0, 0, "a job without room for recordings found one");
+    assert_eq!(finished[0].1, finished[1].1);
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn twenty_event_streams_of_one_job_share_one_database_reader() {
     let app = spawn_app().await;
@@ -433,7 +459,7 @@ async fn every_error_is_problem_json_with_the_right_status() {
         max_work: 1_000_000,
         max_queued: 1,
     };
-    let app = spawn_app_with(Options { workers: 1, limits, token: None }).await;
+    let app = spawn_app_with(Options { workers: 1, limits, token: None, ..Options::default() }).await;
     let layout_id = app.store_layout(&example_json("tiny-wait.json")).await;
     let post_raw = |path: &str, ct: Option<&str>, body: String| {
         let mut r = app.client.post(app.url(path)).body(body);
@@ -911,6 +937,7 @@ async fn a_queued_job_wider_than_the_pool_still_runs_after_a_restart_with_fewer_
         addr: "127.0.0.1:0".into(),
         db: dir.path().join("w.db").into(),
         workers,
+        recordings: weldpath::domain::optimizer::recordings::BUDGET_BYTES,
         limits: Limits::default(),
         token: None,
         demo: false,

@@ -30,7 +30,7 @@ fn many_robots(n: usize) -> Value {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_layout_with_40000_robots_is_refused_before_it_is_stored_or_simulated() {
     let limits = Limits { max_body_bytes: 20 * 1024 * 1024, ..Limits::default() };
-    let app = spawn_app_with(Options { workers: 1, limits, token: None }).await;
+    let app = spawn_app_with(Options { workers: 1, limits, token: None, ..Options::default() }).await;
     let layout = many_robots(40_000);
     let plan = json!({"sequences": {}});
     for (path, body) in [

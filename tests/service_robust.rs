@@ -323,6 +323,7 @@ async fn start(db: &Path) -> (Service, String) {
         addr: "127.0.0.1:0".into(),
         db: db.to_path_buf().into(),
         workers: 1,
+        recordings: weldpath::domain::optimizer::recordings::BUDGET_BYTES,
         limits: Limits::default(),
         token: None,
         demo: false,

@@ -74,6 +74,13 @@ pub async fn metrics(State(state): State<AppState>) -> Result<Response, ApiError
     );
     let _ = writeln!(
         out,
+        "# HELP weldpath_recording_hits_total Bottleneck searches that took their start plan's recorded run \
+         from the job's shelf (--recordings-mib) instead of simulating it; counted when the job stops.\n\
+         # TYPE weldpath_recording_hits_total counter\nweldpath_recording_hits_total {}",
+        stats.recording_hits.load(std::sync::atomic::Ordering::Relaxed)
+    );
+    let _ = writeln!(
+        out,
         "# HELP weldpath_node_info This node's id (--node-id).\n# TYPE weldpath_node_info gauge\n\
          weldpath_node_info{{node=\"{}\"}} 1",
         state.pool.node().replace('\\', "\\\\").replace('"', "\\\"")

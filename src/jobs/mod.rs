@@ -77,7 +77,12 @@ impl JobPool {
     /// Recovers jobs left running by a crash, then starts `workers` worker
     /// threads, the scheduler and the writer. Stored layouts are read within
     /// `layout_limits`. Must be called inside a tokio runtime.
-    pub async fn start(db: Db, workers: usize, layout_limits: LayoutLimits) -> Result<Arc<JobPool>, PoolError> {
+    pub async fn start(
+        db: Db,
+        workers: usize,
+        layout_limits: LayoutLimits,
+        recordings: usize,
+    ) -> Result<Arc<JobPool>, PoolError> {
         let workers = workers.max(1);
         let recovered = db.recover_crashed().await?;
         if recovered.requeued > 0 {
@@ -102,6 +107,7 @@ impl JobPool {
             controls: controls.clone(),
             slots_freed: wake.clone(),
             layout_limits,
+            recordings,
         };
         let threads = spawn_workers(workers, from_scheduler, &ctx)?;
         drop(ctx);

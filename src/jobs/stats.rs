@@ -15,6 +15,9 @@ pub struct Stats {
     /// Checkpoints that could not be used (unreadable, another kind, or not
     /// fitting the layout), whose jobs started over.
     pub checkpoints_discarded: AtomicU64,
+    /// Bottleneck searches of finished or paused jobs that took their start
+    /// plan's recorded run from the job's shelf instead of simulating it.
+    pub recording_hits: AtomicU64,
     /// Evaluations per second over the last sampling window, as f64 bits.
     rate_bits: AtomicU64,
 }

@@ -50,6 +50,8 @@ pub struct WorkerContext {
     pub slots_freed: Arc<tokio::sync::Notify>,
     /// The limits stored layouts are read within.
     pub layout_limits: LayoutLimits,
+    /// Bytes of recorded runs each job's engine may keep.
+    pub recordings: usize,
 }
 
 /// Decrements the live-worker count when a worker thread ends, even by a panic.
@@ -184,6 +186,18 @@ fn open_engine<'l, P: Policy>(
     layout: &'l Layout,
     warm: impl FnOnce() -> Result<Option<Plan>, String>,
 ) -> Result<Engine<'l, P>, String> {
+    let mut engine = open_or_start::<P>(a, ctx, layout, warm)?;
+    engine.limit_recordings(ctx.recordings);
+    Ok(engine)
+}
+
+/// [`open_engine`] before its bound on recordings.
+fn open_or_start<'l, P: Policy>(
+    a: &Assignment,
+    ctx: &WorkerContext,
+    layout: &'l Layout,
+    warm: impl FnOnce() -> Result<Option<Plan>, String>,
+) -> Result<Engine<'l, P>, String> {
     if let Some(text) = &a.checkpoint {
         let why = match Checkpoint::from_json(text) {
             Err(e) => format!("it does not parse ({e})"),
@@ -218,7 +232,9 @@ where
     let mut engine: Engine<'l, P> = open_engine(a, ctx, layout, warm)?;
     let s = engine.state();
     let mut observer = JobObserver::new(&job_id, ctx.writes.clone(), ctx.stats.clone(), s.generation, s.evaluations);
-    let reason = engine.run_to_end(&mut observer, &a.control.stop).map_err(|e| e.to_string())?;
+    let run = engine.run_to_end(&mut observer, &a.control.stop);
+    ctx.stats.recording_hits.fetch_add(engine.recording_hits(), Ordering::Relaxed);
+    let reason = run.map_err(|e| e.to_string())?;
     if reason == StopReason::Cancelled && !a.control.is_cancelled() {
         observer.checkpoint(engine.checkpoint(), engine.state().generation);
         return Ok(WriteOp::Requeue { job_id });

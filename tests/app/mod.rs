@@ -33,11 +33,18 @@ pub struct Options {
     pub limits: Limits,
     /// The bearer token.
     pub token: Option<String>,
+    /// Bytes of recorded runs per running job.
+    pub recordings: usize,
 }
 
 impl Default for Options {
     fn default() -> Options {
-        Options { workers: 2, limits: Limits { max_body_bytes: 200_000, ..Limits::default() }, token: None }
+        Options {
+            workers: 2,
+            limits: Limits { max_body_bytes: 200_000, ..Limits::default() },
+            token: None,
+            recordings: weldpath::domain::optimizer::recordings::BUDGET_BYTES,
+        }
     }
 }
 
@@ -53,6 +60,7 @@ pub async fn spawn_app_with(options: Options) -> TestApp {
         addr: "127.0.0.1:0".into(),
         db: dir.path().join("weldpath.db").into(),
         workers: options.workers,
+        recordings: options.recordings,
         limits: options.limits,
         token: options.token,
         demo: false,
