@@ -692,10 +692,14 @@ impl<'l, P: Policy> Engine<'l, P> {
         }
         self.state.operators.update(outcomes);
         P::absorb(&mut self.state.policy, &params, &mut pool, offspring);
-        let mut seen: HashSet<Vec<Vec<WeldIndex>>> = HashSet::with_capacity(pool.len());
+        // The first of each plan is unique, the others duplicates.
+        let first: Vec<bool> = {
+            let mut seen: HashSet<&[Vec<WeldIndex>]> = HashSet::with_capacity(pool.len());
+            pool.iter().map(|m| seen.insert(m.sequences())).collect()
+        };
         let (mut unique, mut duplicates): (Vec<P::Member>, Vec<P::Member>) = (Vec::new(), Vec::new());
-        for m in pool {
-            if seen.insert(m.sequences().to_vec()) { unique.push(m) } else { duplicates.push(m) }
+        for (m, first) in pool.into_iter().zip(first) {
+            if first { unique.push(m) } else { duplicates.push(m) }
         }
         let mut next = P::select(&mut self.state.policy, &params, unique, n, &mut self.state.rng);
         let mut fill = duplicates.into_iter();
