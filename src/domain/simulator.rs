@@ -13,7 +13,7 @@
 use super::broad_phase::Neighbours;
 use super::geometry::{Aabb, Region, Vec2, regions_interfere, sweep_clear_fraction};
 use super::layout::{Layout, RobotIndex, WeldIndex};
-use super::motion::{Motion, append_motions, build_motions, start_region};
+use super::motion::{Motion, build_motions, start_region};
 use super::plan::Plan;
 use super::start_queue::{QueueKind, StartQueue};
 use super::trace::{DeadlockEvent, MotionRecord, RobotSummary, Summary, Trace};
@@ -303,12 +303,17 @@ pub struct Simulator<'l> {
     delta_along: f64,
     delta_across: f64,
     neighbours: Neighbours,
-    /// Each robot's motions. A motion's start region D_k is not stored: the
-    /// loop derives it when the robot attempts the motion, from the motion
-    /// and the heading of the last move the robot started
-    /// ([`start_region`]), which is the region the expansion defines. Half
-    /// the bytes per motion to load and to read.
-    motions: Vec<Vec<Motion>>,
+    /// Each robot's motions, as steps: a motion's start point is where its
+    /// robot stands when it starts it ([`step`]). Nor is a motion's start
+    /// region D_k stored: the loop derives it when the robot attempts the
+    /// motion, from the motion, that position and the heading of the last
+    /// move the robot started ([`start_region`]), which is the region the
+    /// expansion defines. A quarter of the bytes of a motion, and half those
+    /// of a motion with its region, to load and to read.
+    motions: Vec<Vec<Step>>,
+    /// The expansion of a robot without a service position (a buffer kept
+    /// for reuse).
+    expansion: Vec<Motion>,
     /// The earliest start of every motion (a late workpiece's `not_before`
     /// holds back its approach); empty without a start state.
     earliest: Vec<Vec<f64>>,
@@ -390,6 +395,7 @@ impl<'l> Simulator<'l> {
             delta_across: layout.interference.delta_across,
             neighbours,
             motions: vec![Vec::new(); n],
+            expansion: Vec::new(),
             earliest: vec![Vec::new(); n],
             timed: layout.start.is_some(),
             loaded: vec![Vec::new(); n],
@@ -459,13 +465,15 @@ impl<'l> Simulator<'l> {
     fn perturb(&mut self, factor: &mut dyn FnMut(RobotIndex, &Motion) -> f64) -> Result<(), SimulationError> {
         self.loaded_valid = false;
         self.remaining.iter_mut().for_each(Vec::clear);
-        for (r, motions) in self.motions.iter_mut().enumerate() {
-            for m in motions.iter_mut() {
-                let f = factor(r, m);
+        for r in 0..self.motions.len() {
+            let mut at = self.start_position(r);
+            for m in self.motions[r].iter_mut() {
+                let f = factor(r, &m.motion(at));
                 if !(f.is_finite() && f > 0.0) {
                     return Err(SimulationError::BadFactor(f));
                 }
                 m.duration *= f;
+                at = m.to;
             }
         }
         Ok(())
@@ -579,23 +587,33 @@ impl<'l> Simulator<'l> {
         Ok(())
     }
 
-    /// Builds robot `r`'s motions for `seq`: from the templates for every
-    /// weld after the first when the robot has a service position, else by
-    /// expanding the whole sequence.
+    /// Where robot `r` stands before its first motion: home, or where the
+    /// layout's start state has it. Its first motion starts there.
+    fn start_position(&self, r: RobotIndex) -> Vec2 {
+        match &self.layout.start {
+            Some(start) => start.robots[r].to,
+            None => self.layout.robots[r].home,
+        }
+    }
+
+    /// Robot `r`'s loaded motions, start points included.
+    #[cfg(test)]
+    fn loaded_motions(&self, r: RobotIndex) -> Vec<Motion> {
+        step::motions_of(self.start_position(r), &self.motions[r]).collect()
+    }
+
+    /// Builds robot `r`'s motions for `seq`: copied from the templates when
+    /// the robot has a service position, else by expanding the whole sequence.
     fn load_robot(&mut self, r: RobotIndex, seq: &[WeldIndex]) {
         let layout = self.layout;
         let robot = &layout.robots[r];
         let motions = &mut self.motions[r];
-        match (robot.service_position, seq.split_first()) {
-            (Some(service), Some((&first, rest))) => {
-                motions.clear();
-                append_motions(layout, r, robot.home, &[first], false, motions);
-                for &w in rest {
-                    self.templates.append_after_service(layout, (r, service), w, motions);
-                }
-                append_motions(layout, r, service, &[], true, motions);
+        match robot.service_position {
+            Some(service) => self.templates.load(layout, (r, service), seq, motions),
+            None => {
+                build_motions(layout, r, seq, &mut self.expansion);
+                steps_of(&self.expansion, motions);
             }
-            _ => build_motions(layout, r, seq, motions),
         }
         self.outcomes[r] = RobotOutcome { completion: 0.0, wait: 0.0, welds: seq.len() };
         self.loaded[r].clear();
@@ -722,7 +740,7 @@ impl Simulator<'_> {
             }
             let s = &self.states[k];
             let m = &self.motions[k][s.next];
-            let dk = start_region(m, s.heading, self.delta_along, self.delta_across);
+            let dk = start_region(&m.motion(s.pos), s.heading, self.delta_along, self.delta_across);
             let dk_bounds = dk.aabb();
             if self.skip_static_checks && s.clean && !m.is_move() {
                 self.start(k, t, &dk_bounds, false, &mut order, rec);
@@ -874,10 +892,11 @@ impl Simulator<'_> {
         let s = &mut self.states[k];
         s.envelope = *dk_bounds;
         let m = self.motions[k][s.next];
+        let from = s.pos;
         let end = t + m.duration;
         s.cur_start = t;
         s.cur_end = end;
-        s.cur_from = m.from;
+        s.cur_from = from;
         s.cur_moving = m.is_move();
         if s.cur_moving {
             s.heading = m.axis;
@@ -894,7 +913,7 @@ impl Simulator<'_> {
             s.completion = end;
             self.queue.drop_first();
         }
-        rec.started(k, &m, t, end, deadlock);
+        rec.started(k, &m.motion(from), t, end, deadlock);
     }
 }
 
@@ -904,6 +923,10 @@ mod scenarios;
 
 #[path = "simulator_snapshot.rs"]
 mod snapshot;
+
+#[path = "simulator_step.rs"]
+mod step;
+use step::{Step, steps_of};
 
 #[path = "simulator_templates.rs"]
 mod templates;
@@ -925,32 +948,45 @@ mod derived_regions {
     use crate::domain::examples::example;
     use crate::domain::motion::start_regions_from;
     use crate::domain::optimizer::operators::GaRng;
+    use crate::domain::start_state::{Availability, WhenDown};
 
-    /// Every attempt: who, which motion, and the heading the loop had.
-    struct Attempts(Vec<(RobotIndex, usize, Vec2)>);
+    /// Every attempt: who, which motion, and the heading and position the loop had.
+    struct Attempts(Vec<(RobotIndex, usize, Vec2, Vec2)>);
 
     impl Recorder for Attempts {
         fn blocked(&mut self, _: RobotIndex, _: f64, _: &[RobotIndex]) {}
         fn started(&mut self, _: RobotIndex, _: &Motion, _: f64, _: f64, _: bool) {}
         fn deadlock(&mut self, _: f64, _: RobotIndex, _: &[RobotIndex]) {}
         fn attempt(&mut self, k: RobotIndex, _: Cursor, states: &[RobotState], _: &StartQueue) {
-            self.0.push((k, states[k].next, states[k].heading));
+            self.0.push((k, states[k].next, states[k].heading, states[k].pos));
         }
     }
 
-    /// Runs `plan` and compares the region of every attempt with the
-    /// expansion's start region of that motion; `heading` is each robot's
-    /// heading before its first motion. Returns the attempts checked.
+    /// Runs `plan` and compares the region of every attempt, derived from
+    /// the step, the robot's position and its heading, with the expansion's
+    /// start region of that motion (so the position is the expansion's start
+    /// point, bit for bit); `heading` is each robot's heading before its first
+    /// motion. Returns the attempts checked.
     fn check(sim: &mut Simulator<'_>, plan: &Plan, heading: impl Fn(RobotIndex) -> Vec2) -> usize {
         sim.load(plan).unwrap();
         let mut attempts = Attempts(Vec::new());
         sim.run(&mut attempts).unwrap();
         let (d1, d2) = (sim.delta_along, sim.delta_across);
+        let layout = sim.layout;
+        let expansion = |r: RobotIndex| {
+            let mut motions = Vec::new();
+            match &layout.start {
+                Some(start) => start.motions(layout, r, &plan.sequences[r], &mut motions),
+                None => build_motions(layout, r, &plan.sequences[r], &mut motions),
+            }
+            motions
+        };
         let expected: Vec<Vec<Region>> = (0..plan.sequences.len())
-            .map(|r| start_regions_from(heading(r), &sim.motions[r], d1, d2).collect())
+            .map(|r| start_regions_from(heading(r), &expansion(r), d1, d2).collect())
             .collect();
-        for &(k, next, h) in &attempts.0 {
-            assert_eq!(start_region(&sim.motions[k][next], h, d1, d2), expected[k][next], "robot {k}, motion {next}");
+        for &(k, next, h, at) in &attempts.0 {
+            let step = &sim.motions[k][next];
+            assert_eq!(start_region(&step.motion(at), h, d1, d2), expected[k][next], "robot {k}, motion {next}");
         }
         attempts.0.len()
     }
@@ -974,6 +1010,17 @@ mod derived_regions {
         let start = residual.layout.start.clone().unwrap();
         let mut sim = Simulator::new(&residual.layout, DEFAULT_LAMBDA);
         assert!(check(&mut sim, &rest, |r| start.robots[r].heading) > 100);
+        // A robot down in place mid-motion goes on with the rest of its
+        // motion from where it stopped.
+        for r in 0..layout.robots.len() {
+            let down = [(r, Availability::Until(1500.0), WhenDown::InPlace)];
+            let state = Simulator::new(&layout, DEFAULT_LAMBDA).state_at(&naive, 1234.5, &down).unwrap();
+            let residual = state.residual(&layout).unwrap();
+            let rest = residual.project(&layout, &naive);
+            let start = residual.layout.start.clone().unwrap();
+            let mut sim = Simulator::new(&residual.layout, DEFAULT_LAMBDA);
+            assert!(check(&mut sim, &rest, |r| start.robots[r].heading) > 100);
+        }
         // A weld that starts at the service position: its static motions
         // before its first move stand along the last weld's heading.
         let layout = super::templates::tests::edges();

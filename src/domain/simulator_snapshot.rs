@@ -18,7 +18,7 @@
 
 use super::{
     Cursor, Layout, Motion, NoRecord, Outcome, Plan, Recorder, RobotIndex, RobotState, SimulationError, Simulator,
-    StartQueue, WeldIndex,
+    StartQueue, Step, WeldIndex,
 };
 
 /// One moment of a run: everything the event loop needs to go on from there.
@@ -35,8 +35,9 @@ struct Snapshot {
 /// [`Simulator::evaluate_from`]. Reusing one keeps its allocations.
 #[derive(Debug, Clone, Default)]
 pub struct Snapshots {
-    /// The parent's motions, to find where a child first differs.
-    motions: Vec<Vec<Motion>>,
+    /// The parent's motions (as steps: the same prefix of steps is the same
+    /// prefix of motions), to find where a child first differs.
+    motions: Vec<Vec<Step>>,
     /// The parent's sequences: a robot whose sequence is the same has the
     /// same motions, and its motions need not be compared.
     sequences: Vec<Vec<WeldIndex>>,
@@ -93,7 +94,7 @@ impl Snapshots {
             .iter()
             .map(|s| size_of::<Snapshot>() + s.states.len() * size_of::<RobotState>() + s.queue.footprint())
             .sum();
-        let motions: usize = self.motions.iter().map(|m| m.len() * size_of::<Motion>()).sum();
+        let motions: usize = self.motions.iter().map(|m| m.len() * size_of::<Step>()).sum();
         let attempts: usize = self.first_attempt.iter().map(|a| a.len() * size_of::<u64>()).sum();
         size_of::<Snapshots>() + snapshots + motions + attempts
     }
@@ -105,7 +106,7 @@ impl Snapshots {
         self.deadlocked.iter().filter(|&&w| w != crate::domain::motion::NO_WELD).map(|&w| w as usize)
     }
 
-    fn begin(&mut self, layout: &Layout, plan: &Plan, motions: &[Vec<Motion>]) {
+    fn begin(&mut self, layout: &Layout, plan: &Plan, motions: &[Vec<Step>]) {
         let address = std::ptr::from_ref(layout) as usize;
         let n = motions.len();
         // The motions of a robot whose sequence is the one recorded last
@@ -133,7 +134,7 @@ impl Snapshots {
     }
 
     /// The snapshot a child with these motions can resume from, if any.
-    fn resume_point(&self, layout: &Layout, plan: &Plan, motions: &[Vec<Motion>]) -> Option<&Snapshot> {
+    fn resume_point(&self, layout: &Layout, plan: &Plan, motions: &[Vec<Step>]) -> Option<&Snapshot> {
         self.resume_index(layout, plan, motions).map(|i| &self.taken[i])
     }
 
@@ -142,7 +143,7 @@ impl Snapshots {
     /// resume from, whose index it returns, and begun afresh when there is
     /// none. The events before that snapshot are the same in both runs, and
     /// so are the snapshots, first attempts and deadlocks recorded for them.
-    fn rebase(&mut self, layout: &Layout, plan: &Plan, motions: &[Vec<Motion>]) -> Option<usize> {
+    fn rebase(&mut self, layout: &Layout, plan: &Plan, motions: &[Vec<Step>]) -> Option<usize> {
         let Some(i) = self.resume_index(layout, plan, motions) else {
             self.begin(layout, plan, motions);
             return None;
@@ -169,7 +170,7 @@ impl Snapshots {
     }
 
     /// The index of [`Snapshots::resume_point`].
-    fn resume_index(&self, layout: &Layout, plan: &Plan, motions: &[Vec<Motion>]) -> Option<usize> {
+    fn resume_index(&self, layout: &Layout, plan: &Plan, motions: &[Vec<Step>]) -> Option<usize> {
         if !self.complete
             || self.layout != std::ptr::from_ref(layout) as usize
             || motions.len() != self.motions.len()

@@ -7,6 +7,7 @@ use std::collections::HashSet;
 use super::{
     Aabb, Cursor, Layout, Motion, NOBODY, Plan, Recorder, RobotIndex, RobotState, SimulationError, Simulator,
     StartQueue, Trace, Vec2, position_on_move,
+    step::{motions_of, steps_of},
 };
 use crate::domain::motion::{MotionKind, NO_WELD};
 use crate::domain::start_state::{
@@ -61,8 +62,9 @@ impl Simulator<'_> {
     pub(super) fn load_from(&mut self, start: &Start, plan: &Plan) {
         let layout: &Layout = self.layout;
         for (r, seq) in plan.sequences.iter().enumerate() {
+            start.motions(layout, r, seq, &mut self.expansion);
             let motions = &mut self.motions[r];
-            start.motions(layout, r, seq, motions);
+            steps_of(&self.expansion, motions);
             let earliest = &mut self.earliest[r];
             earliest.clear();
             if !start.not_before.is_empty() {
@@ -157,7 +159,7 @@ impl Simulator<'_> {
         let mut robots = Vec::with_capacity(states.len());
         let mut next_rank = pending.iter().flatten().map(|p| p.1 + 1).max().unwrap_or(0);
         for (r, s) in states.iter().enumerate() {
-            let ms = &self.motions[r];
+            let ms: Vec<Motion> = motions_of(self.start_position(r), &self.motions[r]).collect();
             let last = s.next.checked_sub(1).map(|i| ms[i]);
             let mid_cycle = last.is_some_and(|m| m.weld != NO_WELD && ms.get(s.next).is_some_and(|n| n.weld == m.weld));
             let running = last.is_some() && at < s.cur_end;

@@ -4,12 +4,15 @@
 //! A robot with a service position ends every weld there, so each weld after
 //! its first starts from that position and expands to the same motions
 //! (approach, descend, sense, weld, ascend, retreat, service) whatever came
-//! before. Loading such a weld is then a copy of its block, the motions the
-//! expansion gives, bit for bit. (Start regions are not stored: the event loop
-//! derives each from its motion and the robot's heading.) The first weld
-//! (from home), the return home and a robot without a service position are
-//! expanded as before.
+//! before; its first weld starts from home, and its return home from the
+//! service position. So every robot with a service position loads as copies
+//! of blocks: its first weld's block from home, one block per later weld from
+//! the service position, and its return's block, the motions the expansion
+//! gives, bit for bit. (Start regions are not stored: the event loop derives
+//! each from its motion and the robot's heading.) A robot without a service
+//! position is expanded as before.
 
+use super::step::{Step, steps_of};
 use crate::domain::geometry::Vec2;
 use crate::domain::layout::{Layout, RobotIndex, WeldIndex};
 use crate::domain::motion::{Motion, append_motions};
@@ -20,43 +23,94 @@ const UNBUILT: u32 = u32::MAX;
 /// The templates built so far for one layout, per robot and weld.
 #[derive(Debug, Default)]
 pub(super) struct Templates {
-    /// Per robot (empty until first asked): per weld, the index of its block
-    /// in `blocks`, or [`UNBUILT`].
-    index: Vec<Vec<u32>>,
-    /// Each block's first motion in `motions`, and its length.
+    /// Per robot (empty until first asked): per weld, the index in `blocks`
+    /// of its block from the service position, or [`UNBUILT`].
+    after_service: Vec<Vec<u32>>,
+    /// The same for the block of a first weld, from home.
+    from_home: Vec<Vec<u32>>,
+    /// Per robot, the block of its return home from the service position.
+    return_home: Vec<u32>,
+    /// Each block's first step in `steps`, and its length.
     blocks: Vec<(u32, u32)>,
-    motions: Vec<Motion>,
+    steps: Vec<Step>,
+    /// The expansion of the block being built (a buffer kept for reuse).
+    expansion: Vec<Motion>,
+    built: Vec<Step>,
 }
 
 impl Templates {
     /// Room for the robots of `layout`.
     pub(super) fn new(layout: &Layout) -> Templates {
-        Templates { index: vec![Vec::new(); layout.robots.len()], ..Templates::default() }
+        let n = layout.robots.len();
+        Templates {
+            after_service: vec![Vec::new(); n],
+            from_home: vec![Vec::new(); n],
+            return_home: vec![UNBUILT; n],
+            ..Templates::default()
+        }
     }
 
-    /// Appends robot `r`'s motions for weld `w`, done from its service
-    /// position `service` after an earlier weld, to `motions`, which end at
-    /// that service position: the motions [`append_motions`] gives there.
-    pub(super) fn append_after_service(
+    /// Builds the block of robot `r`'s motions from `from` for `welds` (one
+    /// weld or none), with the return home when `finish`, and returns its index.
+    fn build(&mut self, layout: &Layout, r: RobotIndex, from: Vec2, welds: &[WeldIndex], finish: bool) -> u32 {
+        let at = self.steps.len();
+        self.expansion.clear();
+        append_motions(layout, r, from, welds, finish, &mut self.expansion);
+        steps_of(&self.expansion, &mut self.built);
+        self.steps.extend_from_slice(&self.built);
+        self.blocks.push((at as u32, (self.steps.len() - at) as u32));
+        (self.blocks.len() - 1) as u32
+    }
+
+    /// The block in `index` of weld `w` (built from `from` when missing).
+    #[inline]
+    fn weld_block(&mut self, layout: &Layout, r: RobotIndex, from: Vec2, w: WeldIndex, home: bool) -> u32 {
+        let index = if home { &mut self.from_home[r] } else { &mut self.after_service[r] };
+        if index.is_empty() {
+            *index = vec![UNBUILT; layout.welds.len()];
+        }
+        let block = index[w];
+        if block != UNBUILT {
+            return block;
+        }
+        let block = self.build(layout, r, from, &[w], false);
+        let index = if home { &mut self.from_home[r] } else { &mut self.after_service[r] };
+        index[w] = block;
+        block
+    }
+
+    /// Replaces `motions` with robot `r`'s steps for `seq`, `r` having the
+    /// service position `service`: the motions
+    /// [`crate::domain::motion::build_motions`] gives, copied from blocks.
+    pub(super) fn load(
         &mut self,
         layout: &Layout,
         (r, service): (RobotIndex, Vec2),
-        w: WeldIndex,
-        motions: &mut Vec<Motion>,
+        seq: &[WeldIndex],
+        motions: &mut Vec<Step>,
     ) {
-        if self.index[r].is_empty() {
-            self.index[r] = vec![UNBUILT; layout.welds.len()];
+        motions.clear();
+        let Some((&first, rest)) = seq.split_first() else {
+            return;
+        };
+        let home = layout.robots[r].home;
+        let block = self.weld_block(layout, r, home, first, true);
+        self.copy(block, motions);
+        for &w in rest {
+            let block = self.weld_block(layout, r, service, w, false);
+            self.copy(block, motions);
         }
-        let mut block = self.index[r][w];
-        if block == UNBUILT {
-            let at = self.motions.len();
-            append_motions(layout, r, service, &[w], false, &mut self.motions);
-            self.blocks.push((at as u32, (self.motions.len() - at) as u32));
-            block = (self.blocks.len() - 1) as u32;
-            self.index[r][w] = block;
+        if self.return_home[r] == UNBUILT {
+            self.return_home[r] = self.build(layout, r, service, &[], true);
         }
+        self.copy(self.return_home[r], motions);
+    }
+
+    /// Appends block `block` to `motions`.
+    #[inline]
+    fn copy(&self, block: u32, motions: &mut Vec<Step>) {
         let (start, len) = self.blocks[block as usize];
-        motions.extend_from_slice(&self.motions[start as usize..(start + len) as usize]);
+        motions.extend_from_slice(&self.steps[start as usize..(start + len) as usize]);
     }
 }
 
@@ -78,7 +132,7 @@ pub(super) mod tests {
         sim.load_robot(r, seq);
         let mut motions = Vec::new();
         build_motions(sim.layout, r, seq, &mut motions);
-        assert_eq!(sim.motions[r], motions, "robot {r}, {seq:?}");
+        assert_eq!(sim.loaded_motions(r), motions, "robot {r}, {seq:?}");
     }
 
     #[test]
