@@ -86,6 +86,11 @@ pub struct SimulatorOptions {
 struct RobotState {
     /// Index of the next motion to start.
     next: usize,
+    /// That motion, copied from the robot's motions when it started the one
+    /// before (a placeholder once there is none): an attempt reads it from
+    /// the state it reads anyway, one dependent load after the queue's first
+    /// instead of three.
+    step: Step,
     /// Position at the end of the current or last motion.
     pos: Vec2,
     /// Unit direction of the last move started.
@@ -128,6 +133,7 @@ impl RobotState {
     fn parked_at_home(home: Vec2) -> RobotState {
         RobotState {
             next: 0,
+            step: Step::NONE,
             pos: home,
             heading: Vec2::UNIT_X,
             cur_start: 0.0,
@@ -678,7 +684,8 @@ impl Simulator<'_> {
             let mut s = RobotState::parked_at_home(robot.home);
             s.envelope = Region::stationary(robot.home, Vec2::UNIT_X, self.delta_along, self.delta_across).aabb();
             s.clean = self.clean_at_home[r];
-            if !self.motions[r].is_empty() {
+            if let Some(&first) = self.motions[r].first() {
+                s.step = first;
                 s.finished = false;
                 self.queue.push(r, 0.0, order);
                 order += 1;
@@ -739,7 +746,7 @@ impl Simulator<'_> {
                 }
             }
             let s = &self.states[k];
-            let m = &self.motions[k][s.next];
+            let m = &s.step;
             let dk = start_region(&m.motion(s.pos), s.heading, self.delta_along, self.delta_across);
             let dk_bounds = dk.aabb();
             if self.skip_static_checks && s.clean && !m.is_move() {
@@ -891,7 +898,7 @@ impl Simulator<'_> {
     ) {
         let s = &mut self.states[k];
         s.envelope = *dk_bounds;
-        let m = self.motions[k][s.next];
+        let m = s.step;
         let from = s.pos;
         let end = t + m.duration;
         s.cur_start = t;
@@ -904,7 +911,8 @@ impl Simulator<'_> {
         s.pos = m.to;
         s.waiting_for = NOBODY;
         s.next += 1;
-        if s.next < self.motions[k].len() {
+        if let Some(&step) = self.motions[k].get(s.next) {
+            s.step = step;
             let at = if self.timed { self.earliest[k].get(s.next).map_or(end, |&e| end.max(e)) } else { end };
             self.queue.requeue_first(at, *order);
             *order += 1;

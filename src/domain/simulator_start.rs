@@ -6,7 +6,7 @@ use std::collections::HashSet;
 
 use super::{
     Aabb, Cursor, Layout, Motion, NOBODY, Plan, Recorder, RobotIndex, RobotState, SimulationError, Simulator,
-    StartQueue, Trace, Vec2, position_on_move,
+    StartQueue, Step, Trace, Vec2, position_on_move,
     step::{motions_of, steps_of},
 };
 use crate::domain::motion::{MotionKind, NO_WELD};
@@ -85,6 +85,7 @@ impl Simulator<'_> {
             let has = !self.motions[r].is_empty();
             self.states[r] = RobotState {
                 next: 0,
+                step: self.motions[r].first().copied().unwrap_or(Step::NONE),
                 pos: s.to,
                 heading: s.heading,
                 cur_start: s.start,

@@ -29,6 +29,15 @@ pub(super) struct Step {
 }
 
 impl Step {
+    /// A placeholder for no step.
+    pub const NONE: Step = Step {
+        kind: MotionKind::Return,
+        weld: NO_WELD,
+        to: Vec2 { x: 0.0, y: 0.0 },
+        axis: Vec2::UNIT_X,
+        duration: 0.0,
+    };
+
     /// `m` without its start point.
     #[inline]
     pub fn of(m: &Motion) -> Step {
