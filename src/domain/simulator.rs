@@ -782,7 +782,7 @@ impl Simulator<'_> {
             let s = &mut self.states[k];
             s.waiting_for = self.blockers[0];
             s.wait += resume - t;
-            self.queue.requeue_first(resume, order);
+            self.queue.requeue_first(k, resume, order);
             order += 1;
         }
         for (o, s) in self.outcomes.iter_mut().zip(&self.states) {
@@ -914,7 +914,7 @@ impl Simulator<'_> {
         if let Some(&step) = self.motions[k].get(s.next) {
             s.step = step;
             let at = if self.timed { self.earliest[k].get(s.next).map_or(end, |&e| end.max(e)) } else { end };
-            self.queue.requeue_first(at, *order);
+            self.queue.requeue_first(k, at, *order);
             *order += 1;
         } else {
             s.finished = true;

@@ -48,8 +48,9 @@ pub struct StartQueue {
     /// The heap of the robots' keys with the robot in their lowest
     /// `robot_bits` bits ([`StartQueue::entry`]), smallest first.
     heap: Vec<u128>,
-    /// Bits that hold a robot index in a heap entry.
+    /// Bits that hold a robot index in a heap entry, and the mask of them.
     robot_bits: u32,
+    robot_mask: u64,
     /// The robot handed out by the last [`StartQueue::first`] (scan only).
     first: RobotIndex,
 }
@@ -62,6 +63,7 @@ impl Clone for StartQueue {
             keys: self.keys.clone(),
             heap: self.heap.clone(),
             robot_bits: self.robot_bits,
+            robot_mask: self.robot_mask,
             first: self.first,
         }
     }
@@ -73,6 +75,7 @@ impl Clone for StartQueue {
         self.keys.clone_from(&source.keys);
         self.heap.clone_from(&source.heap);
         self.robot_bits = source.robot_bits;
+        self.robot_mask = source.robot_mask;
         self.first = source.first;
     }
 }
@@ -86,6 +89,7 @@ impl StartQueue {
             keys: vec![u128::MAX; robots],
             heap: Vec::with_capacity(if kind == QueueKind::Heap { robots } else { 0 }),
             robot_bits: robot_bits(robots),
+            robot_mask: (1u64 << robot_bits(robots)) - 1,
             first: 0,
         }
     }
@@ -109,8 +113,7 @@ impl StartQueue {
     /// The robot and time of a heap entry.
     #[inline(always)]
     fn robot_and_time(&self, entry: u128) -> (RobotIndex, f64) {
-        let mask = (1u64 << self.robot_bits) - 1;
-        ((entry as u64 & mask) as RobotIndex, f64::from_bits((entry >> 64) as u64))
+        ((entry as u64 & self.robot_mask) as RobotIndex, f64::from_bits((entry >> 64) as u64))
     }
 
     /// The bytes the queue's buffers take.
@@ -186,16 +189,17 @@ impl StartQueue {
         Some(k as u64)
     }
 
-    /// Re-queues the first robot at `t` with insertion number `order`.
+    /// Re-queues the first robot, `r`, at `t` with insertion number `order`.
     #[inline(always)]
-    pub fn requeue_first(&mut self, t: f64, order: u64) {
+    pub fn requeue_first(&mut self, r: RobotIndex, t: f64, order: u64) {
         match self.kind {
             QueueKind::Scan => {
-                self.pending[self.first] = t;
-                self.keys[self.first] = key(t, order);
+                debug_assert_eq!(r, self.first);
+                self.pending[r] = t;
+                self.keys[r] = key(t, order);
             }
             QueueKind::Heap => {
-                let (r, _) = self.robot_and_time(self.heap[0]);
+                debug_assert_eq!(r, self.robot_and_time(self.heap[0]).0);
                 self.pending[r] = t;
                 let e = self.entry(t, order, r);
                 sift_down(&mut self.heap, e);
@@ -284,7 +288,7 @@ mod tests {
                 q.drop_first();
                 assert_eq!(q.first(), Some((last, 2.5)));
                 // Same time, larger insertion number: after, whatever the robot.
-                q.requeue_first(2.5, 0);
+                q.requeue_first(last, 2.5, 0);
                 q.push(0, 2.5, 1);
                 assert_eq!(q.first(), Some((last, 2.5)));
             }
@@ -330,7 +334,7 @@ mod tests {
                 } else {
                     let later = t + next(3) as f64;
                     model[0] = (later, order, r);
-                    queues.iter_mut().for_each(|q| q.requeue_first(later, order));
+                    queues.iter_mut().for_each(|q| q.requeue_first(r, later, order));
                     order += 1;
                 }
                 for q in &queues {
