@@ -125,7 +125,9 @@ struct RobotState {
     /// simulator skips its check. A checked start that finds no blocker
     /// makes a robot clean; an override (a deadlock) makes it and its
     /// blockers unclean. Robots start clean only when no two homes interfere,
-    /// and never from a start state, which may place robots anywhere.
+    /// and never from a start state, which may place robots anywhere. When
+    /// static starts are checked ([`SimulatorOptions::check_static_motions`])
+    /// no robot is ever clean.
     clean: bool,
 }
 
@@ -305,7 +307,6 @@ impl Recorder for TraceRecorder<'_> {
 pub struct Simulator<'l> {
     layout: &'l Layout,
     lambda: f64,
-    enabled: bool,
     delta_along: f64,
     delta_across: f64,
     neighbours: Neighbours,
@@ -352,7 +353,8 @@ pub struct Simulator<'l> {
     /// Whether each robot starts clean at home (no neighbour's home region
     /// interferes with its own); all false when static starts are checked.
     clean_at_home: Vec<bool>,
-    /// Whether a clean robot starts its static motions unchecked.
+    /// Whether a robot can be clean, and then starts its static motions
+    /// unchecked.
     skip_static_checks: bool,
     /// The motions of each weld after a robot's first, built once.
     templates: Templates,
@@ -377,8 +379,7 @@ impl<'l> Simulator<'l> {
     /// Builds a simulator with explicit options.
     pub fn with_options(layout: &'l Layout, lambda: f64, options: SimulatorOptions) -> Simulator<'l> {
         let n = layout.robots.len();
-        let enabled = layout.interference.enabled;
-        let neighbours = if !enabled {
+        let neighbours = if !layout.interference.enabled {
             Neighbours::none(n)
         } else if options.all_pairs {
             Neighbours::Everyone(n)
@@ -396,7 +397,6 @@ impl<'l> Simulator<'l> {
         Simulator {
             layout,
             lambda,
-            enabled,
             delta_along: layout.interference.delta_along,
             delta_across: layout.interference.delta_across,
             neighbours,
@@ -749,13 +749,13 @@ impl Simulator<'_> {
             let m = &s.step;
             let dk = start_region(&m.motion(s.pos), s.heading, self.delta_along, self.delta_across);
             let dk_bounds = dk.aabb();
-            if self.skip_static_checks && s.clean && !m.is_move() {
+            if s.clean && !m.is_move() {
                 self.start(k, t, &dk_bounds, false, &mut order, rec);
                 continue;
             }
             self.collect_blockers(k, &dk, &dk_bounds, t);
             if self.blockers.is_empty() {
-                self.states[k].clean = true;
+                self.states[k].clean = self.skip_static_checks;
                 self.start(k, t, &dk_bounds, false, &mut order, rec);
                 continue;
             }
@@ -800,13 +800,12 @@ impl Simulator<'_> {
         region_of(&self.states[m], t, self.delta_along, self.delta_across)
     }
 
-    /// Fills `self.blockers` with the robots whose region at `t` interferes with `dk`, in layout order.
+    /// Fills `self.blockers` with the robots whose region at `t` interferes
+    /// with `dk`, in layout order. Without interference every robot's list
+    /// of neighbours is empty ([`Neighbours::none`]).
     #[inline(always)]
     fn collect_blockers(&mut self, k: RobotIndex, dk: &Region, bounds: &Aabb, t: f64) {
         self.blockers.clear();
-        if !self.enabled {
-            return;
-        }
         let (d1, d2) = (self.delta_along, self.delta_across);
         let listed = match &self.neighbours {
             Neighbours::Lists { offsets, members } => &members[offsets[k]..offsets[k + 1]],

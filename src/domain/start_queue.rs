@@ -145,6 +145,11 @@ impl StartQueue {
     /// [`StartQueue::drop_first`].
     #[inline]
     pub fn first(&mut self) -> Option<(RobotIndex, f64)> {
+        // A scanned queue keeps its heap empty, so a heap's first entry is
+        // the answer without asking which layout this is.
+        if let Some(&e) = self.heap.first() {
+            return Some(self.robot_and_time(e));
+        }
         match self.kind {
             QueueKind::Scan => {
                 // A branch-free minimum over the packed keys.
@@ -162,7 +167,7 @@ impl StartQueue {
                 self.first = best;
                 Some((best, self.pending[best]))
             }
-            QueueKind::Heap => self.heap.first().map(|&e| self.robot_and_time(e)),
+            QueueKind::Heap => None,
         }
     }
 
