@@ -315,8 +315,8 @@ pub struct Simulator<'l> {
     /// region D_k stored: the loop derives it when the robot attempts the
     /// motion, from the motion, that position and the heading of the last
     /// move the robot started ([`start_region`]), which is the region the
-    /// expansion defines. A quarter of the bytes of a motion, and half those
-    /// of a motion with its region, to load and to read.
+    /// expansion defines. 48 bytes per motion to load and to read, against
+    /// 64 for a whole motion and 144 for one with its region.
     motions: Vec<Vec<Step>>,
     /// The expansion of a robot without a service position (a buffer kept
     /// for reuse).
@@ -356,7 +356,8 @@ pub struct Simulator<'l> {
     /// Whether a robot can be clean, and then starts its static motions
     /// unchecked.
     skip_static_checks: bool,
-    /// The motions of each weld after a robot's first, built once.
+    /// The motions of each (robot, weld) pair, and of each robot's return
+    /// home, built once and copied at every load.
     templates: Templates,
 }
 

@@ -12,7 +12,7 @@
 //! each from its motion and the robot's heading.) A robot without a service
 //! position is expanded as before.
 
-use super::step::{Step, steps_of};
+use super::step::Step;
 use crate::domain::geometry::Vec2;
 use crate::domain::layout::{Layout, RobotIndex, WeldIndex};
 use crate::domain::motion::{Motion, append_motions};
@@ -35,7 +35,6 @@ pub(super) struct Templates {
     steps: Vec<Step>,
     /// The expansion of the block being built (a buffer kept for reuse).
     expansion: Vec<Motion>,
-    built: Vec<Step>,
 }
 
 impl Templates {
@@ -56,13 +55,13 @@ impl Templates {
         let at = self.steps.len();
         self.expansion.clear();
         append_motions(layout, r, from, welds, finish, &mut self.expansion);
-        steps_of(&self.expansion, &mut self.built);
-        self.steps.extend_from_slice(&self.built);
+        self.steps.extend(self.expansion.iter().map(Step::of));
         self.blocks.push((at as u32, (self.steps.len() - at) as u32));
         (self.blocks.len() - 1) as u32
     }
 
-    /// The block in `index` of weld `w` (built from `from` when missing).
+    /// The block of weld `w` done from `from`: home for a first weld (`home`),
+    /// else the service position. Built when missing.
     #[inline]
     fn weld_block(&mut self, layout: &Layout, r: RobotIndex, from: Vec2, w: WeldIndex, home: bool) -> u32 {
         let index = if home { &mut self.from_home[r] } else { &mut self.after_service[r] };
