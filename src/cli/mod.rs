@@ -5,6 +5,7 @@
 pub mod input;
 pub mod interlocks;
 pub mod naive;
+pub mod recordings;
 pub mod robustness;
 pub mod serve;
 pub mod simulate;

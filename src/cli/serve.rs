@@ -5,7 +5,8 @@ use clap::builder::TypedValueParser;
 use std::time::Duration;
 
 use super::CliError;
-use super::solve::{DEFAULT_RECORDINGS_MIB, MAX_RECORDINGS_MIB, available_cores, mib_to_bytes};
+use super::recordings::RecordingsArgs;
+use super::solve::available_cores;
 use crate::db::{LeaseSettings, Location};
 use crate::domain::layout::LayoutLimits;
 use crate::http::Limits;
@@ -33,11 +34,8 @@ pub struct ServeArgs {
     /// Worker slots: the service's total CPU parallelism (default: available cores).
     #[arg(long, env = "WELDPATH_WORKERS", value_parser = clap::value_parser!(u64).range(1..=1024))]
     pub workers: Option<u64>,
-    /// MiB of recorded simulation runs each running job's bottleneck search may keep (0: none), so
-    /// the service takes up to --workers times this. Speed and memory only: results do not change.
-    #[arg(long, allow_negative_numbers = true, env = "WELDPATH_RECORDINGS_MIB", default_value_t = DEFAULT_RECORDINGS_MIB,
-        value_parser = clap::value_parser!(u64).range(0..=MAX_RECORDINGS_MIB))]
-    pub recordings_mib: u64,
+    #[command(flatten)]
+    pub recordings: RecordingsArgs,
     /// Most queued jobs; further submissions get 429.
     #[arg(long, env = "WELDPATH_MAX_QUEUED", default_value_t = 1000)]
     pub max_queued: u64,
@@ -96,7 +94,7 @@ pub fn run(args: ServeArgs) -> Result<(), CliError> {
         addr: args.addr,
         db: Location::parse(&args.db),
         workers: args.workers.map_or_else(available_cores, |w| w as usize),
-        recordings: mib_to_bytes(args.recordings_mib),
+        recordings: args.recordings.bytes(),
         limits: Limits {
             max_body_bytes: args.max_body_bytes,
             layout: LayoutLimits {

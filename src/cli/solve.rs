@@ -11,9 +11,9 @@ use std::time::{Duration, Instant};
 
 use super::CliError;
 use super::input::{print_json, read_layout, read_plan, write_json};
+use super::recordings::RecordingsArgs;
 use crate::domain::optimizer::engine::Observer;
 use crate::domain::optimizer::params::{Distribution, Objective, ParameterRequest, Robustness, Strategy};
-use crate::domain::optimizer::recordings;
 use crate::domain::optimizer::solver::{Elitism, GenerationRecord, Solver, SolverState};
 use crate::domain::robust::solver::{Nsga2, RobustRecord, RobustSolver, RobustState};
 
@@ -60,11 +60,8 @@ pub struct SolveArgs {
     /// Threads for fitness evaluation (default: available cores).
     #[arg(long, env = "WELDPATH_THREADS")]
     pub threads: Option<usize>,
-    /// MiB of recorded simulation runs the bottleneck search may keep (0: none). Speed and memory only:
-    /// the result is the same whatever the bound.
-    #[arg(long, allow_negative_numbers = true, env = "WELDPATH_RECORDINGS_MIB", default_value_t = DEFAULT_RECORDINGS_MIB,
-        value_parser = clap::value_parser!(u64).range(0..=MAX_RECORDINGS_MIB))]
-    pub recordings_mib: u64,
+    #[command(flatten)]
+    pub recordings: RecordingsArgs,
     /// Write the summary plus per-robot figures to this file.
     #[arg(long, env = "WELDPATH_OUT")]
     pub out: Option<PathBuf>,
@@ -89,16 +86,6 @@ pub struct SolveArgs {
     /// Perturbation distribution: uniform (default) or normal.
     #[arg(long, value_parser = |s: &str| s.parse::<Distribution>(), env = "WELDPATH_DISTRIBUTION")]
     pub distribution: Option<Distribution>,
-}
-
-/// The default of `--recordings-mib`: [`recordings::BUDGET_BYTES`] in MiB.
-pub const DEFAULT_RECORDINGS_MIB: u64 = (recordings::BUDGET_BYTES >> 20) as u64;
-/// The largest `--recordings-mib`: 1 TiB.
-pub const MAX_RECORDINGS_MIB: u64 = 1 << 20;
-
-/// `mib` MiB in bytes (within the address space).
-pub fn mib_to_bytes(mib: u64) -> usize {
-    usize::try_from(mib.saturating_mul(1 << 20)).unwrap_or(usize::MAX)
 }
 
 /// 64 random bits for a drawn seed, for runs that did not give one. Only the
@@ -242,7 +229,7 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
     });
     tracing::info!(seed = params.seed, population = params.population, threads = params.threads, "solving");
     let internal = |e: crate::domain::optimizer::solver::SolverError| CliError::Internal(e.to_string());
-    let recordings = mib_to_bytes(args.recordings_mib);
+    let recordings = args.recordings.bytes();
     if params.objective == Objective::Robust {
         return run_robust(&layout, params, warm, bar, args.out.as_deref());
     }
