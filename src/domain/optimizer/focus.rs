@@ -33,6 +33,15 @@ pub const SCREEN: usize = 3;
 /// 3 741.7: the simulations saved go to candidates that can win.
 pub const SCREEN_SLACK: f64 = 1.0;
 
+/// Whether the proxy screens a candidate out: its touched robots' longest
+/// proxy route `after` is longer than `before`, theirs in the current plan,
+/// times [`SCREEN_SLACK`]. Up to a relative 10⁻⁹: a robot that leaves every
+/// weld from its service position takes as long for its welds in any order
+/// after the first, and only the rounding of the sums of its legs differs.
+fn screened_out(after: f64, before: f64) -> bool {
+    after > before * SCREEN_SLACK * (1.0 + 1e-9)
+}
+
 /// The simulations a search used.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Simulations {
@@ -229,7 +238,7 @@ impl<'a> Focus<'a> {
                 }
             }
             let Some((after, before)) = pick else { break };
-            if after > before * SCREEN_SLACK || self.picked == current {
+            if screened_out(after, before) || self.picked == current {
                 sims.screened += 1;
                 continue;
             }
@@ -292,6 +301,27 @@ mod tests {
         }
         assert!(improved, "ten descents from the naive plan found nothing better");
         assert!(incremental > 0, "no candidate resumed a recorded run");
+    }
+
+    /// On trans-panel, a robot's welds after its first in reverse order take
+    /// exactly as long on the proxy, but the sum of the legs can round the
+    /// other way; such a candidate must not be screened out for that.
+    #[test]
+    fn routes_that_differ_only_by_rounding_pass_the_screen() {
+        let (layout, naive) = example("trans-panel.json", "trans-panel.plan.json");
+        let proxy = Proxy::new(&layout);
+        let mut rounded = 0;
+        for (r, seq) in naive.sequences.iter().enumerate() {
+            assert!(proxy.leaves_from_service(r));
+            let mut other = seq.clone();
+            other[1..].reverse();
+            let (before, after) = (proxy.route_time(r, seq), proxy.route_time(r, &other));
+            assert!((after - before).abs() <= 1e-9 * before, "robot {r}: {after} vs {before}");
+            rounded += usize::from(after > before);
+            assert!(!screened_out(after, before), "robot {r}: {after} vs {before}");
+            assert!(screened_out(before * 1.001, before));
+        }
+        assert!(rounded > 0, "no reversed route rounded longer");
     }
 
     #[test]
