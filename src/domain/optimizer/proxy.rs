@@ -72,6 +72,23 @@ impl Insertion<'_> {
         into + self.fixed + out - legs.replaced[i]
     }
 
+    /// For a robot that leaves every weld from its service position, and a
+    /// sequence that is not empty: what the weld adds at position 0, bit for
+    /// bit [`Insertion::cost`]`(0)`, and what it adds at every later
+    /// position, which is the same at each: the leg from the service position
+    /// and the fixed work, for the leg out of it starts at the service
+    /// position as the replaced one did. [`Insertion::cost`] there differs from
+    /// it only by the rounding of adding and taking away that replaced leg,
+    /// which must not pick the position. `None` for other robots.
+    #[inline]
+    pub fn front_and_later(&self) -> Option<(f64, f64)> {
+        let (from_service, first_onward) = (self.from_service?, self.legs.first_onward?);
+        if self.seq.is_empty() {
+            return None;
+        }
+        Some((self.from_home + self.fixed + first_onward - self.legs.replaced[0], from_service + self.fixed))
+    }
+
     /// The cheapest position and what it adds (the first of equals), among
     /// those that `skip`, asked once per position in order, keeps; `(0, ∞)`
     /// when it keeps none. The same as comparing [`Insertion::cost`] at each.
@@ -395,14 +412,16 @@ mod tests {
     }
 
     /// On random plans of `layout`, every cost from kept legs is bit for bit
-    /// `insertion_cost`, and legs updated after an insertion are those
-    /// computed afresh. Returns how many costs it compared.
-    fn insertion_from_legs_is_insertion_cost(layout: &Layout, seed: u64) -> usize {
+    /// `insertion_cost`, [`Insertion::front_and_later`] gives the cost at the
+    /// front and (up to rounding) at every later position, and legs updated
+    /// after an insertion are those computed afresh. Returns how many costs
+    /// it compared, and for how many insertions it had a front and a later.
+    fn insertion_from_legs_is_insertion_cost(layout: &Layout, seed: u64) -> (usize, usize) {
         use crate::domain::optimizer::operators::{GaRng, random_plan};
         use rand::{RngExt, SeedableRng};
         let proxy = Proxy::new(layout);
         let mut rng = GaRng::seed_from_u64(seed);
-        let mut compared = 0;
+        let (mut compared, mut fronts) = (0, 0);
         for _ in 0..4 {
             let mut plan = random_plan(layout, &mut rng);
             for r in 0..layout.robots.len() {
@@ -430,6 +449,16 @@ mod tests {
                             want = (i, c);
                         }
                     }
+                    if let Some((front, later)) = insertion.front_and_later() {
+                        assert_eq!(front.to_bits(), insertion.cost(0).to_bits(), "robot {r}, weld {w} at the front");
+                        for i in 1..=seq.len() {
+                            let c = insertion.cost(i);
+                            assert!((c - later).abs() <= 1e-9 * later, "robot {r}, weld {w} at {i}: {c} vs {later}");
+                        }
+                        fronts += 1;
+                    } else {
+                        assert!(!proxy.leaves_from_service(r) || seq.is_empty());
+                    }
                     let mut asked = skipped.iter();
                     let got = insertion.cheapest(|| *asked.next().expect("asked once per position"));
                     assert!(asked.next().is_none(), "a position went unasked");
@@ -445,22 +474,24 @@ mod tests {
                 }
             }
         }
-        compared
+        (compared, fronts)
     }
 
     #[test]
     fn costs_from_kept_legs_are_exactly_insertion_cost() {
         let (mut layout, _) = crate::domain::examples::example("trans-panel.json", "trans-panel.plan.json");
         assert!(layout.robots.iter().all(|r| r.service_position.is_some() && r.return_home));
-        assert!(insertion_from_legs_is_insertion_cost(&layout, 1) > 10_000);
+        let (compared, fronts) = insertion_from_legs_is_insertion_cost(&layout, 1);
+        assert!(compared > 10_000 && fronts > 500, "{compared} costs, {fronts} fronts");
         // Without service positions every leg depends on the welds at both
         // ends, and some robots stay where they end.
         for (r, robot) in layout.robots.iter_mut().enumerate() {
             robot.service_position = None;
             robot.return_home = r % 2 == 0;
         }
-        assert!(insertion_from_legs_is_insertion_cost(&layout, 2) > 10_000);
+        assert_eq!(insertion_from_legs_is_insertion_cost(&layout, 2).1, 0);
+        assert!(insertion_from_legs_is_insertion_cost(&layout, 2).0 > 10_000);
         // R1 has no service position, R2 has one.
-        assert!(insertion_from_legs_is_insertion_cost(&solo_layout(), 3) > 0);
+        assert!(insertion_from_legs_is_insertion_cost(&solo_layout(), 3).0 > 0);
     }
 }

@@ -225,6 +225,13 @@ fn two_best(slots: &[Slot]) -> (Slot, Option<Slot>) {
 
 /// The cheapest position of `w` on robot `r` (whose proxy time is `time` and
 /// whose legs are `legs`), skipping each position with probability [`BLINK`].
+/// A robot that leaves every weld from its service position pays the same at
+/// every position after the first ([`Insertion::front_and_later`]): it takes
+/// the front when that is cheaper, else a later position drawn uniformly.
+/// (The first of equal costs would leave the pick to the rounding of each
+/// position's sum, which favours the early ones.)
+///
+/// [`Insertion::front_and_later`]: super::proxy::Insertion::front_and_later
 #[allow(clippy::too_many_arguments)]
 fn best_slot(
     proxy: &Proxy,
@@ -239,7 +246,12 @@ fn best_slot(
 ) -> Slot {
     let seq = &plan.sequences[r];
     let blinks = seq.len() > 1;
-    let mut best = proxy.insertion(r, seq, legs, w).cheapest(|| blinks && rng.sample(blink));
+    let insertion = proxy.insertion(r, seq, legs, w);
+    let mut best = match insertion.front_and_later() {
+        Some((front, later)) if front < later => (0, front),
+        Some((_, later)) => (rng.random_range(1..=seq.len()), later),
+        None => insertion.cheapest(|| blinks && rng.sample(blink)),
+    };
     if !best.1.is_finite() {
         best = proxy.cheapest_insertion(r, seq, w);
     }
@@ -297,7 +309,13 @@ mod tests {
         let slot = |plan: &Plan, r: RobotIndex, w: WeldIndex, time: f64, level: f64, rng: &mut GaRng| {
             let seq = &plan.sequences[r];
             let mut best = (0, f64::INFINITY);
-            for i in 0..=seq.len() {
+            let scan = !proxy.leaves_from_service(r) || seq.is_empty();
+            if !scan {
+                let front = proxy.insertion_cost(r, seq, 0, w);
+                let later = proxy.edge(r, Some(seq[0]), w) + proxy.fixed(r, w);
+                best = if front < later { (0, front) } else { (rng.random_range(1..=seq.len()), later) };
+            }
+            for i in (0..=seq.len()).filter(|_| scan) {
                 if seq.len() > 1 && rng.random_bool(BLINK) {
                     continue;
                 }
@@ -371,6 +389,48 @@ mod tests {
                 assert_eq!(rng, want_rng, "round {round}: another sequence of random draws");
             }
         }
+    }
+
+    /// Every position after the first costs a robot that leaves each weld
+    /// from its service position the same, so the best slot there must be
+    /// spread over those positions, not left to the rounding of each
+    /// position's sum (which picked one position nearly every time).
+    #[test]
+    fn equal_later_positions_are_drawn_uniformly() {
+        let (layout, naive) = example("trans-panel.json", "trans-panel.plan.json");
+        let proxy = Proxy::new(&layout);
+        let blink = Bernoulli::new(BLINK).unwrap();
+        let mut rng = GaRng::seed_from_u64(3);
+        let mut tried = 0;
+        for r in 0..layout.robots.len() {
+            let mut plan = naive.clone();
+            if plan.sequences[r].len() < 6 {
+                continue;
+            }
+            let w = plan.sequences[r].remove(2);
+            let seq = &plan.sequences[r];
+            let mut legs = Legs::default();
+            proxy.legs(r, seq, &mut legs);
+            let Some((front, later)) = proxy.insertion(r, seq, &legs, w).front_and_later() else {
+                panic!("robot {r} leaves its welds from a service position")
+            };
+            if front < later {
+                continue;
+            }
+            tried += 1;
+            let time = proxy.route_time(r, seq);
+            let draws = 200 * seq.len();
+            let mut chosen = vec![0usize; seq.len() + 1];
+            for _ in 0..draws {
+                let slot = best_slot(&proxy, &plan, &legs, r, w, time, time, blink, &mut rng);
+                assert!((slot.added - later).abs() <= 1e-9 * later, "robot {r}: {} vs {later}", slot.added);
+                chosen[slot.position] += 1;
+            }
+            assert_eq!(chosen[0], 0, "robot {r}: the front costs more");
+            // 200 draws expected at each later position.
+            assert!(chosen[1..].iter().all(|&n| (120..=300).contains(&n)), "robot {r}: {chosen:?}");
+        }
+        assert!(tried >= 3, "only {tried} robots had a later position as cheap as the front");
     }
 
     #[test]
