@@ -12,6 +12,7 @@
 //! whatever the number of threads, and a run resumed from its serialised
 //! [`EngineState`] continues exactly as if it had never stopped.
 
+use foldhash::fast::FixedState;
 use rand::{RngExt, SeedableRng};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
@@ -694,7 +695,8 @@ impl<'l, P: Policy> Engine<'l, P> {
         P::absorb(&mut self.state.policy, &params, &mut pool, offspring);
         // The first of each plan is unique, the others duplicates.
         let first: Vec<bool> = {
-            let mut seen: HashSet<&[Vec<WeldIndex>]> = HashSet::with_capacity(pool.len());
+            let mut seen: HashSet<&[Vec<WeldIndex>], FixedState> =
+                HashSet::with_capacity_and_hasher(pool.len(), FixedState::default());
             pool.iter().map(|m| seen.insert(m.sequences())).collect()
         };
         let (mut unique, mut duplicates): (Vec<P::Member>, Vec<P::Member>) = (Vec::new(), Vec::new());
