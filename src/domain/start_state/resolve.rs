@@ -7,7 +7,7 @@ use std::sync::Arc;
 use serde_json::Value;
 
 use super::{Availability, RobotStart, Start, StartState, WhenDown};
-use crate::domain::geometry::{Aabb, Region, Vec2};
+use crate::domain::geometry::{Aabb, Region, Vec2, distance};
 use crate::domain::layout::{Layout, LayoutLimits, RobotIndex, WeldIndex};
 use crate::domain::motion::{Motion, MotionKind, NO_WELD, append_motions};
 use crate::domain::plan::Plan;
@@ -15,6 +15,9 @@ use crate::domain::validation::{Collector, Problems, pointer_token};
 
 /// Positions may lie this far outside a reach rectangle (mm): rounding.
 const REACH_TOLERANCE: f64 = 1e-6;
+/// A motion under way must end this close (mm) to where its weld's cycle,
+/// or a return, ends: the target a controller was programmed with.
+const TARGET_TOLERANCE: f64 = 1e-3;
 
 /// The remaining problem of a start state: a layout of the welds not done,
 /// carrying the state, so that every simulator and solver built on it plans
@@ -254,6 +257,27 @@ impl StartState {
                     c,
                     format!("{ipath}/kind"),
                     format!("robot {:?}'s cycle of this weld has no {} motion", robot.id, ip.kind.as_str()),
+                );
+            }
+            // The rest of the cycle starts where this motion ends, so a motion
+            // that ends elsewhere is not this weld's (or not a return home).
+            let target = match (idx, ip.kind) {
+                (Some(i), _) => Some(cycle[i].to),
+                (None, MotionKind::Return) if ip.weld.is_none() => Some(robot.home),
+                _ => None,
+            };
+            if let Some(q) = target.filter(|&q| distance(ip.to, q) > TARGET_TOLERANCE) {
+                let what = match &ip.weld {
+                    Some(id) => format!("{} motion of weld {id:?}", ip.kind.as_str()),
+                    None => "return home".to_string(),
+                };
+                fail(
+                    c,
+                    format!("{ipath}/to"),
+                    format!(
+                        "robot {:?}'s {what} ends at [{}, {}], not at [{}, {}]",
+                        robot.id, q.x, q.y, ip.to.x, ip.to.y
+                    ),
                 );
             }
             if !ok {

@@ -239,3 +239,42 @@ fn availability_is_null_a_time_or_never_and_the_down_flag_parses_both_forms() {
     assert_eq!(Availability::parse_down("R3:1800"), Ok(("R3".into(), Availability::Until(1800.0))));
     assert!(Availability::parse_down("R3:soon").is_err());
 }
+
+/// A motion under way must end where its weld's cycle (or a return home)
+/// ends: the rest of the cycle starts there. Any other end is an error at
+/// its pointer, and the state exported mid-motion resolves as it is.
+#[test]
+fn a_motion_under_way_must_end_where_its_cycle_does() {
+    let mut doc = row().document().clone();
+    doc["robots"][1]["return_home"] = json!(true);
+    let layout = Layout::from_value(&doc).unwrap();
+    let plan = Plan::from_value(&layout, &json!({"sequences": {"R1": ["W1"], "R2": ["W2"]}})).unwrap();
+    let mut sim = Simulator::new(&layout, DEFAULT_LAMBDA);
+    let trace = sim.trace(&plan).unwrap();
+    let r2 = |kind| trace.motions.iter().find(|m| m.robot == "R2" && m.kind == kind).unwrap().clone();
+    for kind in [MotionKind::Approach, MotionKind::Weld, MotionKind::Return] {
+        let m = r2(kind);
+        let at = 0.5 * (m.start + m.end);
+        let s = sim.state_at(&plan, at, &[]).unwrap();
+        let ip = s.robots[1].in_progress.clone().unwrap();
+        assert_eq!(ip.kind, kind);
+        s.residual(&layout).unwrap();
+        // Off by 1 µm: still its target.
+        let mut near = s.clone();
+        near.robots[1].in_progress.as_mut().unwrap().to.x += 1e-3 * 0.999;
+        near.residual(&layout).unwrap();
+        // Off by 5 mm, or at the other weld's start.
+        for to in [Vec2::new(ip.to.x + 5.0, ip.to.y), Vec2::new(1800.0, 500.0)] {
+            let mut wrong = s.clone();
+            wrong.robots[1].in_progress.as_mut().unwrap().to = to;
+            let err = wrong.residual(&layout).unwrap_err();
+            assert_eq!(paths(&err), ["/robots/1/in_progress/to"], "{kind:?} to {to:?}: {err:?}");
+            let what = if kind == MotionKind::Return {
+                "return home".to_string()
+            } else {
+                format!("{} motion of weld \"W2\"", kind.as_str())
+            };
+            assert!(err.0[0].message.contains(&what), "{}", err.0[0].message);
+        }
+    }
+}
