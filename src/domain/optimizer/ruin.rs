@@ -309,19 +309,19 @@ mod tests {
         let slot = |plan: &Plan, r: RobotIndex, w: WeldIndex, time: f64, level: f64, rng: &mut GaRng| {
             let seq = &plan.sequences[r];
             let mut best = (0, f64::INFINITY);
-            let scan = !proxy.leaves_from_service(r) || seq.is_empty();
-            if !scan {
+            if proxy.leaves_from_service(r) && !seq.is_empty() {
                 let front = proxy.insertion_cost(r, seq, 0, w);
                 let later = proxy.edge(r, Some(seq[0]), w) + proxy.fixed(r, w);
                 best = if front < later { (0, front) } else { (rng.random_range(1..=seq.len()), later) };
-            }
-            for i in (0..=seq.len()).filter(|_| scan) {
-                if seq.len() > 1 && rng.random_bool(BLINK) {
-                    continue;
-                }
-                let c = proxy.insertion_cost(r, seq, i, w);
-                if c < best.1 {
-                    best = (i, c);
+            } else {
+                for i in 0..=seq.len() {
+                    if seq.len() > 1 && rng.random_bool(BLINK) {
+                        continue;
+                    }
+                    let c = proxy.insertion_cost(r, seq, i, w);
+                    if c < best.1 {
+                        best = (i, c);
+                    }
                 }
             }
             if !best.1.is_finite() {
