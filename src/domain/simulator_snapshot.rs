@@ -225,7 +225,47 @@ impl Recorder for Snapshots {
     }
 }
 
+impl Snapshot {
+    /// Copies `other` into the buffers already allocated.
+    fn copy_from(&mut self, other: &Snapshot) {
+        self.cursor = other.cursor;
+        self.states.clone_from(&other.states);
+        self.queue.clone_from(&other.queue);
+        self.deadlocked = other.deadlocked;
+    }
+}
+
 impl Snapshots {
+    /// Makes this a copy of `source` that holds only its first `snapshots`
+    /// snapshots, into the buffers already allocated: enough to resume, or
+    /// to rebase, at any of them.
+    fn assign_prefix(&mut self, source: &Snapshots, snapshots: usize) {
+        let n = source.motions.len();
+        self.motions.resize_with(n, Vec::new);
+        self.sequences.resize_with(n, Vec::new);
+        self.first_attempt.resize_with(n, Vec::new);
+        for r in 0..n {
+            self.motions[r].clone_from(&source.motions[r]);
+            self.sequences[r].clone_from(&source.sequences[r]);
+            self.first_attempt[r].clone_from(&source.first_attempt[r]);
+        }
+        let snapshots = snapshots.min(source.used);
+        for (i, s) in source.taken[..snapshots].iter().enumerate() {
+            match self.taken.get_mut(i) {
+                Some(mine) => mine.copy_from(s),
+                None => self.taken.push(s.clone()),
+            }
+        }
+        self.used = snapshots;
+        self.every = source.every;
+        self.next_at = source.next_at;
+        self.attempted.clone_from(&source.attempted);
+        self.complete = source.complete;
+        self.layout = source.layout;
+        self.interval = source.interval;
+        self.deadlocked.clone_from(&source.deadlocked);
+    }
+
     /// Takes a snapshot at `cursor`, into the buffers of an earlier one where
     /// there is one.
     #[inline(never)]
@@ -259,6 +299,30 @@ impl Simulator<'_> {
         let out = self.resume(cursor, snapshots)?;
         snapshots.complete = true;
         Ok(out)
+    }
+
+    /// [`Simulator::evaluate_recording`] into `into`, resuming the run
+    /// recorded in `parent` (of another plan on the same layout), which stays
+    /// as it is: `into` gets the part of `parent`'s recording that `plan`'s
+    /// run shares, copied, and the rest of `plan`'s run. Outcome and
+    /// recording are those of a run from the start.
+    pub fn evaluate_recording_from(
+        &mut self,
+        plan: &Plan,
+        parent: &Snapshots,
+        into: &mut Snapshots,
+    ) -> Result<Outcome, SimulationError> {
+        self.load_changed(plan)?;
+        match parent.resume_index(self.layout, plan, &self.motions) {
+            // Snapshot i is the one `plan`'s run resumes from: the rebase in
+            // `evaluate_recording` finds it again among the first i + 1.
+            Some(i) => into.assign_prefix(parent, i + 1),
+            // A full run, as over `parent`: not resumed from whatever run
+            // `into` held, so that where a run resumes (and how it counts)
+            // depends on `parent` alone.
+            None => into.complete = false,
+        }
+        self.evaluate_recording(plan, into)
     }
 
     /// Simulates `plan`, resuming the run recorded in `parent` (of another
@@ -393,5 +457,62 @@ mod tests {
         }
         assert!((150..=288).contains(&resumed), "{resumed} of 300 recordings resumed");
         assert!(with_deadlocks > 0, "no run had a deadlock");
+    }
+
+    #[test]
+    fn a_recording_made_from_another_leaves_it_and_equals_one_made_afresh() {
+        let (layout, naive) = example("trans-panel.json", "trans-panel.plan.json");
+        let mut sim = Simulator::new(&layout, 1000.0);
+        let mut fresh_sim = Simulator::new(&layout, 1000.0);
+        let mut rng = GaRng::seed_from_u64(11);
+        let mut parent = Snapshots::new();
+        sim.evaluate_recording(&naive, &mut parent).unwrap();
+        // `into` is used again and again, and holds a longer run at first,
+        // so stale snapshots and attempts beyond the copied part must not count.
+        let mut into = Snapshots::new();
+        let mut longer = naive.clone();
+        longer.sequences[0].reverse();
+        sim.evaluate_recording(&longer, &mut into).unwrap();
+        // A plan whose run shares nothing with `longer`'s is simulated in
+        // full, even though the run `into` holds (the naive plan's) shares
+        // most of it: where a run resumes depends on the parent alone.
+        let mut other = Snapshots::new();
+        sim.evaluate_recording(&naive, &mut other).unwrap();
+        let mut close = naive.clone();
+        close.sequences[3].swap(5, 6);
+        sim.evaluate_recording_from(&close, &into, &mut other).unwrap();
+        assert_eq!(sim.last_resumed_at(), 0);
+        assert_eq!(
+            live(&other),
+            live(&{
+                let mut fresh = Snapshots::new();
+                fresh_sim.evaluate_recording(&close, &mut fresh).unwrap();
+                fresh
+            })
+        );
+        let (mut plan, mut resumed) = (naive, 0);
+        for i in 0..200 {
+            let next = child_of(&plan, &mut rng);
+            let before = live(&parent);
+            let mut over = parent.clone();
+            sim.evaluate_recording(&next, &mut over).unwrap();
+            let resumed_over = sim.last_resumed_at();
+            let out = sim.evaluate_recording_from(&next, &parent, &mut into).unwrap();
+            assert_eq!(sim.last_resumed_at(), resumed_over, "step {i}: resumed elsewhere than over the parent");
+            resumed += usize::from(sim.last_resumed_at() > 0);
+            assert_eq!(live(&parent), before, "step {i}: the parent's recording changed");
+            let mut fresh = Snapshots::new();
+            let expected = fresh_sim.evaluate_recording(&next, &mut fresh).unwrap();
+            assert_eq!(out, expected, "step {i}");
+            assert_eq!(live(&into), live(&fresh), "step {i}");
+            // Candidates resume from the new recording as from a fresh one.
+            let child = child_of(&next, &mut rng);
+            assert_eq!(sim.evaluate_from(&child, &into).unwrap(), fresh_sim.evaluate(&child).unwrap(), "step {i}");
+            if i % 3 == 0 {
+                std::mem::swap(&mut parent, &mut into);
+                plan = next;
+            }
+        }
+        assert!(resumed > 100, "{resumed} of 200 recordings resumed");
     }
 }

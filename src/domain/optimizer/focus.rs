@@ -92,6 +92,13 @@ pub struct Focus<'a> {
     sim: Simulator<'a>,
     /// The run of the current plan.
     recorded: Snapshots,
+    /// Once the search has moved on from its start plan: that plan, its
+    /// robot figures and its run, to leave on the shelf with the end plan's.
+    /// The start plan stays in the population, and later searches start from
+    /// it again; without its recording each would simulate it anew.
+    start_plan: Plan,
+    start_robots: Vec<RobotOutcome>,
+    start_recorded: Snapshots,
     /// The current plan's robot figures.
     current_robots: Vec<RobotOutcome>,
     touched: Vec<RobotIndex>,
@@ -139,6 +146,9 @@ impl<'a> Focus<'a> {
             recordings,
             sim: Simulator::new(layout, lambda),
             recorded: Snapshots::new(),
+            start_plan: Plan::empty(0),
+            start_robots: Vec::new(),
+            start_recorded: Snapshots::new(),
             current_robots: Vec::new(),
             touched: Vec::new(),
             deadlocked: Vec::new(),
@@ -196,6 +206,9 @@ impl<'a> Focus<'a> {
             }
         };
         let start_objective = outcome.objective;
+        let start_outcome = outcome;
+        // Whether `start_plan` and its figures and run are kept.
+        let mut start_kept = false;
         let mut best_key = key(&outcome, &self.current_robots);
         let mut neck = bottleneck(&self.current_robots);
         let mut owner = assignment(&current, welds);
@@ -252,6 +265,10 @@ impl<'a> Focus<'a> {
             };
             let k = key(&o, self.sim.robot_outcomes());
             if k < best_key {
+                let first_move = !start_kept && self.recordings.would_keep(&self.recorded);
+                if first_move {
+                    std::mem::swap(&mut self.start_robots, &mut self.current_robots);
+                }
                 best_key = k;
                 outcome = o;
                 self.current_robots.clear();
@@ -261,12 +278,23 @@ impl<'a> Focus<'a> {
                 owner = assignment(&current, welds);
                 self.current_times.fill(f64::NAN);
                 // Recorded from where its run first differs from the last
-                // plan's, which this search recorded itself.
-                self.sim.evaluate_recording(&current, &mut self.recorded)?;
+                // plan's, over that recording, or, the first time, beside
+                // the start plan's, which is kept.
+                if first_move {
+                    self.sim.evaluate_recording_from(&current, &self.recorded, &mut self.start_recorded)?;
+                    std::mem::swap(&mut self.recorded, &mut self.start_recorded);
+                    self.start_plan.sequences.clone_from(&self.picked.sequences);
+                    start_kept = true;
+                } else {
+                    self.sim.evaluate_recording(&current, &mut self.recorded)?;
+                }
                 sims.count(self.sim.last_resumed_at());
             }
         }
         // The recording is of the plan accepted last, or of the start plan.
+        if start_kept {
+            self.recordings.put(&self.start_plan, start_outcome, &self.start_robots, &mut self.start_recorded);
+        }
         self.recordings.put(&current, outcome, &self.current_robots, &mut self.recorded);
         Ok(Focused { plan: current, outcome, start_objective, simulations: sims })
     }
@@ -380,17 +408,28 @@ mod tests {
         let proxy = Proxy::new(&layout);
         let ruin = Ruin::new(&layout);
         let none = Recordings::new(0, 0);
-        let shelf = Recordings::new(4, usize::MAX);
+        // Room for every plan put: nothing is evicted.
+        let shelf = Recordings::new(8, usize::MAX);
         let mut shelved = Focus::new(&layout, &proxy, &ruin, &shelf, 0.0);
         let mut fresh = Focus::new(&layout, &proxy, &ruin, &none, 0.0);
         let mut plan = naive;
+        let mut moved_from = None;
         for seed in 0..6 {
             let found = shelved.improve(plan.clone(), 10, 8, &mut GaRng::seed_from_u64(seed)).unwrap();
-            let again = fresh.improve(plan, 10, 8, &mut GaRng::seed_from_u64(seed)).unwrap();
+            let again = fresh.improve(plan.clone(), 10, 8, &mut GaRng::seed_from_u64(seed)).unwrap();
             assert_eq!(found, again, "search {seed}");
             assert_eq!(shelf.hits(), seed, "every search but the first starts from the last one's end");
+            if found.plan != plan {
+                moved_from = Some(plan);
+            }
             plan = found.plan;
         }
-        assert!(none.is_empty() && shelf.len() == 1);
+        assert!(none.is_empty());
+        // A search that moved on left its start plan's recording too: a
+        // search from that plan finds it, and searches as one without it.
+        let start = moved_from.expect("no search moved on from its start plan");
+        let found = shelved.improve(start.clone(), 10, 8, &mut GaRng::seed_from_u64(9)).unwrap();
+        assert_eq!(shelf.hits(), 6);
+        assert_eq!(found, fresh.improve(start, 10, 8, &mut GaRng::seed_from_u64(9)).unwrap());
     }
 }

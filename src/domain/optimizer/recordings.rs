@@ -7,7 +7,10 @@
 //! stays in the population; recording it anew each time was a fifth of a
 //! trans-panel `solve`. So each search leaves its end plan's recording here,
 //! and a search that starts from a plan found here takes the recording instead
-//! of simulating the plan again.
+//! of simulating the plan again. A search that moved on from its start plan
+//! leaves that plan's recording too: taking it emptied its entry, but the plan
+//! stays in the population and is picked again (on C15R4 most of the starts
+//! that found nothing were such plans).
 //!
 //! The run of a plan is the same whoever records it, so what is found here
 //! changes neither the search nor its counts (a start counts as a full run
@@ -96,6 +99,16 @@ impl Recordings {
         self.len() == 0
     }
 
+    /// How many recordings of the size of `snapshots` the shelf may hold.
+    fn limit(&self, snapshots: &Snapshots) -> usize {
+        self.capacity.min(self.budget / snapshots.footprint().max(1))
+    }
+
+    /// Whether the shelf would take a recording of the size of `snapshots`.
+    pub fn would_keep(&self, snapshots: &Snapshots) -> bool {
+        self.limit(snapshots) > 0
+    }
+
     /// `plan`'s outcome and robot figures, with its recording swapped into
     /// `snapshots`, if the shelf holds them; the entry is then gone.
     pub fn take(&self, plan: &Plan, snapshots: &mut Snapshots) -> Option<(Outcome, Vec<RobotOutcome>)> {
@@ -115,8 +128,7 @@ impl Recordings {
     /// already on the shelf is kept as it is.
     pub fn put(&self, plan: &Plan, outcome: Outcome, robots: &[RobotOutcome], snapshots: &mut Snapshots) {
         let f = fingerprint(&plan.sequences);
-        let size = snapshots.footprint();
-        let limit = self.capacity.min(self.budget / size.max(1));
+        let limit = self.limit(snapshots);
         if limit == 0 {
             return;
         }
