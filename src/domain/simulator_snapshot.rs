@@ -13,13 +13,27 @@
 //! changed (or who gains or loses all its welds) means a full run.
 //!
 //! A snapshot holds the queue, the insertion counter, every robot's state
-//! (its waits included) and the counts; one is taken every max(n, 16) events,
-//! so a recording costs O(events) memory and copying stays O(1) per event.
+//! (its waits included) and the counts; one is taken every
+//! [`default_interval`] events: max(16, n²/16) for n robots.
 
 use super::{
     Cursor, Layout, Motion, NoRecord, Outcome, Plan, Recorder, RobotIndex, RobotState, SimulationError, Simulator,
     StartQueue, Step, WeldIndex,
 };
+
+/// Events between snapshots for `robots` robots unless a recording is given
+/// its own: max(16, n²/16). A snapshot copies n robot states, and a run has
+/// about n times a robot's motions of events, so the bytes of a recording's
+/// snapshots grow with n²/interval: with the interval growing as n², a
+/// recording of a 60-robot cell is not 9.3 times that of a 10-robot one but
+/// 2.5 times (both from 16 events at 10 robots), so the shelf's byte bound
+/// holds as many, and taking them copies as little per event. A resumed run
+/// repeats half an interval on average. C15R4 (60 robots) at 60 instead of
+/// 225 took 18–21 % longer, C10R4 (40 robots) at 40 instead of 100 12–15 %
+/// longer (README, "The simulator at scale").
+fn default_interval(robots: usize) -> u64 {
+    (robots * robots / 16).max(16) as u64
+}
 
 /// One moment of a run: everything the event loop needs to go on from there.
 #[derive(Debug, Clone)]
@@ -56,14 +70,14 @@ pub struct Snapshots {
     /// The address of the layout it ran on: a recording is only valid for
     /// simulators of that very layout.
     layout: usize,
-    /// A fixed `every`, else max(n, 16).
+    /// A fixed `every`, else [`default_interval`].
     interval: Option<u64>,
     /// The welds the robots of each deadlock were attempting, in run order.
     deadlocked: Vec<u32>,
 }
 
 impl Snapshots {
-    /// An empty recording that snapshots every max(n, 16) events for n robots.
+    /// An empty recording that snapshots every [`default_interval`] events.
     pub fn new() -> Snapshots {
         Snapshots::default()
     }
@@ -127,7 +141,7 @@ impl Snapshots {
         self.attempted.clear();
         self.attempted.resize(n, usize::MAX);
         self.used = 0;
-        self.every = self.interval.unwrap_or(n.max(16) as u64);
+        self.every = self.interval.unwrap_or_else(|| default_interval(n));
         self.next_at = 0;
         self.complete = false;
         self.deadlocked.clear();
@@ -457,6 +471,23 @@ mod tests {
         }
         assert!((150..=288).contains(&resumed), "{resumed} of 300 recordings resumed");
         assert!(with_deadlocks > 0, "no run had a deadlock");
+    }
+
+    #[test]
+    fn a_recording_of_a_larger_cell_takes_not_much_more_for_its_snapshots() {
+        let bytes = |cell: &str| {
+            let (layout, naive) = example(&format!("{cell}.json"), &format!("{cell}.plan.json"));
+            let mut s = Snapshots::new();
+            Simulator::new(&layout, 1000.0).evaluate_recording(&naive, &mut s).unwrap();
+            let n = layout.robots.len();
+            assert_eq!(s.every, default_interval(n));
+            s.used * n * std::mem::size_of::<RobotState>()
+        };
+        let (small, large) = (bytes("trans-panel"), bytes("trans-panel-C15R4"));
+        // One snapshot every n events, as before, made this 9.3 times.
+        assert!(large <= 3 * small, "{large} bytes on C15R4 against {small} on trans-panel");
+        assert_eq!(default_interval(10), 16);
+        assert_eq!(default_interval(60), 225);
     }
 
     #[test]
