@@ -278,3 +278,23 @@ fn a_motion_under_way_must_end_where_its_cycle_does() {
         }
     }
 }
+
+/// A state is taken from a nominal run of the full layout: from a residual
+/// layout (itself made from a state) the simulator refuses, and so it does a
+/// time that is no time; the layout it refused keeps working.
+#[test]
+fn a_state_is_not_taken_from_a_state_or_at_no_time() {
+    use crate::domain::simulator::StateError;
+    let (layout, plan) = example("trans-panel.json", "trans-panel.plan.json");
+    let mut sim = Simulator::new(&layout, DEFAULT_LAMBDA);
+    for at in [f64::NAN, -1.0, f64::INFINITY] {
+        assert!(matches!(sim.state_at(&plan, at, &[]), Err(StateError::BadTime(_))), "{at}");
+    }
+    let residual = sim.state_at(&plan, 1200.0, &[]).unwrap().residual(&layout).unwrap();
+    let rest = residual.project(&layout, &plan);
+    let mut from_state = Simulator::new(&residual.layout, DEFAULT_LAMBDA);
+    let err = from_state.state_at(&rest, 100.0, &[]).unwrap_err();
+    assert_eq!(err, StateError::FromState);
+    assert!(err.to_string().contains("not from another state"), "{err}");
+    assert!(from_state.evaluate(&rest).unwrap().makespan > 1200.0);
+}
