@@ -145,10 +145,10 @@ impl<'a> Focus<'a> {
             ruin,
             recordings,
             sim: Simulator::new(layout, lambda),
-            recorded: Snapshots::new(),
+            recorded: recordings.lend(),
             start_plan: Plan::empty(0),
             start_robots: Vec::new(),
-            start_recorded: Snapshots::new(),
+            start_recorded: recordings.lend(),
             current_robots: Vec::new(),
             touched: Vec::new(),
             deadlocked: Vec::new(),
@@ -300,6 +300,14 @@ impl<'a> Focus<'a> {
     }
 }
 
+impl Drop for Focus<'_> {
+    /// Gives the recording buffers back for the next search.
+    fn drop(&mut self) {
+        self.recordings.give_back(std::mem::take(&mut self.recorded));
+        self.recordings.give_back(std::mem::take(&mut self.start_recorded));
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -431,5 +439,36 @@ mod tests {
         let found = shelved.improve(start.clone(), 10, 8, &mut GaRng::seed_from_u64(9)).unwrap();
         assert_eq!(shelf.hits(), 6);
         assert_eq!(found, fresh.improve(start, 10, 8, &mut GaRng::seed_from_u64(9)).unwrap());
+    }
+
+    /// A search made for the next generation gets the recording buffers of
+    /// the last one, and searches as one with new buffers.
+    #[test]
+    fn a_search_gives_its_recording_buffers_to_the_next() {
+        let (layout, naive) = example("trans-panel.json", "trans-panel.plan.json");
+        let proxy = Proxy::new(&layout);
+        let ruin = Ruin::new(&layout);
+        let none = Recordings::new(0, 0);
+        let found = Focus::new(&layout, &proxy, &ruin, &none, 0.0)
+            .improve(naive.clone(), 10, 8, &mut GaRng::seed_from_u64(3))
+            .unwrap();
+        assert!(found.plan != naive, "the search found nothing better");
+        // The shelf holds no recording, but the two buffers of the search,
+        // one with the run it recorded last (the other is for a start plan's
+        // run, which a shelf without room does not take).
+        assert!(none.is_empty());
+        let lent = [none.lend(), none.lend()];
+        assert_eq!(lent.iter().filter(|s| !s.is_empty()).count(), 1, "a search's buffers were not given back");
+        assert!(none.lend().is_empty() && none.lend().footprint() == Snapshots::new().footprint());
+        lent.into_iter().for_each(|s| none.give_back(s));
+        let again = Focus::new(&layout, &proxy, &ruin, &none, 0.0)
+            .improve(naive.clone(), 10, 8, &mut GaRng::seed_from_u64(3))
+            .unwrap();
+        assert_eq!(again, found);
+        let empty = Recordings::new(0, 0);
+        let fresh = Focus::new(&layout, &proxy, &ruin, &empty, 0.0)
+            .improve(naive, 10, 8, &mut GaRng::seed_from_u64(3))
+            .unwrap();
+        assert_eq!(fresh, found);
     }
 }

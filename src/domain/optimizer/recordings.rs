@@ -49,7 +49,16 @@ struct Shelf {
     clock: u64,
     /// Starts that found their recording.
     hits: u64,
+    /// Recording buffers that searches gave back ([`Recordings::give_back`]),
+    /// at most [`SPARES`].
+    spares: Vec<Snapshots>,
 }
+
+/// Buffers the shelf keeps for the next searches: two per search running at
+/// once, for up to eight threads. They are the buffers the searches of a
+/// generation hold anyway, so they are outside the byte budget, and add no
+/// more than the searches' own peak.
+const SPARES: usize = 16;
 
 /// The recorded runs of one optimizer run, shared by its threads.
 pub struct Recordings {
@@ -107,6 +116,23 @@ impl Recordings {
     /// Whether the shelf would take a recording of the size of `snapshots`.
     pub fn would_keep(&self, snapshots: &Snapshots) -> bool {
         self.limit(snapshots) > 0
+    }
+
+    /// A recording buffer given back by an earlier search, or a new one. A
+    /// search made per generation allocates its recordings' snapshots anew
+    /// otherwise, and frees them at its end: on trans-panel that was 2 % of
+    /// a `solve`. What it holds changes no result: a recording made over
+    /// another run equals one made afresh.
+    pub fn lend(&self) -> Snapshots {
+        self.shelf().spares.pop().unwrap_or_default()
+    }
+
+    /// Keeps `snapshots`' buffers for [`Recordings::lend`], up to [`SPARES`].
+    pub fn give_back(&self, snapshots: Snapshots) {
+        let mut shelf = self.shelf();
+        if shelf.spares.len() < SPARES {
+            shelf.spares.push(snapshots);
+        }
     }
 
     /// `plan`'s outcome and robot figures, with its recording swapped into
