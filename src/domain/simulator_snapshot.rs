@@ -35,6 +35,26 @@ fn default_interval(robots: usize) -> u64 {
     (robots * robots / 16).max(16) as u64
 }
 
+/// Fills `out` with the index in `steps` of the first motion of each weld of
+/// `seq`'s cycle (0 from a weld whose cycle is not found on). A weld's
+/// motions depend only on the welds up to it (and where the robot starts),
+/// so two sequences that begin with the same welds have the same motions up
+/// to the cycle of the last of them.
+fn cycle_starts(seq: &[WeldIndex], steps: &[Step], out: &mut Vec<u32>) {
+    out.clear();
+    let mut j = 0;
+    for &w in seq {
+        while j < steps.len() && steps[j].weld as usize != w {
+            j += 1;
+        }
+        if j == steps.len() {
+            out.resize(seq.len(), 0);
+            return;
+        }
+        out.push(j as u32);
+    }
+}
+
 /// One moment of a run: everything the event loop needs to go on from there.
 #[derive(Debug, Clone)]
 struct Snapshot {
@@ -55,6 +75,9 @@ pub struct Snapshots {
     /// The parent's sequences: a robot whose sequence is the same has the
     /// same motions, and its motions need not be compared.
     sequences: Vec<Vec<WeldIndex>>,
+    /// For every robot and weld of its sequence, the index of the first of
+    /// its cycle's motions (see [`cycle_starts`]).
+    cycles: Vec<Vec<u32>>,
     /// For every robot and motion, the events handled before its first attempt.
     first_attempt: Vec<Vec<u64>>,
     /// Snapshots in event order; only the first `used` are of this run.
@@ -130,10 +153,10 @@ impl Snapshots {
         self.layout = address;
         self.motions.resize_with(n, Vec::new);
         self.sequences.resize_with(n, Vec::new);
-        for (r, (mine, theirs)) in self.motions.iter_mut().zip(motions).enumerate() {
+        self.cycles.resize_with(n, Vec::new);
+        for (r, theirs) in motions.iter().enumerate() {
             if r >= kept || self.sequences[r] != plan.sequences[r] {
-                mine.clone_from(theirs);
-                self.sequences[r].clone_from(&plan.sequences[r]);
+                self.set_robot(r, &plan.sequences[r], theirs);
             }
         }
         self.first_attempt.resize_with(n, Vec::new);
@@ -145,6 +168,15 @@ impl Snapshots {
         self.next_at = 0;
         self.complete = false;
         self.deadlocked.clear();
+    }
+
+    /// Keeps robot `r`'s sequence `seq` and its loaded motions `steps`.
+    fn set_robot(&mut self, r: RobotIndex, seq: &[WeldIndex], steps: &[Step]) {
+        self.motions[r].clear();
+        self.motions[r].extend_from_slice(steps);
+        self.sequences[r].clear();
+        self.sequences[r].extend_from_slice(seq);
+        cycle_starts(seq, steps, &mut self.cycles[r]);
     }
 
     /// The snapshot a child with these motions can resume from, if any.
@@ -164,8 +196,7 @@ impl Snapshots {
         };
         for (r, seq) in plan.sequences.iter().enumerate() {
             if self.sequences[r] != *seq {
-                self.motions[r].clone_from(&motions[r]);
-                self.sequences[r].clone_from(seq);
+                self.set_robot(r, seq, &motions[r]);
             }
         }
         let at = self.taken[i].cursor.events;
@@ -197,7 +228,13 @@ impl Snapshots {
             if plan.sequences[k] == self.sequences[k] {
                 continue;
             }
-            let same = child.iter().zip(parent).take_while(|(a, b)| a == b).count();
+            // The motions of the welds both sequences begin with, but the
+            // last of them, are the same: start comparing at that weld's cycle.
+            let welds = plan.sequences[k].iter().zip(&self.sequences[k]).take_while(|(a, b)| a == b).count();
+            let from =
+                welds.checked_sub(1).map_or(0, |i| self.cycles[k][i] as usize).min(child.len()).min(parent.len());
+            debug_assert_eq!(child[..from], parent[..from], "robot {k}");
+            let same = from + child[from..].iter().zip(&parent[from..]).take_while(|(a, b)| a == b).count();
             if same == child.len() && same == parent.len() {
                 continue;
             }
@@ -257,10 +294,12 @@ impl Snapshots {
         let n = source.motions.len();
         self.motions.resize_with(n, Vec::new);
         self.sequences.resize_with(n, Vec::new);
+        self.cycles.resize_with(n, Vec::new);
         self.first_attempt.resize_with(n, Vec::new);
         for r in 0..n {
             self.motions[r].clone_from(&source.motions[r]);
             self.sequences[r].clone_from(&source.sequences[r]);
+            self.cycles[r].clone_from(&source.cycles[r]);
             self.first_attempt[r].clone_from(&source.first_attempt[r]);
         }
         let snapshots = snapshots.min(source.used);
@@ -406,6 +445,7 @@ mod tests {
 
     use super::*;
     use crate::domain::examples::example;
+    use crate::domain::motion::NO_WELD;
     use crate::domain::optimizer::operators::GaRng;
 
     /// Everything of a recording that later runs read, as text (floats in
@@ -413,8 +453,16 @@ mod tests {
     fn live(s: &Snapshots) -> String {
         let taken: Vec<_> = s.taken[..s.used].iter().map(|t| format!("{t:?}")).collect();
         format!(
-            "{taken:?} {:?} {:?} {:?} {:?} {:?} {} {} {}",
-            s.first_attempt, s.attempted, s.deadlocked, s.motions, s.sequences, s.every, s.next_at, s.complete
+            "{taken:?} {:?} {:?} {:?} {:?} {:?} {:?} {} {} {}",
+            s.first_attempt,
+            s.attempted,
+            s.deadlocked,
+            s.motions,
+            s.sequences,
+            s.cycles,
+            s.every,
+            s.next_at,
+            s.complete
         )
     }
 
@@ -471,6 +519,65 @@ mod tests {
         }
         assert!((150..=288).contains(&resumed), "{resumed} of 300 recordings resumed");
         assert!(with_deadlocks > 0, "no run had a deadlock");
+    }
+
+    /// Where a child resumes, found by comparing every motion of each
+    /// changed robot, as before the cycles were kept.
+    fn resume_index_by_motions(s: &Snapshots, plan: &Plan, motions: &[Vec<Step>]) -> Option<usize> {
+        let mut diverge = u64::MAX;
+        for (k, (child, parent)) in motions.iter().zip(&s.motions).enumerate() {
+            let same = child.iter().zip(parent).take_while(|(a, b)| a == b).count();
+            if plan.sequences[k] == s.sequences[k] || (same == child.len() && same == parent.len()) {
+                continue;
+            }
+            if same == 0 {
+                return None;
+            }
+            diverge = diverge.min(s.first_attempt[k][same - 1]);
+        }
+        s.taken[..s.used].partition_point(|t| t.cursor.events <= diverge).checked_sub(1)
+    }
+
+    /// The comparison of motions starts at the cycle of the last weld a
+    /// child's robot begins with as its parent's did, and finds the same
+    /// resume point as one that compares them all: on trans-panel, on a
+    /// residual layout of it (whose robots start mid-cycle) and on a cell
+    /// with a robot without a service position, welds that start or end at
+    /// the service position and a spot weld.
+    #[test]
+    fn a_child_resumes_where_a_comparison_of_all_its_motions_says() {
+        let (layout, naive) = example("trans-panel.json", "trans-panel.plan.json");
+        let state = Simulator::new(&layout, 1000.0).state_at(&naive, 1200.0, &[]).unwrap();
+        let residual = state.residual(&layout).unwrap();
+        let rest = residual.project(&layout, &naive);
+        let edges = super::super::templates::tests::edges();
+        let edge_plan = Plan { sequences: vec![vec![0, 1], vec![3, 2], vec![]] };
+        let mut rng = GaRng::seed_from_u64(21);
+        for (layout, plan) in [(&layout, &naive), (&residual.layout, &rest), (&edges, &edge_plan)] {
+            let mut sim = Simulator::new(layout, 1000.0);
+            let mut recorded = Snapshots::with_interval(3);
+            sim.evaluate_recording(plan, &mut recorded).unwrap();
+            let mut resumed = 0;
+            for _ in 0..300 {
+                let mut child = child_of(plan, &mut rng);
+                if rng.random_bool(0.2) {
+                    let r = rng.random_range(0..child.sequences.len());
+                    let len = child.sequences[r].len();
+                    child.sequences[r].truncate(rng.random_range(0..=len));
+                }
+                sim.load(&child).unwrap();
+                let expected = resume_index_by_motions(&recorded, &child, &sim.motions);
+                assert_eq!(recorded.resume_index(layout, &child, &sim.motions), expected, "{child:?}");
+                resumed += usize::from(expected.is_some_and(|i| i > 0));
+            }
+            assert!(resumed > 100, "{resumed} of 300 children resumed past the first snapshot");
+        }
+        let mut cycles = Vec::new();
+        let steps = |welds: &[u32]| -> Vec<Step> { welds.iter().map(|&weld| Step { weld, ..Step::NONE }).collect() };
+        cycle_starts(&[4, 2], &steps(&[NO_WELD, 4, 4, 2, 2, NO_WELD]), &mut cycles);
+        assert_eq!(cycles, [1, 3]);
+        cycle_starts(&[4, 9, 2], &steps(&[4, 2]), &mut cycles);
+        assert_eq!(cycles, [0, 0, 0], "a cycle not found starts every later comparison at 0");
     }
 
     #[test]
