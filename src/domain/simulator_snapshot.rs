@@ -35,8 +35,9 @@ fn default_interval(robots: usize) -> u64 {
     (robots * robots / 16).max(16) as u64
 }
 
-/// Fills `out` with the index in `steps` of the first motion of each weld of
-/// `seq`'s cycle (0 from a weld whose cycle is not found on). A weld's
+/// Fills `out` with, for each weld of `seq`, the index in `steps` of the
+/// first motion of its cycle (0 for every weld from the first whose cycle is
+/// not found, so that comparisons from there start at the first motion). A weld's
 /// motions depend only on the welds up to it (and where the robot starts),
 /// so two sequences that begin with the same welds have the same motions up
 /// to the cycle of the last of them.

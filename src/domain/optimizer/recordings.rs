@@ -119,10 +119,12 @@ impl Recordings {
     }
 
     /// A recording buffer given back by an earlier search, or a new one. A
-    /// search made per generation allocates its recordings' snapshots anew
-    /// otherwise, and frees them at its end: on trans-panel that was 2 % of
-    /// a `solve`. What it holds changes no result: a recording made over
-    /// another run equals one made afresh.
+    /// search is made per generation; without this it allocates its
+    /// recordings' snapshots anew and frees them at its end (perf put the
+    /// freeing alone at about 1 % of a trans-panel `solve`; README, "A
+    /// search's recording buffers outlive its generation"). What a buffer
+    /// holds changes no result: a recording made over another run equals one
+    /// made afresh.
     pub fn lend(&self) -> Snapshots {
         self.shelf().spares.pop().unwrap_or_default()
     }
