@@ -1,6 +1,7 @@
 //! The scaling benchmark's program part (issue 13): `solve`'s time to quality
 //! on the scaled trans-panel cells, beside the order-only hill climber, and a
-//! fixed number of simulations of one cell for instruction counting.
+//! fixed number of simulations of one cell for instruction counting, and how
+//! far the bottleneck search's losing candidates spread before they give up.
 //!
 //! ```sh
 //! cargo build --release --bin weldpath --example scaling
@@ -8,6 +9,8 @@
 //! target/release/examples/scaling solve --at 30,60,120 --seed 1 --peer
 //! # instruction counts per simulation: the difference between two repeat counts
 //! valgrind --tool=callgrind target/release/examples/scaling simulate trans-panel-C15R4 --repeat 101
+//! # which robots a losing candidate's run changes before it is abandoned
+//! target/release/examples/scaling reach trans-panel --candidates 2000
 //! ```
 //!
 //! `solve` runs `weldpath solve CELL --time-limit T --generations 10000000
@@ -27,19 +30,30 @@ use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde_json::Value;
 use weldpath::domain::layout::Layout;
+use weldpath::domain::optimizer::focus::{SCREEN, SCREEN_SLACK};
+use weldpath::domain::optimizer::operators::{GaRng, assignment};
+use weldpath::domain::optimizer::proxy::Proxy;
+use weldpath::domain::optimizer::ruin::{Recreation, Ruin};
 use weldpath::domain::plan::Plan;
-use weldpath::domain::simulator::{DEFAULT_LAMBDA, Simulator, SimulatorOptions, Snapshots};
+use weldpath::domain::simulator::{DEFAULT_LAMBDA, Simulator, SimulatorOptions, Snapshots, Span};
 use weldpath::domain::start_queue::QueueKind;
 
 const USAGE: &str = "\
 usage: scaling simulate CELL [--repeat N] [--queue scan|heap] [--children full|incremental]
        scaling solve [--cells A,B,…] [--at 30,60,120] [--seed N] [--threads T] [--peer]
+       scaling reach CELL [--candidates N] [--average W] [--seed N]
 
 CELL is a name under examples/ without .json (trans-panel-C10R4); its naive
 plan is CELL.plan.json, its reference plan (if any) CELL.best.plan.json. The default cells are C10R2, C10R4 and C15R4.
 --children simulates N children of the naive plan (a swap, move or reversal
 in one random robot's sequence each) instead of the naive plan N times:
-each in full, or resumed from the naive plan's recorded run.";
+each in full, or resumed from the naive plan's recorded run.
+reach builds N candidates from the cell's reference plan (its naive plan
+without one) as the bottleneck search does (of three ruins of about W welds,
+5 unless given, around a weld of the bottleneck robot, each with regret
+reinsertion, the one the proxy picks, if it passes the screen), simulates
+each from the plan's recorded run with the plan's J as bound, and for those
+abandoned compares their motions with the plan's up to the abandoning attempt.";
 
 const DEFAULT_CELLS: [&str; 3] = ["trans-panel-C10R2", "trans-panel-C10R4", "trans-panel-C15R4"];
 
@@ -48,6 +62,7 @@ fn main() -> ExitCode {
     let result = match args.first().map(String::as_str) {
         Some("simulate") => simulate(&args[1..]),
         Some("solve") => solve(&args[1..]),
+        Some("reach") => reach(&args[1..]),
         _ => Err(USAGE.to_string()),
     };
     match result {
@@ -160,6 +175,129 @@ fn simulate_children(
         if incremental { "incremental" } else { "full" },
         100.0 * skipped as f64 / events.max(1) as f64,
         objective / repeat.max(1) as f64
+    );
+    Ok(())
+}
+
+/// A robot's motions as (start, end, target) that began before `before`.
+fn motions_before(spans: &[Span], robot: usize, before: f64) -> Vec<(f64, f64, f64, f64)> {
+    spans.iter().filter(|s| s.robot == robot && s.start < before).map(|s| (s.start, s.end, s.to.x, s.to.y)).collect()
+}
+
+/// Which robots the bottleneck search's losing candidates change before
+/// their runs give up, and how many of the motions started meanwhile are
+/// theirs: what an evaluation that simulated only the robots a change
+/// reaches would have left to simulate.
+fn reach(args: &[String]) -> Result<(), String> {
+    let cell = args.first().ok_or(USAGE)?;
+    let (mut candidates, mut seed, mut average) = (2000u64, 1u64, 5usize);
+    let mut it = args[1..].iter();
+    while let Some(a) = it.next() {
+        let value = it.next().and_then(|v| v.parse::<u64>().ok()).ok_or(USAGE.to_string())?;
+        match a.as_str() {
+            "--candidates" => candidates = value,
+            "--seed" => seed = value,
+            "--average" => average = value as usize,
+            _ => return Err(USAGE.to_string()),
+        }
+    }
+    let (layout, naive) = load(cell)?;
+    let best = examples_dir().join(format!("{cell}.best.plan.json"));
+    let plan = match std::fs::read_to_string(&best) {
+        Ok(text) => Plan::from_json_str(&layout, &text).map_err(|p| format!("{}: {p:?}", best.display()))?,
+        Err(_) => naive,
+    };
+    let (proxy, ruin) = (Proxy::new(&layout), Ruin::new(&layout));
+    let mut sim = Simulator::new(&layout, DEFAULT_LAMBDA);
+    let mut recorded = Snapshots::new();
+    let bound = sim.evaluate_recording(&plan, &mut recorded).map_err(|e| e.to_string())?.objective;
+    let completions: Vec<f64> = sim.robot_outcomes().iter().map(|o| o.completion).collect();
+    let neck = (0..completions.len()).fold(0, |b, r| if completions[r] > completions[b] { r } else { b });
+    if plan.sequences[neck].is_empty() {
+        return Err(format!("{cell}: the plan has no welds"));
+    }
+    let owner = assignment(&plan, layout.welds.len());
+    let (mut parent_spans, mut child_spans) = (Vec::new(), Vec::new());
+    sim.timeline(&plan, &mut parent_spans).map_err(|e| e.to_string())?;
+    let mut rng = GaRng::seed_from_u64(seed);
+    let (mut removed, mut touched, mut work) = (Vec::new(), Vec::new(), Recreation::default());
+    let n = layout.robots.len();
+    // Sums over the abandoned candidates.
+    let (mut built, mut abandoned, mut resumed, mut simulated) = (0u64, 0u64, 0u64, 0u64);
+    let (mut changed, mut reached, mut window, mut theirs) = (0u64, 0u64, 0u64, 0u64);
+    // The longest proxy route of the touched robots in `p`.
+    let longest =
+        |p: &Plan, touched: &[usize]| touched.iter().map(|&r| proxy.route_time(r, &p.sequences[r])).fold(0.0, f64::max);
+    // Rounds whose pick the screen refused count too, so that a plan whose
+    // every candidate is screened out ends.
+    let mut rounds = 0u64;
+    while built < candidates && rounds < candidates.saturating_mul(100) {
+        rounds += 1;
+        // Of SCREEN candidates, the one whose touched robots' longest proxy
+        // route grew least, if it did not grow (as the search picks).
+        let mut pick: Option<(f64, Plan)> = None;
+        for _ in 0..SCREEN {
+            let mut child = plan.clone();
+            let seq = &plan.sequences[neck];
+            let w = seq[rng.random_range(0..seq.len())];
+            ruin.ruin(&mut child, &owner, w, average, &mut removed, &mut touched, &mut rng);
+            ruin.recreate(&layout, &proxy, &mut child, &mut removed, &mut touched, &mut work, &mut rng);
+            let ratio = longest(&child, &touched) / longest(&plan, &touched);
+            if pick.as_ref().is_none_or(|(best, _)| ratio < *best) {
+                pick = Some((ratio, child));
+            }
+        }
+        let Some((ratio, child)) = pick else { continue };
+        if ratio > SCREEN_SLACK * (1.0 + 1e-9) || child == plan {
+            continue;
+        }
+        built += 1;
+        let run = sim.evaluate_from_within(&child, &recorded, bound).map_err(|e| e.to_string())?;
+        if run.is_some() {
+            continue;
+        }
+        abandoned += 1;
+        resumed += sim.last_resumed_at();
+        simulated += sim.last_events() - sim.last_resumed_at();
+        let until = sim.last_abandoned_at();
+        changed += (0..n).filter(|&r| child.sequences[r] != plan.sequences[r]).count() as u64;
+        sim.timeline(&child, &mut child_spans).map_err(|e| e.to_string())?;
+        // The robots whose motions before the abandoning attempt differ,
+        // and when the first of them differs.
+        let mut first_difference = f64::INFINITY;
+        let mut differs = vec![false; n];
+        for (r, d) in differs.iter_mut().enumerate() {
+            let (a, b) = (motions_before(&parent_spans, r, until), motions_before(&child_spans, r, until));
+            let same = a.iter().zip(&b).take_while(|(x, y)| x == y).count();
+            if same < a.len() || same < b.len() {
+                *d = true;
+                let at = |m: &[(f64, f64, f64, f64)]| m.get(same).map_or(f64::INFINITY, |x| x.0);
+                first_difference = first_difference.min(at(&a)).min(at(&b));
+            }
+        }
+        reached += differs.iter().filter(|&&d| d).count() as u64;
+        let meanwhile = child_spans.iter().filter(|s| s.start >= first_difference && s.start < until);
+        for s in meanwhile {
+            window += 1;
+            theirs += u64::from(differs[s.robot]);
+        }
+    }
+    let per = |x: u64| x as f64 / abandoned.max(1) as f64;
+    println!(
+        "{cell}: {built} candidates ({} more screened out or unchanged), {abandoned} abandoned ({:.1} %); per abandoned run: \
+         {:.1} robots changed, \
+         {:.2} of {n} robots whose motions differ before it gives up, {:.1} events resumed from the recording \
+         and {:.1} simulated, {:.1} motions started from the first difference on, {:.1} of them ({:.1} %) by \
+         robots whose motions differ",
+        rounds - built,
+        100.0 * abandoned as f64 / built.max(1) as f64,
+        per(changed),
+        per(reached),
+        per(resumed),
+        per(simulated),
+        per(window),
+        per(theirs),
+        100.0 * theirs as f64 / window.max(1) as f64
     );
     Ok(())
 }

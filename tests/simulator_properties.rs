@@ -155,14 +155,19 @@ proptest! {
                     prop_assert_eq!(o, expected, "step {}", step);
                     prop_assert_eq!(sim.robot_outcomes(), full.robot_outcomes());
                     prop_assert_eq!(sim.last_events(), full.last_events());
+                    prop_assert_eq!(sim.last_abandoned_at(), f64::INFINITY);
                 }
                 None => {
                     prop_assert!(expected.objective > bound, "step {}: J {} gave up at bound {}", step, expected.objective, bound);
                     prop_assert!(sim.last_events() <= full.last_events());
+                    // It gave up at an attempt of the run, so before its end.
+                    let at = sim.last_abandoned_at();
+                    prop_assert!((0.0..=expected.makespan).contains(&at), "step {}: gave up at {}", step, at);
                 }
             }
             // The unbounded run after a bounded one is the full run.
             prop_assert_eq!(sim.evaluate_from(&child, &snapshots).unwrap(), expected);
+            prop_assert_eq!(sim.last_abandoned_at(), f64::INFINITY);
             parent = child;
         }
     }

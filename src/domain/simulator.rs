@@ -344,6 +344,9 @@ pub struct Simulator<'l> {
     last_events: u64,
     /// Events the last incremental evaluation took from a snapshot.
     last_resumed_at: u64,
+    /// The time of the attempt at which the last bounded run gave up
+    /// (+∞ for a run that finished).
+    abandoned_at: f64,
     states: Vec<RobotState>,
     outcomes: Vec<RobotOutcome>,
     /// The start queue: each robot's pending start, by (time, insertion number).
@@ -412,6 +415,7 @@ impl<'l> Simulator<'l> {
             last_deadlocks: 0,
             last_events: 0,
             last_resumed_at: 0,
+            abandoned_at: f64::INFINITY,
             states: vec![RobotState::parked_at_home(Vec2::UNIT_X); n],
             outcomes: vec![RobotOutcome::default(); n],
             queue: StartQueue::new(n, options.queue),
@@ -742,6 +746,7 @@ impl Simulator<'_> {
             if BOUNDED {
                 latest = latest.max(t + self.remaining[k][self.states[k].next]);
                 if latest + self.lambda * f64::from(deadlocks) > self.abandon_above {
+                    self.abandoned_at = t;
                     self.last_events = events;
                     return Ok(None);
                 }
@@ -792,6 +797,7 @@ impl Simulator<'_> {
         }
         self.last_deadlocks = deadlocks;
         self.last_events = events;
+        self.abandoned_at = f64::INFINITY;
         Ok(Some(self.last_outcome()))
     }
 

@@ -438,6 +438,14 @@ impl Simulator<'_> {
     pub fn last_resumed_at(&self) -> u64 {
         self.last_resumed_at
     }
+
+    /// The simulated time at which the last [`Simulator::evaluate_from_within`]
+    /// gave up: that of the attempt after which J was certain to exceed the
+    /// bound; +∞ when the run finished. Up to then the run is the one that
+    /// [`Simulator::evaluate_from`] would simulate.
+    pub fn last_abandoned_at(&self) -> f64 {
+        self.abandoned_at
+    }
 }
 
 #[cfg(test)]
