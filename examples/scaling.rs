@@ -225,6 +225,9 @@ fn reach(args: &[String]) -> Result<(), String> {
     // Sums over the abandoned candidates.
     let (mut built, mut abandoned, mut resumed, mut simulated) = (0u64, 0u64, 0u64, 0u64);
     let (mut changed, mut reached, mut window, mut theirs) = (0u64, 0u64, 0u64, 0u64);
+    // The same for the robots whose motions differ and their neighbours,
+    // whose attempts check a robot whose motions differ.
+    let (mut near, mut theirs_near) = (0u64, 0u64);
     // The longest proxy route of the touched robots in `p`.
     let longest =
         |p: &Plan, touched: &[usize]| touched.iter().map(|&r| proxy.route_time(r, &p.sequences[r])).fold(0.0, f64::max);
@@ -276,10 +279,16 @@ fn reach(args: &[String]) -> Result<(), String> {
             }
         }
         reached += differs.iter().filter(|&&d| d).count() as u64;
+        let mut beside = differs.clone();
+        for r in (0..n).filter(|&r| differs[r]) {
+            sim.neighbours().of(r).for_each(|m| beside[m] = true);
+        }
+        near += beside.iter().filter(|&&d| d).count() as u64;
         let meanwhile = child_spans.iter().filter(|s| s.start >= first_difference && s.start < until);
         for s in meanwhile {
             window += 1;
             theirs += u64::from(differs[s.robot]);
+            theirs_near += u64::from(beside[s.robot]);
         }
     }
     let per = |x: u64| x as f64 / abandoned.max(1) as f64;
@@ -288,7 +297,7 @@ fn reach(args: &[String]) -> Result<(), String> {
          {:.1} robots changed, \
          {:.2} of {n} robots whose motions differ before it gives up, {:.1} events resumed from the recording \
          and {:.1} simulated, {:.1} motions started from the first difference on, {:.1} of them ({:.1} %) by \
-         robots whose motions differ",
+         robots whose motions differ; with their neighbours {:.2} robots, {:.1} motions ({:.1} %)",
         rounds - built,
         100.0 * abandoned as f64 / built.max(1) as f64,
         per(changed),
@@ -297,7 +306,10 @@ fn reach(args: &[String]) -> Result<(), String> {
         per(simulated),
         per(window),
         per(theirs),
-        100.0 * theirs as f64 / window.max(1) as f64
+        100.0 * theirs as f64 / window.max(1) as f64,
+        per(near),
+        per(theirs_near),
+        100.0 * theirs_near as f64 / window.max(1) as f64
     );
     Ok(())
 }
