@@ -345,7 +345,7 @@ pub struct Simulator<'l> {
     /// Events the last incremental evaluation took from a snapshot.
     last_resumed_at: u64,
     /// The time of the attempt at which the last bounded run gave up
-    /// (+∞ for a run that finished).
+    /// (+∞ for a run that did not).
     abandoned_at: f64,
     states: Vec<RobotState>,
     outcomes: Vec<RobotOutcome>,
@@ -735,6 +735,7 @@ impl Simulator<'_> {
         let Cursor { mut order, mut deadlocks, mut events } = cursor;
         let limit = self.event_limit();
         let mut latest = 0.0f64;
+        self.abandoned_at = f64::INFINITY;
         // The first robot stays queued while it is handled; every branch below
         // re-queues or drops it.
         while let Some((k, t)) = self.queue.first() {
@@ -797,7 +798,6 @@ impl Simulator<'_> {
         }
         self.last_deadlocks = deadlocks;
         self.last_events = events;
-        self.abandoned_at = f64::INFINITY;
         Ok(Some(self.last_outcome()))
     }
 

@@ -439,9 +439,10 @@ impl Simulator<'_> {
         self.last_resumed_at
     }
 
-    /// The simulated time at which the last [`Simulator::evaluate_from_within`]
-    /// gave up: that of the attempt after which J was certain to exceed the
-    /// bound; +∞ when the run finished. Up to then the run is the one that
+    /// The simulated time at which the last run gave up (only a bounded one,
+    /// [`Simulator::evaluate_from_within`], does): that of the attempt after
+    /// which J was certain to exceed the bound; +∞ when the last run did not
+    /// give up (it finished, or failed). Up to then the run is the one that
     /// [`Simulator::evaluate_from`] would simulate.
     pub fn last_abandoned_at(&self) -> f64 {
         self.abandoned_at
