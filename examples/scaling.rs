@@ -30,7 +30,7 @@ use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde_json::Value;
 use weldpath::domain::layout::Layout;
-use weldpath::domain::optimizer::focus::{SCREEN, SCREEN_SLACK};
+use weldpath::domain::optimizer::focus::{SCREEN, bottleneck, screened_out};
 use weldpath::domain::optimizer::operators::{GaRng, assignment};
 use weldpath::domain::optimizer::proxy::Proxy;
 use weldpath::domain::optimizer::ruin::{Recreation, Ruin};
@@ -211,8 +211,7 @@ fn reach(args: &[String]) -> Result<(), String> {
     let mut sim = Simulator::new(&layout, DEFAULT_LAMBDA);
     let mut recorded = Snapshots::new();
     let bound = sim.evaluate_recording(&plan, &mut recorded).map_err(|e| e.to_string())?.objective;
-    let completions: Vec<f64> = sim.robot_outcomes().iter().map(|o| o.completion).collect();
-    let neck = (0..completions.len()).fold(0, |b, r| if completions[r] > completions[b] { r } else { b });
+    let neck = bottleneck(sim.robot_outcomes());
     if plan.sequences[neck].is_empty() {
         return Err(format!("{cell}: the plan has no welds"));
     }
@@ -238,20 +237,20 @@ fn reach(args: &[String]) -> Result<(), String> {
         rounds += 1;
         // Of SCREEN candidates, the one whose touched robots' longest proxy
         // route grew least, if it did not grow (as the search picks).
-        let mut pick: Option<(f64, Plan)> = None;
+        let mut pick: Option<(f64, f64, Plan)> = None;
         for _ in 0..SCREEN {
             let mut child = plan.clone();
             let seq = &plan.sequences[neck];
             let w = seq[rng.random_range(0..seq.len())];
             ruin.ruin(&mut child, &owner, w, average, &mut removed, &mut touched, &mut rng);
             ruin.recreate(&layout, &proxy, &mut child, &mut removed, &mut touched, &mut work, &mut rng);
-            let ratio = longest(&child, &touched) / longest(&plan, &touched);
-            if pick.as_ref().is_none_or(|(best, _)| ratio < *best) {
-                pick = Some((ratio, child));
+            let (after, before) = (longest(&child, &touched), longest(&plan, &touched));
+            if pick.as_ref().is_none_or(|&(a, b, _)| after / before < a / b) {
+                pick = Some((after, before, child));
             }
         }
-        let Some((ratio, child)) = pick else { continue };
-        if ratio > SCREEN_SLACK * (1.0 + 1e-9) || child == plan {
+        let Some((after, before, child)) = pick else { continue };
+        if screened_out(after, before) || child == plan {
             continue;
         }
         built += 1;

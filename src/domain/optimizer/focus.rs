@@ -38,7 +38,7 @@ pub const SCREEN_SLACK: f64 = 1.0;
 /// times [`SCREEN_SLACK`]. Up to a relative 10⁻⁹: a robot that leaves every
 /// weld from its service position takes as long for its welds in any order
 /// after the first, and only the rounding of the sums of its legs differs.
-fn screened_out(after: f64, before: f64) -> bool {
+pub fn screened_out(after: f64, before: f64) -> bool {
     after > before * SCREEN_SLACK * (1.0 + 1e-9)
 }
 
@@ -118,7 +118,7 @@ fn key(outcome: &Outcome, robots: &[RobotOutcome]) -> (f64, f64) {
 }
 
 /// The robot whose completion is latest (the first of equals).
-fn bottleneck(robots: &[RobotOutcome]) -> RobotIndex {
+pub fn bottleneck(robots: &[RobotOutcome]) -> RobotIndex {
     let mut best = 0;
     for (r, o) in robots.iter().enumerate() {
         if o.completion > robots[best].completion {
