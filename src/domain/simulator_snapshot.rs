@@ -30,7 +30,7 @@ use super::{
 /// holds as many, and taking them copies as little per event. A resumed run
 /// repeats half an interval on average. C15R4 (60 robots) at 60 instead of
 /// 225 took 18–21 % longer, C10R4 (40 robots) at 40 instead of 100 12–15 %
-/// longer (README, "The simulator at scale").
+/// longer (docs/simulator-at-scale-log.md).
 fn default_interval(robots: usize) -> u64 {
     (robots * robots / 16).max(16) as u64
 }

@@ -7,7 +7,7 @@
 //! general push and pop. Two layouts give the same order, since keys are
 //! unique: the binary heap, whose cost grows with log n, and the compact array
 //! scanned for its minimum that the simulator used before, whose cost grows
-//! with n. Measured with callgrind (README, "The simulator at scale"), the heap
+//! with n. Measured with callgrind (docs/simulator-at-scale-log.md), the heap
 //! takes fewer instructions from 10 robots up and the same wall time at 10, so
 //! it is the default; the scan stays as the reference the property tests
 //! compare the heap with. A heap entry is one 16-byte integer, the key with

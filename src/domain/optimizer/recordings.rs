@@ -121,10 +121,10 @@ impl Recordings {
     /// A recording buffer given back by an earlier search, or a new one. A
     /// search is made per generation; without this it allocates its
     /// recordings' snapshots anew and frees them at its end (perf put the
-    /// freeing alone at about 1 % of a trans-panel `solve`; README, "A
-    /// search's recording buffers outlive its generation"). What a buffer
-    /// holds changes no result: a recording made over another run equals one
-    /// made afresh.
+    /// freeing alone at about 1 % of a trans-panel `solve`;
+    /// docs/simulator-at-scale-log.md, "A search's recording buffers outlive
+    /// its generation"). What a buffer holds changes no result: a recording
+    /// made over another run equals one made afresh.
     pub fn lend(&self) -> Snapshots {
         self.shelf().spares.pop().unwrap_or_default()
     }
