@@ -123,18 +123,27 @@ impl Snapshots {
     }
 
     /// The bytes the recording holds, about: its snapshots (those of an
-    /// earlier, longer run whose buffers it kept too), motions and first
-    /// attempts.
+    /// earlier, longer run whose buffers it kept too), and per robot its
+    /// motions, sequence, cycle starts and first attempts, and the welds of
+    /// its deadlocks.
     pub fn footprint(&self) -> usize {
         use std::mem::size_of;
+        fn per_robot<T>(lists: &[Vec<T>]) -> usize {
+            lists.iter().map(|l| size_of::<Vec<T>>() + l.len() * size_of::<T>()).sum()
+        }
         let snapshots: usize = self
             .taken
             .iter()
             .map(|s| size_of::<Snapshot>() + s.states.len() * size_of::<RobotState>() + s.queue.footprint())
             .sum();
-        let motions: usize = self.motions.iter().map(|m| m.len() * size_of::<Step>()).sum();
-        let attempts: usize = self.first_attempt.iter().map(|a| a.len() * size_of::<u64>()).sum();
-        size_of::<Snapshots>() + snapshots + motions + attempts
+        size_of::<Snapshots>()
+            + snapshots
+            + per_robot(&self.motions)
+            + per_robot(&self.sequences)
+            + per_robot(&self.cycles)
+            + per_robot(&self.first_attempt)
+            + self.attempted.len() * size_of::<usize>()
+            + self.deadlocked.len() * size_of::<u32>()
     }
 
     /// The welds that the robots of the recorded run's deadlocks (the
@@ -605,6 +614,36 @@ mod tests {
         assert!(large <= 3 * small, "{large} bytes on C15R4 against {small} on trans-panel");
         assert_eq!(default_interval(10), 16);
         assert_eq!(default_interval(60), 225);
+    }
+
+    /// The shelf's byte bound divides by this figure, so every per-weld
+    /// buffer a recording keeps must be in it.
+    #[test]
+    fn a_recordings_footprint_counts_every_buffer_it_keeps() {
+        use std::mem::size_of;
+        let (layout, naive) = example("tiny-deadlock.json", "tiny-deadlock.plan.json");
+        let mut s = Snapshots::new();
+        Simulator::new(&layout, 1000.0).evaluate_recording(&naive, &mut s).unwrap();
+        assert!(!s.deadlocked.is_empty());
+        let bytes = |lists: usize, items: usize, item: usize| lists * size_of::<Vec<u8>>() + items * item;
+        let n = layout.robots.len();
+        let welds: usize = naive.sequences.iter().map(Vec::len).sum();
+        assert_eq!(s.sequences.iter().map(Vec::len).sum::<usize>(), welds);
+        assert_eq!(s.cycles.iter().map(Vec::len).sum::<usize>(), welds);
+        let snapshots: usize = s
+            .taken
+            .iter()
+            .map(|t| size_of::<Snapshot>() + t.states.len() * size_of::<RobotState>() + t.queue.footprint())
+            .sum();
+        let least = size_of::<Snapshots>()
+            + snapshots
+            + s.attempted.len() * size_of::<usize>()
+            + bytes(n, s.motions.iter().map(Vec::len).sum(), size_of::<Step>())
+            + bytes(n, welds, size_of::<WeldIndex>())
+            + bytes(n, welds, size_of::<u32>())
+            + bytes(n, s.first_attempt.iter().map(Vec::len).sum(), size_of::<u64>())
+            + s.deadlocked.len() * size_of::<u32>();
+        assert!(s.footprint() >= least, "{} bytes counted, {least} held", s.footprint());
     }
 
     #[test]
