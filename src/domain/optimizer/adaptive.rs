@@ -21,17 +21,20 @@ pub enum Operator {
     RuinSmall,
     /// Ruin and recreate of large strings around the bottleneck robot.
     RuinLarge,
+    /// Swaps of two late welds of the bottleneck robot.
+    TailSwaps,
 }
 
 impl Operator {
     /// Every operator, in weight order.
-    pub const ALL: [Operator; 3] = [Operator::Breed, Operator::RuinSmall, Operator::RuinLarge];
+    pub const ALL: [Operator; 4] = [Operator::Breed, Operator::RuinSmall, Operator::RuinLarge, Operator::TailSwaps];
 
     fn index(self) -> usize {
         match self {
             Operator::Breed => 0,
             Operator::RuinSmall => 1,
             Operator::RuinLarge => 2,
+            Operator::TailSwaps => 3,
         }
     }
 }
@@ -143,7 +146,7 @@ mod tests {
         assert!(w.is_valid());
         // Roulette follows the weights, and only picks allowed operators.
         let mut rng = GaRng::seed_from_u64(5);
-        let mut counts = [0usize; 3];
+        let mut counts = [0usize; Operator::ALL.len()];
         for _ in 0..10_000 {
             counts[w.pick(|_| true, &mut rng).index()] += 1;
         }
@@ -157,8 +160,9 @@ mod tests {
     fn an_unused_operator_keeps_its_weight_and_bad_shapes_are_invalid() {
         let mut w = OperatorWeights::default();
         w.update([(Operator::Breed, Success::None)]);
-        assert_eq!(w.weights, vec![FULL * 7 / 10, FULL, FULL]);
+        assert_eq!(w.weights, vec![FULL * 7 / 10, FULL, FULL, FULL]);
         assert!(!OperatorWeights { weights: vec![FULL; 2] }.is_valid());
-        assert!(!OperatorWeights { weights: vec![0, FULL, FULL] }.is_valid());
+        assert!(!OperatorWeights { weights: vec![FULL; 3] }.is_valid());
+        assert!(!OperatorWeights { weights: vec![0, FULL, FULL, FULL] }.is_valid());
     }
 }

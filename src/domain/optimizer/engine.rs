@@ -24,7 +24,7 @@ use std::time::Instant;
 use super::adaptive::{Operator, OperatorWeights, Success};
 use super::bound::lower_bound;
 use super::breeding::{LS_PASSES, breed, initial_plans, rank_pick, stream};
-use super::focus::Focus;
+use super::focus::{Focus, Moves};
 use super::local_search::LocalSearch;
 use super::operators::{GaRng, shared_welds};
 use super::params::Parameters;
@@ -408,6 +408,12 @@ struct Offspring<M> {
 /// (40, 2) gave 3 702.8 s, a small one of (8, 6) 3 697.0 s.
 const RUIN_SMALL: (usize, usize) = (5, 8);
 const RUIN_LARGE: (usize, usize) = (25, 3);
+/// Rounds of the tail-swap operator, one swap each. On trans-panel (seeds 1
+/// to 6, one thread, 10 s) 24 reached 3 300 s in every run, in 0.70–2.64 s,
+/// 48 missed it in two and 128 in two; more rounds make more evaluations
+/// (84 000–103 000/s with 48, 123 000–160 000/s with 128, against
+/// 61 000–81 000/s) but fewer ruins.
+const TAIL_ROUNDS: usize = 24;
 
 /// A run of a policy on one layout.
 pub struct Engine<'l, P: Policy> {
@@ -546,6 +552,16 @@ impl<'l, P: Policy> Engine<'l, P> {
         P::FOCUSED && params.memetic()
     }
 
+    /// Whether the roulette may pick `operator` on this layout. Tail swaps
+    /// change only a robot's order, which without interference the proxy
+    /// times exactly and the proxy local search already improves, so they
+    /// are left out there: on `rand200` (no interference, 30 s, one thread)
+    /// they gave 2 605.6 and 2 568.3 (seeds 1 and 2) against 2 584.3 and
+    /// 2 592.1 without.
+    fn allowed(&self, operator: Operator) -> bool {
+        operator != Operator::TailSwaps || self.layout.interference.enabled
+    }
+
     /// The current state, for checkpoints.
     pub fn state(&self) -> &EngineState<P> {
         &self.state
@@ -586,18 +602,19 @@ impl<'l, P: Policy> Engine<'l, P> {
             }
         };
         let operator = match (&self.ruin, &mut ws.focus) {
-            (Some(_), Some(_)) => Some(self.state.operators.pick(|_| true, &mut rng)),
+            (Some(_), Some(_)) => Some(self.state.operators.pick(|o| self.allowed(o), &mut rng)),
             _ => None,
         };
-        let ruin = match operator {
-            Some(Operator::RuinSmall) => Some(RUIN_SMALL),
-            Some(Operator::RuinLarge) => Some(RUIN_LARGE),
+        let search = match operator {
+            Some(Operator::RuinSmall) => Some((Moves::Ruin(RUIN_SMALL.0), RUIN_SMALL.1)),
+            Some(Operator::RuinLarge) => Some((Moves::Ruin(RUIN_LARGE.0), RUIN_LARGE.1)),
+            Some(Operator::TailSwaps) => Some((Moves::TailSwaps, TAIL_ROUNDS)),
             _ => None,
         };
-        if let (Some((average, rounds)), Some(focus)) = (ruin, ws.focus.as_mut()) {
+        if let (Some((moves, rounds)), Some(focus)) = (search, ws.focus.as_mut()) {
             let parent = &population[rank_pick(population.len(), &mut rng)];
             let plan = Plan { sequences: parent.sequences().to_vec() };
-            let found = focus.improve(plan, average, rounds, &mut rng)?;
+            let found = focus.improve(plan, moves, rounds, &mut rng)?;
             let s = found.simulations;
             let objective = found.outcome.objective;
             let (member, extra) = match P::simulated(found.plan.clone(), &found.outcome) {
@@ -865,14 +882,15 @@ mod tests {
     #[test]
     fn the_state_keeps_its_checkpointed_shape() {
         // The policy's fields sit beside the shared ones, as before the engine
-        // was shared, so checkpoints of version 1 still resume.
+        // was shared. Version 2 added the tail-swap operator's weight.
         let (layout, _) = example("tiny-wait.json", "tiny-wait.plan.json");
         let s = Solver::new(&layout, params(6, 2), None).unwrap();
         let v = serde_json::to_value(s.state()).unwrap();
         for key in ["version", "parameters", "generation", "population", "rng", "best", "stagnation", "lower_bound"] {
             assert!(v.get(key).is_some(), "{key} missing from {v}");
         }
-        assert_eq!(v["version"], 1);
+        assert_eq!(v["version"], 2);
+        assert_eq!(v["operators"]["weights"].as_array().map(Vec::len), Some(4));
         let back: SolverState = serde_json::from_value(v).unwrap();
         assert_eq!(&back, s.state());
         // A state whose population does not match its parameters is refused.
@@ -948,6 +966,27 @@ mod tests {
         assert_eq!(p.state().incremental_evaluations, 0);
         assert_eq!((p.state().abandoned_evaluations, p.state().screened_candidates), (0, 0));
         assert!(RobustSolver::new(&layout, params(8, 1), None).unwrap().ruin.is_none());
+    }
+
+    /// Without interference the roulette never picks tail swaps, so their
+    /// weight keeps its start; with it, four generations move it.
+    #[test]
+    fn tail_swaps_run_only_where_robots_interfere() {
+        let (layout, _) = example("trans-panel.json", "trans-panel.plan.json");
+        let mut doc = layout.document().clone();
+        doc["interference"]["enabled"] = false.into();
+        let free = Layout::from_value(&doc).unwrap();
+        let tail = Operator::ALL.iter().position(|&o| o == Operator::TailSwaps).unwrap();
+        let weight = |l: &Layout| {
+            let mut s = Solver::new(l, params(12, 8), None).unwrap();
+            for _ in 0..4 {
+                s.step().unwrap();
+            }
+            s.state().operators.weights[tail]
+        };
+        let start = OperatorWeights::default().weights[tail];
+        assert_ne!(weight(&layout), start);
+        assert_eq!(weight(&free), start);
     }
 
     #[test]

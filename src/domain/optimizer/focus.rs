@@ -1,10 +1,11 @@
 //! The bottleneck search: a short ruin-and-recreate descent from one plan,
 //! scored by the exact simulator.
 //!
-//! Each round removes strings around a weld of the bottleneck robot (the one
-//! whose completion is the makespan in the simulated run), or, while the run
-//! has deadlocks and λ > 0, around a weld that a robot of a deadlock was attempting
-//! (each costs λ, far more than the makespan can gain), and reinserts them
+//! Each round of a ruin search ([`Moves::Ruin`]) removes strings around a
+//! weld of the bottleneck robot (the one whose completion is the makespan in
+//! the simulated run), or, while the run has deadlocks and λ > 0, around a
+//! weld that a robot of a deadlock was attempting (each costs λ, far more
+//! than the makespan can gain), and reinserts them
 //! by regret on the proxy ([`Ruin`]). Of [`SCREEN`] such candidates, the one
 //! whose touched robots have the shortest longest proxy route is kept, and it
 //! is simulated only when that route is not much longer than before: the
@@ -14,6 +15,12 @@
 //! ([`Simulator::evaluate_from`]). A candidate is kept when it lowers J, or
 //! keeps J and lowers the sum of the robots' completions, which frees the
 //! neighbours of the bottleneck for the next round.
+//!
+//! A search of tail swaps ([`Moves::TailSwaps`]) instead swaps two welds of
+//! the last [`TAIL_SHARE`] of the bottleneck robot's sequence each round.
+//! Its runs resume where the bottleneck robot's late welds begin, so each
+//! costs a fraction of a ruin's: on trans-panel's 30 s plan about 3.4 µs,
+//! against 5 µs to build a ruin's candidates and 10 µs to simulate one.
 
 use rand::RngExt;
 
@@ -32,6 +39,25 @@ pub const SCREEN: usize = 3;
 /// thread, 30 s) 1.02 ended at 5 779.2 (two deadlocks left) and 1.0 at
 /// 3 741.7: the simulations saved go to candidates that can win.
 pub const SCREEN_SLACK: f64 = 1.0;
+
+/// What a round of the search tries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Moves {
+    /// A ruin of strings of about this many welds around a weld of the
+    /// bottleneck robot, and regret reinsertion ([`Ruin`]).
+    Ruin(usize),
+    /// A swap of two late welds of the bottleneck robot ([`TAIL_SHARE`]).
+    TailSwaps,
+}
+
+/// The share of the bottleneck robot's sequence, from its end, that a tail
+/// swap ([`Moves::TailSwaps`]) takes its two welds from (at least two welds).
+pub const TAIL_SHARE: f64 = 0.3;
+
+/// How many welds at the end of a sequence of `len` a tail swap picks from.
+pub fn tail_len(len: usize) -> usize {
+    ((len as f64 * TAIL_SHARE).ceil() as usize).max(2).min(len)
+}
 
 /// Whether the proxy screens a candidate out: its touched robots' longest
 /// proxy route `after` is longer than `before`, theirs in the current plan,
@@ -178,11 +204,153 @@ impl<'a> Focus<'a> {
         longest
     }
 
-    /// Runs `rounds` rounds from `plan`, removing about `average` welds each.
+    /// Builds [`SCREEN`] candidates from `current` by ruin of strings of
+    /// about `average` welds around a weld of robot `neck` (or, while the
+    /// run has deadlocks and λ > 0, of a deadlock) and regret reinsertion,
+    /// leaves the one the proxy picks in `self.picked` and, unless the screen
+    /// refuses it, simulates it within `bound`.
+    #[allow(clippy::too_many_arguments)]
+    fn ruin_round(
+        &mut self,
+        current: &Plan,
+        neck: RobotIndex,
+        owner: &[RobotIndex],
+        average: usize,
+        bound: f64,
+        sims: &mut Simulations,
+        rng: &mut GaRng,
+    ) -> Result<Option<Outcome>, SimulationError> {
+        self.deadlocked.clear();
+        if self.sim.lambda() > 0.0 {
+            self.deadlocked.extend(self.recorded.deadlocked_welds());
+        }
+        // The pick's touched robots' longest proxy route, after and before.
+        let mut pick: Option<(f64, f64)> = None;
+        for _ in 0..SCREEN {
+            let seed = if self.deadlocked.is_empty() {
+                let seq = &current.sequences[neck];
+                seq[rng.random_range(0..seq.len())]
+            } else {
+                self.deadlocked[rng.random_range(0..self.deadlocked.len())]
+            };
+            self.candidate.sequences.clone_from(&current.sequences);
+            let candidate = &mut self.candidate;
+            self.ruin.ruin(candidate, owner, seed, average, &mut self.removed, &mut self.touched, rng);
+            self.ruin.recreate(
+                self.layout,
+                self.proxy,
+                candidate,
+                &mut self.removed,
+                &mut self.touched,
+                &mut self.recreation,
+                rng,
+            );
+            let before = self.touched_time_of_current(current);
+            let after = self.touched_time(&self.candidate);
+            if pick.is_none_or(|(a, b)| after / before < a / b) {
+                pick = Some((after, before));
+                std::mem::swap(&mut self.candidate, &mut self.picked);
+            }
+        }
+        match pick {
+            Some((after, before)) if !screened_out(after, before) && self.picked != *current => {
+                self.try_picked(current, bound, sims)
+            }
+            _ => {
+                sims.screened += 1;
+                Ok(None)
+            }
+        }
+    }
+
+    /// Swaps two welds of the last [`TAIL_SHARE`] of robot `neck`'s sequence
+    /// in `current`, leaves the result in `self.picked` and, unless the
+    /// proxy finds the robot's route longer, simulates it within `bound`.
+    /// Its run resumes late, so it costs a fraction of a ruin's.
+    fn tail_swap(
+        &mut self,
+        current: &Plan,
+        neck: RobotIndex,
+        bound: f64,
+        sims: &mut Simulations,
+        rng: &mut GaRng,
+    ) -> Result<Option<Outcome>, SimulationError> {
+        let len = current.sequences[neck].len();
+        let tail = tail_len(len);
+        if tail < 2 {
+            return Ok(None);
+        }
+        let i = rng.random_range(len - tail..len);
+        let mut j = rng.random_range(len - tail..len - 1);
+        if j >= i {
+            j += 1;
+        }
+        self.picked.sequences.clone_from(&current.sequences);
+        self.picked.sequences[neck].swap(i, j);
+        if self.current_times[neck].is_nan() {
+            self.current_times[neck] = self.proxy.route_time(neck, &current.sequences[neck]);
+        }
+        let after = self.proxy.route_time(neck, &self.picked.sequences[neck]);
+        if screened_out(after, self.current_times[neck]) {
+            sims.screened += 1;
+            return Ok(None);
+        }
+        self.try_picked(current, bound, sims)
+    }
+
+    /// Simulates `self.picked` from the run of `current`, giving up once its
+    /// J must exceed `bound`: its outcome, or `None` when it gave up.
+    fn try_picked(
+        &mut self,
+        current: &Plan,
+        bound: f64,
+        sims: &mut Simulations,
+    ) -> Result<Option<Outcome>, SimulationError> {
+        debug_assert!(self.picked != *current);
+        let run = self.sim.evaluate_from_within(&self.picked, &self.recorded, bound)?;
+        sims.count(self.sim.last_resumed_at());
+        if run.is_none() {
+            sims.abandoned += 1;
+        }
+        Ok(run)
+    }
+
+    /// Makes `self.picked`, whose run the simulator finished last, the
+    /// current plan, and records its run.
+    fn move_to_picked(
+        &mut self,
+        current: &mut Plan,
+        start_kept: &mut bool,
+        sims: &mut Simulations,
+    ) -> Result<(), SimulationError> {
+        let first_move = !*start_kept && self.recordings.would_keep(&self.recorded);
+        if first_move {
+            std::mem::swap(&mut self.start_robots, &mut self.current_robots);
+        }
+        self.current_robots.clear();
+        self.current_robots.extend_from_slice(self.sim.robot_outcomes());
+        std::mem::swap(current, &mut self.picked);
+        self.current_times.fill(f64::NAN);
+        // Recorded from where its run first differs from the last plan's,
+        // over that recording, or, the first time, beside the start plan's,
+        // which is kept.
+        if first_move {
+            self.sim.evaluate_recording_from(current, &self.recorded, &mut self.start_recorded)?;
+            std::mem::swap(&mut self.recorded, &mut self.start_recorded);
+            self.start_plan.sequences.clone_from(&self.picked.sequences);
+            *start_kept = true;
+        } else {
+            self.sim.evaluate_recording(current, &mut self.recorded)?;
+        }
+        sims.count(self.sim.last_resumed_at());
+        Ok(())
+    }
+
+    /// Runs `rounds` rounds of `moves` from `plan`.
     pub fn improve(
         &mut self,
         plan: Plan,
-        average: usize,
+        moves: Moves,
         rounds: usize,
         rng: &mut GaRng,
     ) -> Result<Focused, SimulationError> {
@@ -218,77 +386,19 @@ impl<'a> Focus<'a> {
             if current.sequences[neck].is_empty() {
                 break;
             }
-            self.deadlocked.clear();
-            if self.sim.lambda() > 0.0 {
-                self.deadlocked.extend(self.recorded.deadlocked_welds());
-            }
-            // The pick's touched robots' longest proxy route, after and before.
-            let mut pick: Option<(f64, f64)> = None;
-            for _ in 0..SCREEN {
-                let seed = if self.deadlocked.is_empty() {
-                    let seq = &current.sequences[neck];
-                    seq[rng.random_range(0..seq.len())]
-                } else {
-                    self.deadlocked[rng.random_range(0..self.deadlocked.len())]
-                };
-                self.candidate.sequences.clone_from(&current.sequences);
-                let candidate = &mut self.candidate;
-                self.ruin.ruin(candidate, &owner, seed, average, &mut self.removed, &mut self.touched, rng);
-                self.ruin.recreate(
-                    self.layout,
-                    self.proxy,
-                    candidate,
-                    &mut self.removed,
-                    &mut self.touched,
-                    &mut self.recreation,
-                    rng,
-                );
-                let before = self.touched_time_of_current(&current);
-                let after = self.touched_time(&self.candidate);
-                if pick.is_none_or(|(a, b)| after / before < a / b) {
-                    pick = Some((after, before));
-                    std::mem::swap(&mut self.candidate, &mut self.picked);
-                }
-            }
-            let Some((after, before)) = pick else { break };
-            if screened_out(after, before) || self.picked == current {
-                sims.screened += 1;
-                continue;
-            }
-            let candidate = &self.picked;
-            // A candidate must not raise J, so its run stops once it must.
-            let run = self.sim.evaluate_from_within(candidate, &self.recorded, best_key.0)?;
-            sims.count(self.sim.last_resumed_at());
-            let Some(o) = run else {
-                sims.abandoned += 1;
-                continue;
+            // The round's candidate is left in `self.picked`.
+            let run = match moves {
+                Moves::Ruin(average) => self.ruin_round(&current, neck, &owner, average, best_key.0, &mut sims, rng)?,
+                Moves::TailSwaps => self.tail_swap(&current, neck, best_key.0, &mut sims, rng)?,
             };
+            let Some(o) = run else { continue };
             let k = key(&o, self.sim.robot_outcomes());
             if k < best_key {
-                let first_move = !start_kept && self.recordings.would_keep(&self.recorded);
-                if first_move {
-                    std::mem::swap(&mut self.start_robots, &mut self.current_robots);
-                }
                 best_key = k;
                 outcome = o;
-                self.current_robots.clear();
-                self.current_robots.extend_from_slice(self.sim.robot_outcomes());
+                self.move_to_picked(&mut current, &mut start_kept, &mut sims)?;
                 neck = bottleneck(&self.current_robots);
-                std::mem::swap(&mut current, &mut self.picked);
                 owner = assignment(&current, welds);
-                self.current_times.fill(f64::NAN);
-                // Recorded from where its run first differs from the last
-                // plan's, over that recording, or, the first time, beside
-                // the start plan's, which is kept.
-                if first_move {
-                    self.sim.evaluate_recording_from(&current, &self.recorded, &mut self.start_recorded)?;
-                    std::mem::swap(&mut self.recorded, &mut self.start_recorded);
-                    self.start_plan.sequences.clone_from(&self.picked.sequences);
-                    start_kept = true;
-                } else {
-                    self.sim.evaluate_recording(&current, &mut self.recorded)?;
-                }
-                sims.count(self.sim.last_resumed_at());
             }
         }
         // The recording is of the plan accepted last, or of the start plan.
@@ -326,7 +436,7 @@ mod tests {
         let mut improved = false;
         let mut incremental = 0;
         for _ in 0..10 {
-            let found = focus.improve(plan, 8, 10, &mut rng).unwrap();
+            let found = focus.improve(plan, Moves::Ruin(8), 10, &mut rng).unwrap();
             found.plan.validate(&layout).unwrap();
             assert!(found.outcome.objective <= found.start_objective);
             improved |= found.outcome.objective < found.start_objective;
@@ -337,6 +447,55 @@ mod tests {
         }
         assert!(improved, "ten descents from the naive plan found nothing better");
         assert!(incremental > 0, "no candidate resumed a recorded run");
+    }
+
+    /// One round of tail swaps changes at most two welds of the bottleneck
+    /// robot's last [`TAIL_SHARE`], swapped, and keeps the change only when
+    /// it is better; many rounds shorten the naive plan.
+    #[test]
+    fn a_tail_swap_swaps_two_late_welds_of_the_bottleneck_robot() {
+        let (layout, naive) = example("trans-panel.json", "trans-panel.plan.json");
+        let proxy = Proxy::new(&layout);
+        let ruin = Ruin::new(&layout);
+        let none = Recordings::new(0, 0);
+        let mut sim = Simulator::new(&layout, crate::domain::simulator::DEFAULT_LAMBDA);
+        let mut focus = Focus::new(&layout, &proxy, &ruin, &none, crate::domain::simulator::DEFAULT_LAMBDA);
+        let mut rng = GaRng::seed_from_u64(4);
+        let (mut plan, mut moved, mut incremental) = (naive.clone(), 0, 0);
+        for _ in 0..40 {
+            let before = sim.evaluate(&plan).unwrap();
+            let neck = bottleneck(sim.robot_outcomes());
+            let found = focus.improve(plan.clone(), Moves::TailSwaps, 1, &mut rng).unwrap();
+            assert_eq!(found.start_objective, before.objective);
+            assert_eq!(found.outcome, sim.evaluate(&found.plan).unwrap());
+            assert!(found.outcome.objective <= before.objective);
+            incremental += found.simulations.incremental;
+            for (r, (a, b)) in plan.sequences.iter().zip(&found.plan.sequences).enumerate() {
+                let differ: Vec<usize> = (0..a.len()).filter(|&i| a[i] != b[i]).collect();
+                if r != neck || differ.is_empty() {
+                    assert_eq!(a, b, "robot {r} (bottleneck {neck})");
+                    continue;
+                }
+                let [i, j] = differ[..] else { panic!("robot {r}: positions {differ:?} changed") };
+                assert!(i >= a.len() - tail_len(a.len()), "robot {r}: {i} of {} is not late", a.len());
+                assert_eq!((a[i], a[j]), (b[j], b[i]));
+                moved += 1;
+            }
+            plan = found.plan;
+        }
+        assert!(moved > 0 && incremental > 0, "{moved} swaps kept, {incremental} resumed runs");
+        let fixed = focus.improve(naive, Moves::TailSwaps, 200, &mut GaRng::seed_from_u64(1)).unwrap();
+        assert!(fixed.outcome.objective < fixed.start_objective - 1.0, "{fixed:?}");
+    }
+
+    #[test]
+    fn the_tail_takes_a_share_of_the_sequence_and_at_least_two_welds() {
+        assert_eq!(tail_len(0), 0);
+        assert_eq!(tail_len(1), 1);
+        assert_eq!(tail_len(2), 2);
+        assert_eq!(tail_len(5), 2);
+        assert_eq!(tail_len(10), 3);
+        assert_eq!(tail_len(23), 7);
     }
 
     /// On trans-panel, a robot's welds after its first in reverse order take
@@ -373,7 +532,7 @@ mod tests {
         let welds: Vec<WeldIndex> = recorded.deadlocked_welds().collect();
         assert!(!welds.is_empty() && welds.iter().all(|&w| w < layout.welds.len()), "{welds:?}");
         let mut focus = Focus::new(&layout, &proxy, &ruin, &none, crate::domain::simulator::DEFAULT_LAMBDA);
-        let found = focus.improve(plan, 2, 20, &mut GaRng::seed_from_u64(3)).unwrap();
+        let found = focus.improve(plan, Moves::Ruin(2), 20, &mut GaRng::seed_from_u64(3)).unwrap();
         assert_eq!(found.outcome.deadlocks, 0, "{:?}", found.plan);
         // A run without deadlocks records none.
         sim.evaluate_recording(&found.plan, &mut recorded).unwrap();
@@ -388,7 +547,7 @@ mod tests {
         let none = Recordings::new(0, 0);
         let run = || {
             let mut focus = Focus::new(&layout, &proxy, &ruin, &none, 0.0);
-            focus.improve(naive.clone(), 10, 8, &mut GaRng::seed_from_u64(7)).unwrap()
+            focus.improve(naive.clone(), Moves::Ruin(10), 8, &mut GaRng::seed_from_u64(7)).unwrap()
         };
         assert_eq!(run(), run());
     }
@@ -402,11 +561,12 @@ mod tests {
         let ruin = Ruin::new(&layout);
         let none = Recordings::new(0, 0);
         let mut used = Focus::new(&layout, &proxy, &ruin, &none, 0.0);
-        let other = used.improve(naive.clone(), 12, 20, &mut GaRng::seed_from_u64(5)).unwrap();
+        let other = used.improve(naive.clone(), Moves::Ruin(12), 20, &mut GaRng::seed_from_u64(5)).unwrap();
         assert_ne!(other.plan, naive);
-        let again = used.improve(naive.clone(), 10, 8, &mut GaRng::seed_from_u64(7)).unwrap();
-        let fresh =
-            Focus::new(&layout, &proxy, &ruin, &none, 0.0).improve(naive, 10, 8, &mut GaRng::seed_from_u64(7)).unwrap();
+        let again = used.improve(naive.clone(), Moves::Ruin(10), 8, &mut GaRng::seed_from_u64(7)).unwrap();
+        let fresh = Focus::new(&layout, &proxy, &ruin, &none, 0.0)
+            .improve(naive, Moves::Ruin(10), 8, &mut GaRng::seed_from_u64(7))
+            .unwrap();
         assert_eq!(again, fresh);
     }
 
@@ -423,8 +583,8 @@ mod tests {
         let mut plan = naive;
         let mut moved_from = None;
         for seed in 0..6 {
-            let found = shelved.improve(plan.clone(), 10, 8, &mut GaRng::seed_from_u64(seed)).unwrap();
-            let again = fresh.improve(plan.clone(), 10, 8, &mut GaRng::seed_from_u64(seed)).unwrap();
+            let found = shelved.improve(plan.clone(), Moves::Ruin(10), 8, &mut GaRng::seed_from_u64(seed)).unwrap();
+            let again = fresh.improve(plan.clone(), Moves::Ruin(10), 8, &mut GaRng::seed_from_u64(seed)).unwrap();
             assert_eq!(found, again, "search {seed}");
             assert_eq!(shelf.hits(), seed, "every search but the first starts from the last one's end");
             if found.plan != plan {
@@ -436,9 +596,9 @@ mod tests {
         // A search that moved on left its start plan's recording too: a
         // search from that plan finds it, and searches as one without it.
         let start = moved_from.expect("no search moved on from its start plan");
-        let found = shelved.improve(start.clone(), 10, 8, &mut GaRng::seed_from_u64(9)).unwrap();
+        let found = shelved.improve(start.clone(), Moves::Ruin(10), 8, &mut GaRng::seed_from_u64(9)).unwrap();
         assert_eq!(shelf.hits(), 6);
-        assert_eq!(found, fresh.improve(start, 10, 8, &mut GaRng::seed_from_u64(9)).unwrap());
+        assert_eq!(found, fresh.improve(start, Moves::Ruin(10), 8, &mut GaRng::seed_from_u64(9)).unwrap());
     }
 
     /// A search made for the next generation gets the recording buffers of
@@ -450,7 +610,7 @@ mod tests {
         let ruin = Ruin::new(&layout);
         let none = Recordings::new(0, 0);
         let found = Focus::new(&layout, &proxy, &ruin, &none, 0.0)
-            .improve(naive.clone(), 10, 8, &mut GaRng::seed_from_u64(3))
+            .improve(naive.clone(), Moves::Ruin(10), 8, &mut GaRng::seed_from_u64(3))
             .unwrap();
         assert!(found.plan != naive, "the search found nothing better");
         // The shelf holds no recording, but the two buffers of the search,
@@ -462,12 +622,12 @@ mod tests {
         assert!(none.lend().is_empty() && none.lend().footprint() == Snapshots::new().footprint());
         lent.into_iter().for_each(|s| none.give_back(s));
         let again = Focus::new(&layout, &proxy, &ruin, &none, 0.0)
-            .improve(naive.clone(), 10, 8, &mut GaRng::seed_from_u64(3))
+            .improve(naive.clone(), Moves::Ruin(10), 8, &mut GaRng::seed_from_u64(3))
             .unwrap();
         assert_eq!(again, found);
         let empty = Recordings::new(0, 0);
         let fresh = Focus::new(&layout, &proxy, &ruin, &empty, 0.0)
-            .improve(naive, 10, 8, &mut GaRng::seed_from_u64(3))
+            .improve(naive, Moves::Ruin(10), 8, &mut GaRng::seed_from_u64(3))
             .unwrap();
         assert_eq!(fresh, found);
     }

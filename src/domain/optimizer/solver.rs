@@ -84,8 +84,9 @@ pub type SolverState = EngineState<Elitism>;
 /// A makespan run on one layout.
 pub type Solver<'l> = Engine<'l, Elitism>;
 
-/// Version of the serialised makespan state; bumped when its meaning changes.
-pub const STATE_VERSION: u32 = 1;
+/// Version of the serialised makespan state; bumped when its meaning
+/// changes: 2 added the tail-swap operator and its weight.
+pub const STATE_VERSION: u32 = 2;
 
 /// Sorts best first: by J, then makespan; stable, so ties keep their order.
 fn rank(population: &mut [Member]) {
