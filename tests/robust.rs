@@ -60,6 +60,26 @@ fn a_robust_run_resumed_from_its_state_ends_identical() {
     assert_eq!(comparable(whole), comparable(resumed));
 }
 
+/// A robust checkpoint written before the tail swaps holds three operator
+/// weights; robust runs never use them, so it resumes to the same end.
+#[test]
+fn a_robust_state_from_before_the_tail_swaps_resumes_identically() {
+    let layout = example();
+    let whole = solve(&layout, params(Robustness::Slack, 12, 8, 2));
+    let mut first = RobustSolver::new(&layout, params(Robustness::Slack, 12, 3, 2), None).unwrap();
+    first.run(&mut NoRobustObserver, &AtomicBool::new(false)).unwrap();
+    let mut doc = serde_json::to_value(first.state()).unwrap();
+    let weights = doc["operators"]["weights"].as_array_mut().unwrap();
+    assert_eq!(weights.len(), 4);
+    weights.pop();
+    let mut state: RobustState = serde_json::from_value(doc).unwrap();
+    state.parameters.generations = 8;
+    let mut resumed = RobustSolver::resume(&layout, state).unwrap();
+    assert_eq!(resumed.state().operators.weights.len(), 4);
+    let resumed = resumed.complete(&mut NoRobustObserver, &AtomicBool::new(false)).unwrap();
+    assert_eq!(comparable(whole), comparable(resumed));
+}
+
 #[test]
 fn the_front_is_sorted_non_empty_and_non_dominated() {
     let layout = example();

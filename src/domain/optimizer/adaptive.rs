@@ -86,6 +86,14 @@ impl OperatorWeights {
         self.weights.len() == Operator::ALL.len() && self.weights.iter().all(|w| (FLOOR..=FULL).contains(w))
     }
 
+    /// Gives weights written before the tail swaps (the first three
+    /// operators only) the tail swaps' start weight; others stay as they are.
+    pub fn upgrade(&mut self) {
+        if self.weights.len() == Operator::ALL.len() - 1 {
+            self.weights.push(FULL);
+        }
+    }
+
     /// An operator by roulette among `allowed` (Breed when none is).
     pub fn pick(&self, allowed: impl Fn(Operator) -> bool, rng: &mut GaRng) -> Operator {
         let total: u64 =
@@ -163,6 +171,15 @@ mod tests {
         assert_eq!(w.weights, vec![FULL * 7 / 10, FULL, FULL, FULL]);
         assert!(!OperatorWeights { weights: vec![FULL; 2] }.is_valid());
         assert!(!OperatorWeights { weights: vec![FULL; 3] }.is_valid());
+        // Weights from before the tail swaps get theirs; no other shape changes.
+        let mut earlier = OperatorWeights { weights: vec![FLOOR, FULL, 500] };
+        earlier.upgrade();
+        assert_eq!(earlier.weights, vec![FLOOR, FULL, 500, FULL]);
+        earlier.upgrade();
+        assert_eq!(earlier.weights.len(), 4);
+        let mut short = OperatorWeights { weights: vec![FULL; 2] };
+        short.upgrade();
+        assert!(!short.is_valid());
         assert!(!OperatorWeights { weights: vec![0, FULL, FULL, FULL] }.is_valid());
     }
 }

@@ -504,7 +504,13 @@ impl<'l, P: Policy> Engine<'l, P> {
     }
 
     /// Resumes a run from its serialised state.
-    pub fn resume(layout: &'l Layout, state: EngineState<P>) -> Result<Self, SolverError> {
+    pub fn resume(layout: &'l Layout, mut state: EngineState<P>) -> Result<Self, SolverError> {
+        // A policy that never runs the operators keeps their start weights,
+        // so its states from before the tail swaps resume exactly with the
+        // tail swaps' start weight added.
+        if !P::FOCUSED {
+            state.operators.upgrade();
+        }
         if state.version != P::VERSION {
             return Err(SolverError::BadState(format!("state version {} is not {}", state.version, P::VERSION)));
         }

@@ -25,9 +25,10 @@ use crate::domain::optimizer::solver::{SolverError, StopReason};
 use crate::domain::plan::Plan;
 use crate::domain::simulator::Simulator;
 
-/// Version of the serialised state: 2 added the final phase, 3 the
-/// tail-swap operator's weight.
-pub const ROBUST_STATE_VERSION: u32 = 3;
+/// Version of the serialised state: 2 added the final phase. The tail
+/// swaps' weight, which robust runs never use, is added on resume to a state
+/// written before it ([`Engine::resume`]).
+pub const ROBUST_STATE_VERSION: u32 = 2;
 /// First scenario number of the final front's Monte Carlo evaluation, apart
 /// from the search's scenarios so the final figures are not fitted to them.
 const FINAL_SCENARIOS: u64 = 1 << 40;
