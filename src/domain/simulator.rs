@@ -577,7 +577,7 @@ impl<'l> Simulator<'l> {
             return Ok(());
         }
         for (r, seq) in plan.sequences.iter().enumerate() {
-            self.load_robot(r, seq);
+            self.load_robot(r, seq, 0);
         }
         self.loaded_valid = true;
         Ok(())
@@ -592,7 +592,8 @@ impl<'l> Simulator<'l> {
         }
         for (r, seq) in plan.sequences.iter().enumerate() {
             if self.loaded[r] != *seq {
-                self.load_robot(r, seq);
+                let kept = self.loaded[r].iter().zip(seq).take_while(|(a, b)| a == b).count();
+                self.load_robot(r, seq, kept);
             }
         }
         Ok(())
@@ -615,12 +616,15 @@ impl<'l> Simulator<'l> {
 
     /// Builds robot `r`'s motions for `seq`: copied from the templates when
     /// the robot has a service position, else by expanding the whole sequence.
-    fn load_robot(&mut self, r: RobotIndex, seq: &[WeldIndex]) {
+    /// The motions it holds are those loaded for a sequence whose first
+    /// `kept` welds are `seq`'s (0 when they may be anything else); with the
+    /// templates, those welds' motions are kept as they are.
+    fn load_robot(&mut self, r: RobotIndex, seq: &[WeldIndex], kept: usize) {
         let layout = self.layout;
         let robot = &layout.robots[r];
         let motions = &mut self.motions[r];
         match robot.service_position {
-            Some(service) => self.templates.load(layout, (r, service), seq, motions),
+            Some(service) => self.templates.load(layout, (r, service), seq, kept, motions),
             None => {
                 build_motions(layout, r, seq, &mut self.expansion);
                 steps_of(&self.expansion, motions);

@@ -81,22 +81,41 @@ impl Templates {
     /// Replaces `motions` with robot `r`'s steps for `seq`, `r` having the
     /// service position `service`: the motions
     /// [`crate::domain::motion::build_motions`] gives, copied from blocks.
+    /// `motions` holds the steps this loaded for a sequence whose first
+    /// `kept` welds are those of `seq` (0 when it holds anything else): their
+    /// blocks stay where they are, and only the rest is copied. A search's
+    /// candidates mostly change a sequence late, so this copies a fraction.
     pub(super) fn load(
         &mut self,
         layout: &Layout,
         (r, service): (RobotIndex, Vec2),
         seq: &[WeldIndex],
+        kept: usize,
         motions: &mut Vec<Step>,
     ) {
-        motions.clear();
-        let Some((&first, rest)) = seq.split_first() else {
-            return;
-        };
+        let kept = kept.min(seq.len());
         let home = layout.robots[r].home;
-        let block = self.weld_block(layout, r, home, first, true);
-        self.copy(block, motions);
-        for &w in rest {
-            let block = self.weld_block(layout, r, service, w, false);
+        // The steps of the first `kept` welds' blocks.
+        let mut keep = 0;
+        for (i, &w) in seq[..kept].iter().enumerate() {
+            let block = if i == 0 {
+                self.weld_block(layout, r, home, w, true)
+            } else {
+                self.weld_block(layout, r, service, w, false)
+            };
+            keep += self.blocks[block as usize].1 as usize;
+        }
+        debug_assert!(keep <= motions.len());
+        motions.truncate(keep);
+        if seq.is_empty() {
+            return;
+        }
+        for (i, &w) in seq.iter().enumerate().skip(kept) {
+            let block = if i == 0 {
+                self.weld_block(layout, r, home, w, true)
+            } else {
+                self.weld_block(layout, r, service, w, false)
+            };
             self.copy(block, motions);
         }
         if self.return_home[r] == UNBUILT {
@@ -105,7 +124,6 @@ impl Templates {
         self.copy(self.return_home[r], motions);
     }
 
-    /// Appends block `block` to `motions`.
     #[inline]
     fn copy(&self, block: u32, motions: &mut Vec<Step>) {
         let (start, len) = self.blocks[block as usize];
@@ -128,7 +146,7 @@ pub(super) mod tests {
     /// Loads `seq` for robot `r` and compares its motions with the plain
     /// expansion's, bit for bit.
     fn loads_like_the_expansion(sim: &mut Simulator<'_>, r: usize, seq: &[usize]) {
-        sim.load_robot(r, seq);
+        sim.load_robot(r, seq, 0);
         let mut motions = Vec::new();
         build_motions(sim.layout, r, seq, &mut motions);
         assert_eq!(sim.loaded_motions(r), motions, "robot {r}, {seq:?}");
@@ -145,6 +163,33 @@ pub(super) mod tests {
                 seq.shuffle(&mut rng);
                 seq.truncate(rng.random_range(0..=seq.len()));
                 loads_like_the_expansion(&mut sim, r, &seq);
+            }
+        }
+    }
+
+    #[test]
+    fn a_sequence_loaded_over_one_it_begins_like_gives_the_expansion() {
+        let (layout, naive) = example("trans-panel.json", "trans-panel.plan.json");
+        let mut sim = Simulator::new(&layout, 0.0);
+        let mut rng = GaRng::seed_from_u64(11);
+        let mut plan = naive.clone();
+        for _ in 0..300 {
+            // Each robot keeps a random prefix of what was loaded last, and
+            // some of the rest of its welds follow in a random order.
+            for (r, seq) in plan.sequences.iter_mut().enumerate() {
+                let keep = rng.random_range(0..=seq.len());
+                let mut rest: Vec<usize> =
+                    naive.sequences[r].iter().copied().filter(|w| !seq[..keep].contains(w)).collect();
+                rest.shuffle(&mut rng);
+                rest.truncate(rng.random_range(0..=rest.len()));
+                seq.truncate(keep);
+                seq.extend(rest);
+            }
+            sim.load_changed(&plan).unwrap();
+            for (r, seq) in plan.sequences.iter().enumerate() {
+                let mut motions = Vec::new();
+                build_motions(sim.layout, r, seq, &mut motions);
+                assert_eq!(sim.loaded_motions(r), motions, "robot {r}, {seq:?}");
             }
         }
     }
