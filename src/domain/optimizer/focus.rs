@@ -379,7 +379,11 @@ impl<'a> Focus<'a> {
         let mut start_kept = false;
         let mut best_key = key(&outcome, &self.current_robots);
         let mut neck = bottleneck(&self.current_robots);
-        let mut owner = assignment(&current, welds);
+        // Which robot does each weld, for the ruins (a swap changes none).
+        let mut owner = match moves {
+            Moves::Ruin(_) => assignment(&current, welds),
+            Moves::TailSwaps => Vec::new(),
+        };
         self.current_times.clear();
         self.current_times.resize(current.sequences.len(), f64::NAN);
         for _ in 0..rounds {
@@ -398,7 +402,9 @@ impl<'a> Focus<'a> {
                 outcome = o;
                 self.move_to_picked(&mut current, &mut start_kept, &mut sims)?;
                 neck = bottleneck(&self.current_robots);
-                owner = assignment(&current, welds);
+                if let Moves::Ruin(_) = moves {
+                    owner = assignment(&current, welds);
+                }
             }
         }
         // The recording is of the plan accepted last, or of the start plan.
