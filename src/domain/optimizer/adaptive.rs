@@ -21,20 +21,21 @@ pub enum Operator {
     RuinSmall,
     /// Ruin and recreate of large strings around the bottleneck robot.
     RuinLarge,
-    /// Swaps of two late welds of the bottleneck robot.
-    TailSwaps,
+    /// Swaps of two late welds of the bottleneck robot, and transfers of
+    /// one of them to another robot.
+    TailMoves,
 }
 
 impl Operator {
     /// Every operator, in weight order.
-    pub const ALL: [Operator; 4] = [Operator::Breed, Operator::RuinSmall, Operator::RuinLarge, Operator::TailSwaps];
+    pub const ALL: [Operator; 4] = [Operator::Breed, Operator::RuinSmall, Operator::RuinLarge, Operator::TailMoves];
 
     fn index(self) -> usize {
         match self {
             Operator::Breed => 0,
             Operator::RuinSmall => 1,
             Operator::RuinLarge => 2,
-            Operator::TailSwaps => 3,
+            Operator::TailMoves => 3,
         }
     }
 }

@@ -408,7 +408,8 @@ struct Offspring<M> {
 /// (40, 2) gave 3 702.8 s, a small one of (8, 6) 3 697.0 s.
 const RUIN_SMALL: (usize, usize) = (5, 8);
 const RUIN_LARGE: (usize, usize) = (25, 3);
-/// Rounds of the tail-swap operator, one swap each. On trans-panel (seeds 1
+/// Rounds of the tail-move operator, one swap or transfer each. Measured
+/// with swaps only: on trans-panel (seeds 1
 /// to 6, one thread, 10 s) 24 reached 3 300 s in every run, in 0.70–2.64 s,
 /// 48 missed it in two and 128 in two; more rounds make more evaluations
 /// (84 000–103 000/s with 48, 123 000–160 000/s with 128, against
@@ -558,14 +559,15 @@ impl<'l, P: Policy> Engine<'l, P> {
         P::FOCUSED && params.memetic()
     }
 
-    /// Whether the roulette may pick `operator` on this layout. Tail swaps
-    /// change only a robot's order, which without interference the proxy
-    /// times exactly and the proxy local search already improves, so they
-    /// are left out there: on `rand200` (no interference, 30 s, one thread)
-    /// they gave 2 605.6 and 2 568.3 (seeds 1 and 2) against 2 584.3 and
-    /// 2 592.1 without.
+    /// Whether the roulette may pick `operator` on this layout. Tail moves
+    /// are left out where robots do not interfere: there a swap changes only
+    /// an order that the proxy times exactly and the proxy local search
+    /// already improves, and on `rand200` (no interference, 30 s, one thread)
+    /// the swaps, before the transfers, gave 2 605.6 and 2 568.3 (seeds 1
+    /// and 2) against 2 584.3 and 2 592.1 without. So the search on such a
+    /// layout is the one before them.
     fn allowed(&self, operator: Operator) -> bool {
-        operator != Operator::TailSwaps || self.layout.interference.enabled
+        operator != Operator::TailMoves || self.layout.interference.enabled
     }
 
     /// The current state, for checkpoints.
@@ -614,7 +616,7 @@ impl<'l, P: Policy> Engine<'l, P> {
         let search = match operator {
             Some(Operator::RuinSmall) => Some((Moves::Ruin(RUIN_SMALL.0), RUIN_SMALL.1)),
             Some(Operator::RuinLarge) => Some((Moves::Ruin(RUIN_LARGE.0), RUIN_LARGE.1)),
-            Some(Operator::TailSwaps) => Some((Moves::TailSwaps, TAIL_ROUNDS)),
+            Some(Operator::TailMoves) => Some((Moves::TailMoves, TAIL_ROUNDS)),
             _ => None,
         };
         if let (Some((moves, rounds)), Some(focus)) = (search, ws.focus.as_mut()) {
@@ -888,14 +890,15 @@ mod tests {
     #[test]
     fn the_state_keeps_its_checkpointed_shape() {
         // The policy's fields sit beside the shared ones, as before the engine
-        // was shared. Version 2 added the tail-swap operator's weight.
+        // was shared. Version 2 added the tail-swap operator's weight, 3 its
+        // transfers.
         let (layout, _) = example("tiny-wait.json", "tiny-wait.plan.json");
         let s = Solver::new(&layout, params(6, 2), None).unwrap();
         let v = serde_json::to_value(s.state()).unwrap();
         for key in ["version", "parameters", "generation", "population", "rng", "best", "stagnation", "lower_bound"] {
             assert!(v.get(key).is_some(), "{key} missing from {v}");
         }
-        assert_eq!(v["version"], 2);
+        assert_eq!(v["version"], 3);
         assert_eq!(v["operators"]["weights"].as_array().map(Vec::len), Some(4));
         let back: SolverState = serde_json::from_value(v).unwrap();
         assert_eq!(&back, s.state());
@@ -974,7 +977,7 @@ mod tests {
         assert!(RobustSolver::new(&layout, params(8, 1), None).unwrap().ruin.is_none());
     }
 
-    /// Without interference the roulette never picks tail swaps, so their
+    /// Without interference the roulette never picks tail moves, so their
     /// weight keeps its start; with it, four generations move it.
     #[test]
     fn tail_swaps_run_only_where_robots_interfere() {
@@ -982,7 +985,7 @@ mod tests {
         let mut doc = layout.document().clone();
         doc["interference"]["enabled"] = false.into();
         let free = Layout::from_value(&doc).unwrap();
-        let tail = Operator::ALL.iter().position(|&o| o == Operator::TailSwaps).unwrap();
+        let tail = Operator::ALL.iter().position(|&o| o == Operator::TailMoves).unwrap();
         let weight = |l: &Layout| {
             let mut s = Solver::new(l, params(12, 8), None).unwrap();
             for _ in 0..4 {

@@ -16,11 +16,13 @@
 //! keeps J and lowers the sum of the robots' completions, which frees the
 //! neighbours of the bottleneck for the next round.
 //!
-//! A search of tail swaps ([`Moves::TailSwaps`]) instead swaps two welds of
-//! the last [`TAIL_SHARE`] of the bottleneck robot's sequence each round.
-//! Its runs resume where the bottleneck robot's late welds begin, so each
-//! costs a fraction of a ruin's: on trans-panel's 30 s plan about 3.4 µs,
-//! against 5 µs to build a ruin's candidates and 10 µs to simulate one.
+//! A search of tail moves ([`Moves::TailMoves`]) instead takes a weld of the
+//! last [`TAIL_SHARE`] of the bottleneck robot's sequence each round, and
+//! either swaps it with another of them or, in [`TAIL_TRANSFER`] of the
+//! rounds, moves it to the tail of another robot that can do it. Its runs
+//! resume where those late welds begin, so each costs a fraction of a
+//! ruin's: on trans-panel's 30 s plan about 3.4 µs, against 5 µs to build a
+//! ruin's candidates and 10 µs to simulate one.
 
 use rand::RngExt;
 
@@ -46,15 +48,27 @@ pub enum Moves {
     /// A ruin of strings of about this many welds around a weld of the
     /// bottleneck robot, and regret reinsertion ([`Ruin`]).
     Ruin(usize),
-    /// A swap of two late welds of the bottleneck robot ([`TAIL_SHARE`]).
-    TailSwaps,
+    /// A swap of two late welds of the bottleneck robot ([`TAIL_SHARE`]),
+    /// or a transfer of one of them to the tail of another robot
+    /// ([`TAIL_TRANSFER`]).
+    TailMoves,
 }
 
 /// The share of the bottleneck robot's sequence, from its end, that a tail
-/// swap ([`Moves::TailSwaps`]) takes its two welds from (at least two welds).
+/// move ([`Moves::TailMoves`]) takes its welds from (at least two welds), and
+/// of the other robot's, from its end, where a transfer puts its weld.
 pub const TAIL_SHARE: f64 = 0.3;
 
-/// How many welds at the end of a sequence of `len` a tail swap picks from.
+/// The share of a tail search's rounds that move a late weld of the
+/// bottleneck robot to another robot instead of swapping two
+/// ([`Moves::TailMoves`]). On trans-panel (seeds 1–24, one thread, 10 s, two
+/// runs at a time) 0.5 reached 3 300 s in 22 runs and swaps alone in 19;
+/// over seeds 1–12, 0.25 reached it in 10. The runs that miss it stop at
+/// plans such as 3 327.8 s, which differ from the best one in which robots
+/// do some shared welds, and the transfers leave them more often.
+pub const TAIL_TRANSFER: f64 = 0.5;
+
+/// How many welds at the end of a sequence of `len` a tail move picks from.
 pub fn tail_len(len: usize) -> usize {
     ((len as f64 * TAIL_SHARE).ceil() as usize).max(2).min(len)
 }
@@ -263,11 +277,15 @@ impl<'a> Focus<'a> {
         }
     }
 
-    /// Swaps two welds of the last [`TAIL_SHARE`] of robot `neck`'s sequence
-    /// in `current`, leaves the result in `self.picked` and, unless the
-    /// proxy finds the robot's route longer, simulates it within `bound`.
-    /// Its run resumes late, so it costs a fraction of a ruin's.
-    fn tail_swap(
+    /// One round of a tail search from `current`: a weld of the last
+    /// [`TAIL_SHARE`] of robot `neck`'s sequence is, in [`TAIL_TRANSFER`] of
+    /// the rounds, moved to the tail of another robot that can do it
+    /// ([`Focus::tail_transfer`]), else swapped with another weld of that
+    /// tail. The result is left in `self.picked` and, unless the proxy finds
+    /// the longer route of the robots it changes longer than before,
+    /// simulated within `bound`. Its run resumes late, so it costs a fraction
+    /// of a ruin's.
+    fn tail_round(
         &mut self,
         current: &Plan,
         neck: RobotIndex,
@@ -281,21 +299,63 @@ impl<'a> Focus<'a> {
             return Ok(None);
         }
         let i = rng.random_range(len - tail..len);
-        let mut j = rng.random_range(len - tail..len - 1);
-        if j >= i {
-            j += 1;
-        }
+        let to = if rng.random_bool(TAIL_TRANSFER) { self.tail_transfer(current, neck, i, rng) } else { None };
         self.picked.sequences.clone_from(&current.sequences);
-        self.picked.sequences[neck].swap(i, j);
-        if self.current_times[neck].is_nan() {
-            self.current_times[neck] = self.proxy.route_time(neck, &current.sequences[neck]);
+        let other = match to {
+            Some((other, at)) => {
+                let w = self.picked.sequences[neck].remove(i);
+                self.picked.sequences[other].insert(at, w);
+                Some(other)
+            }
+            None => {
+                let mut j = rng.random_range(len - tail..len - 1);
+                if j >= i {
+                    j += 1;
+                }
+                self.picked.sequences[neck].swap(i, j);
+                None
+            }
+        };
+        let (mut before, mut after) = (0.0, 0.0);
+        for r in std::iter::once(neck).chain(other) {
+            if self.current_times[r].is_nan() {
+                self.current_times[r] = self.proxy.route_time(r, &current.sequences[r]);
+            }
+            before = f64::max(before, self.current_times[r]);
+            after = f64::max(after, self.proxy.route_time(r, &self.picked.sequences[r]));
         }
-        let after = self.proxy.route_time(neck, &self.picked.sequences[neck]);
-        if screened_out(after, self.current_times[neck]) {
+        if screened_out(after, before) {
             sims.screened += 1;
             return Ok(None);
         }
         self.try_picked(current, bound, sims)
+    }
+
+    /// Where a tail round moves weld `i` of robot `neck`'s sequence in
+    /// `current`: another robot that can do the weld, drawn uniformly, and a
+    /// position in the last [`TAIL_SHARE`] of its sequence or after it
+    /// (`None` when no other robot can do it).
+    fn tail_transfer(
+        &self,
+        current: &Plan,
+        neck: RobotIndex,
+        i: usize,
+        rng: &mut GaRng,
+    ) -> Option<(RobotIndex, usize)> {
+        let candidates = self.layout.welds[current.sequences[neck][i]].candidates();
+        if candidates.len() < 2 {
+            return None;
+        }
+        let mut k = rng.random_range(0..candidates.len() - 1);
+        if candidates[k] == neck {
+            k = candidates.len() - 1;
+        }
+        let other = candidates[k];
+        if other == neck {
+            return None;
+        }
+        let len = current.sequences[other].len();
+        Some((other, rng.random_range(len - tail_len(len)..=len)))
     }
 
     /// Simulates `self.picked` from the run of `current`, giving up once its
@@ -382,7 +442,7 @@ impl<'a> Focus<'a> {
         // Which robot does each weld, for the ruins (a swap changes none).
         let mut owner = match moves {
             Moves::Ruin(_) => assignment(&current, welds),
-            Moves::TailSwaps => Vec::new(),
+            Moves::TailMoves => Vec::new(),
         };
         self.current_times.clear();
         self.current_times.resize(current.sequences.len(), f64::NAN);
@@ -393,7 +453,7 @@ impl<'a> Focus<'a> {
             // The round's candidate is left in `self.picked`.
             let run = match moves {
                 Moves::Ruin(average) => self.ruin_round(&current, neck, &owner, average, best_key.0, &mut sims, rng)?,
-                Moves::TailSwaps => self.tail_swap(&current, neck, best_key.0, &mut sims, rng)?,
+                Moves::TailMoves => self.tail_round(&current, neck, best_key.0, &mut sims, rng)?,
             };
             let Some(o) = run else { continue };
             let k = key(&o, self.sim.robot_outcomes());
@@ -455,11 +515,13 @@ mod tests {
         assert!(incremental > 0, "no candidate resumed a recorded run");
     }
 
-    /// One round of tail swaps changes at most two welds of the bottleneck
-    /// robot's last [`TAIL_SHARE`], swapped, and keeps the change only when
-    /// it is better; many rounds shorten the naive plan.
+    /// One round of tail moves either swaps two welds of the bottleneck
+    /// robot's last [`TAIL_SHARE`] or moves one of them into the last
+    /// [`TAIL_SHARE`] of another robot that can do it, and keeps the change
+    /// only when it is better; both kinds are kept in 60 rounds, and many
+    /// rounds shorten the naive plan.
     #[test]
-    fn a_tail_swap_swaps_two_late_welds_of_the_bottleneck_robot() {
+    fn a_tail_round_swaps_two_late_welds_of_the_bottleneck_robot_or_moves_one_to_another() {
         let (layout, naive) = example("trans-panel.json", "trans-panel.plan.json");
         let proxy = Proxy::new(&layout);
         let ruin = Ruin::new(&layout);
@@ -467,30 +529,53 @@ mod tests {
         let mut sim = Simulator::new(&layout, crate::domain::simulator::DEFAULT_LAMBDA);
         let mut focus = Focus::new(&layout, &proxy, &ruin, &none, crate::domain::simulator::DEFAULT_LAMBDA);
         let mut rng = GaRng::seed_from_u64(4);
-        let (mut plan, mut moved, mut incremental) = (naive.clone(), 0, 0);
-        for _ in 0..40 {
+        let (mut plan, mut swaps, mut transfers, mut incremental) = (naive.clone(), 0, 0, 0);
+        let late = |i: usize, len: usize| i >= len - tail_len(len);
+        for _ in 0..60 {
             let before = sim.evaluate(&plan).unwrap();
             let neck = bottleneck(sim.robot_outcomes());
-            let found = focus.improve(plan.clone(), Moves::TailSwaps, 1, &mut rng).unwrap();
+            let found = focus.improve(plan.clone(), Moves::TailMoves, 1, &mut rng).unwrap();
             assert_eq!(found.start_objective, before.objective);
             assert_eq!(found.outcome, sim.evaluate(&found.plan).unwrap());
             assert!(found.outcome.objective <= before.objective);
             incremental += found.simulations.incremental;
-            for (r, (a, b)) in plan.sequences.iter().zip(&found.plan.sequences).enumerate() {
-                let differ: Vec<usize> = (0..a.len()).filter(|&i| a[i] != b[i]).collect();
-                if r != neck || differ.is_empty() {
-                    assert_eq!(a, b, "robot {r} (bottleneck {neck})");
-                    continue;
+            let changed: Vec<usize> =
+                (0..plan.sequences.len()).filter(|&r| plan.sequences[r] != found.plan.sequences[r]).collect();
+            match changed[..] {
+                [] => {}
+                [r] => {
+                    assert_eq!(r, neck, "only the bottleneck robot {neck} swaps");
+                    let (a, b) = (&plan.sequences[r], &found.plan.sequences[r]);
+                    let differ: Vec<usize> = (0..a.len()).filter(|&i| a[i] != b[i]).collect();
+                    let [i, j] = differ[..] else { panic!("robot {r}: positions {differ:?} changed") };
+                    assert!(late(i, a.len()), "robot {r}: {i} of {} is not late", a.len());
+                    assert_eq!((a[i], a[j]), (b[j], b[i]));
+                    swaps += 1;
                 }
-                let [i, j] = differ[..] else { panic!("robot {r}: positions {differ:?} changed") };
-                assert!(i >= a.len() - tail_len(a.len()), "robot {r}: {i} of {} is not late", a.len());
-                assert_eq!((a[i], a[j]), (b[j], b[i]));
-                moved += 1;
+                [_, _] => {
+                    let other = if changed[0] == neck { changed[1] } else { changed[0] };
+                    assert!(changed.contains(&neck), "robots {changed:?} changed, not the bottleneck {neck}");
+                    let (a, b) = (&plan.sequences[neck], &found.plan.sequences[neck]);
+                    let i = (0..b.len()).find(|&i| a[i] != b[i]).unwrap_or(b.len());
+                    assert!(late(i, a.len()), "weld {i} of {} is not late", a.len());
+                    assert_eq!([&a[..i], &a[i + 1..]].concat(), *b, "the bottleneck robot loses one weld");
+                    let w = a[i];
+                    assert!(layout.welds[w].candidates().contains(&other));
+                    let (c, d) = (&plan.sequences[other], &found.plan.sequences[other]);
+                    let at = d.iter().position(|&x| x == w).expect("the other robot does the weld");
+                    assert!(at >= c.len() - tail_len(c.len()), "inserted at {at} of {}", c.len());
+                    assert_eq!([&d[..at], &d[at + 1..]].concat(), *c, "robot {other} gains only that weld");
+                    transfers += 1;
+                }
+                _ => panic!("robots {changed:?} changed"),
             }
             plan = found.plan;
         }
-        assert!(moved > 0 && incremental > 0, "{moved} swaps kept, {incremental} resumed runs");
-        let fixed = focus.improve(naive, Moves::TailSwaps, 200, &mut GaRng::seed_from_u64(1)).unwrap();
+        assert!(
+            swaps > 0 && transfers > 0 && incremental > 0,
+            "{swaps} swaps, {transfers} transfers kept, {incremental} resumed runs"
+        );
+        let fixed = focus.improve(naive, Moves::TailMoves, 200, &mut GaRng::seed_from_u64(1)).unwrap();
         assert!(fixed.outcome.objective < fixed.start_objective - 1.0, "{fixed:?}");
     }
 

@@ -85,8 +85,9 @@ pub type SolverState = EngineState<Elitism>;
 pub type Solver<'l> = Engine<'l, Elitism>;
 
 /// Version of the serialised makespan state; bumped when its meaning
-/// changes: 2 added the tail-swap operator and its weight.
-pub const STATE_VERSION: u32 = 2;
+/// changes: 2 added the tail-swap operator and its weight, 3 its transfers
+/// of a late weld to another robot, which change the search.
+pub const STATE_VERSION: u32 = 3;
 
 /// Sorts best first: by J, then makespan; stable, so ties keep their order.
 fn rank(population: &mut [Member]) {
