@@ -88,7 +88,7 @@ impl OperatorWeights {
     }
 
     /// Gives weights written before the tail swaps (the first three
-    /// operators only) the tail swaps' start weight; others stay as they are.
+    /// operators only) the tail moves' start weight; others stay as they are.
     pub fn upgrade(&mut self) {
         if self.weights.len() == Operator::ALL.len() - 1 {
             self.weights.push(FULL);

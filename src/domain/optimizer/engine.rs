@@ -508,7 +508,7 @@ impl<'l, P: Policy> Engine<'l, P> {
     pub fn resume(layout: &'l Layout, mut state: EngineState<P>) -> Result<Self, SolverError> {
         // A policy that never runs the operators keeps their start weights,
         // so its states from before the tail swaps resume exactly with the
-        // tail swaps' start weight added.
+        // tail moves' start weight added.
         if !P::FOCUSED {
             state.operators.upgrade();
         }
@@ -980,7 +980,7 @@ mod tests {
     /// Without interference the roulette never picks tail moves, so their
     /// weight keeps its start; with it, four generations move it.
     #[test]
-    fn tail_swaps_run_only_where_robots_interfere() {
+    fn tail_moves_run_only_where_robots_interfere() {
         let (layout, _) = example("trans-panel.json", "trans-panel.plan.json");
         let mut doc = layout.document().clone();
         doc["interference"]["enabled"] = false.into();
