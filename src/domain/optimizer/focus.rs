@@ -346,14 +346,12 @@ impl<'a> Focus<'a> {
         if candidates.len() < 2 {
             return None;
         }
+        // Uniform among the others: the bottleneck robot, drawn, stands for the last.
         let mut k = rng.random_range(0..candidates.len() - 1);
         if candidates[k] == neck {
             k = candidates.len() - 1;
         }
         let other = candidates[k];
-        if other == neck {
-            return None;
-        }
         let len = current.sequences[other].len();
         Some((other, rng.random_range(len - tail_len(len)..=len)))
     }
