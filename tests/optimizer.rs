@@ -8,9 +8,12 @@ use serde_json::json;
 use std::sync::atomic::AtomicBool;
 use weldpath::domain::layout::Layout;
 use weldpath::domain::optimizer::bound::lower_bound;
+use weldpath::domain::optimizer::engine::RESTART_AFTER;
 use weldpath::domain::optimizer::params::{ParameterRequest, Parameters, Strategy};
 use weldpath::domain::optimizer::proxy::Proxy;
-use weldpath::domain::optimizer::solver::{NoObserver, SolveResult, Solver, SolverState, StopReason};
+use weldpath::domain::optimizer::solver::{
+    Elitism, GenerationRecord, NoObserver, Observer, SolveResult, Solver, SolverState, StopReason,
+};
 use weldpath::domain::plan::Plan;
 use weldpath::domain::simulator::{DEFAULT_LAMBDA, Simulator};
 
@@ -69,6 +72,69 @@ fn a_run_serialised_and_resumed_ends_identical_to_an_uninterrupted_one() {
     let resumed = resumed.result(reason).unwrap();
     assert_eq!(resumed.generations, 12);
     assert_eq!(comparable(whole), comparable(resumed));
+}
+
+/// A restart of the population, due once a run has not improved for
+/// `RESTART_AFTER` generations, is the same whatever the thread count, and a
+/// run checkpointed just before it resumes into it exactly.
+#[test]
+fn a_restart_is_the_same_with_one_and_two_threads_and_after_a_resume() {
+    let layout = example("trans-panel.json");
+    let mut s = Solver::new(&layout, params(16, 6, 5, 1), None).unwrap();
+    for _ in 0..2 {
+        s.step().unwrap();
+    }
+    // As if the last generations had not improved.
+    let mut due = s.state().clone();
+    due.stagnation = RESTART_AFTER;
+    let run = |threads: usize, through_text: bool| {
+        let mut state = due.clone();
+        state.parameters.threads = threads;
+        if through_text {
+            state = serde_json::from_str(&serde_json::to_string(&state).unwrap()).unwrap();
+        }
+        let mut r = Solver::resume(&layout, state).unwrap();
+        let reason = r.run(&mut NoObserver, &AtomicBool::new(false)).unwrap();
+        assert_eq!(r.state().restarts, 1);
+        comparable(r.result(reason).unwrap())
+    };
+    let one = run(1, false);
+    assert_eq!(one.generations, 6);
+    assert!(one.evaluations >= due.evaluations + 16 - 10);
+    assert_eq!(one, run(2, false));
+    assert_eq!(one, run(1, true));
+}
+
+/// On a cell whose best plan is found at once, the search stagnates and the
+/// population restarts every `RESTART_AFTER` generations, identically with
+/// one and two threads.
+#[test]
+fn a_stagnating_run_restarts_on_its_own() {
+    let layout = example("tiny-wait.json");
+    /// (stagnation, restarts) after each generation.
+    struct Counts(Vec<(u64, u64)>);
+    impl Observer<Elitism> for Counts {
+        fn on_generation(&mut self, _: &GenerationRecord, state: &SolverState) {
+            self.0.push((state.stagnation, state.restarts));
+        }
+    }
+    let run = |threads: usize| {
+        let mut s = Solver::new(&layout, params(6, 3 * RESTART_AFTER, 2, threads), None).unwrap();
+        let mut counts = Counts(Vec::new());
+        let reason = s.run(&mut counts, &AtomicBool::new(false)).unwrap();
+        (counts.0, comparable(s.result(reason).unwrap()))
+    };
+    let (counts, one) = run(1);
+    assert_eq!(counts.len() as u64, 3 * RESTART_AFTER + 1);
+    // A generation restarts exactly when the one before left the stagnation
+    // at a positive multiple of RESTART_AFTER.
+    for w in counts.windows(2) {
+        let ((stagnation, restarts), (_, next)) = (w[0], w[1]);
+        let due = stagnation > 0 && stagnation.is_multiple_of(RESTART_AFTER);
+        assert_eq!(next, restarts + u64::from(due), "{counts:?}");
+    }
+    assert!(counts.last().unwrap().1 >= 2, "{counts:?}");
+    assert_eq!((counts, one), run(2));
 }
 
 #[test]

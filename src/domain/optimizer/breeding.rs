@@ -1,5 +1,6 @@
 //! Breeding: the per-offspring random streams, linear-ranking selection,
-//! the child of two parents, and the initial plans of a run.
+//! the child of two parents, and the initial plans of a run and of its
+//! restarts.
 
 use rand::{RngExt, SeedableRng};
 
@@ -126,5 +127,16 @@ pub(crate) fn initial_plans(
     while plans.len() < params.population {
         plans.push(random_plan(layout, master));
     }
+    plans
+}
+
+/// `count` fresh plans for a restart of the population in generation `g`:
+/// the initial plans of [`initial_plans`] with other jitters (their seed is
+/// the run's mixed with `g`), then random plans from a stream of their own,
+/// so that they depend only on the seed and `g`.
+pub(crate) fn restart_plans(layout: &Layout, proxy: &Proxy, params: &Parameters, g: u64, count: usize) -> Vec<Plan> {
+    let fresh = Parameters { seed: params.seed ^ 0x9e37_79b9_7f4a_7c15_u64.wrapping_mul(g), ..params.clone() };
+    let mut plans = initial_plans(layout, proxy, &fresh, Vec::new(), &mut stream(params.seed, g, u64::MAX));
+    plans.truncate(count);
     plans
 }

@@ -23,7 +23,7 @@ use std::time::Instant;
 
 use super::adaptive::{Operator, OperatorWeights, Success};
 use super::bound::lower_bound;
-use super::breeding::{LS_PASSES, breed, initial_plans, rank_pick, stream};
+use super::breeding::{LS_PASSES, breed, initial_plans, rank_pick, restart_plans, stream};
 use super::focus::{Focus, Moves};
 use super::local_search::LocalSearch;
 use super::operators::{GaRng, shared_welds};
@@ -174,6 +174,9 @@ pub trait Policy: Sized {
         ws: &mut Self::Workspace<'_>,
         plan: Plan,
     ) -> Result<(Self::Member, u64), SolverError>;
+    /// Whether the population is ranked best first by J alone, so that a
+    /// search stuck on a plateau may restart it (see [`RESTART_AFTER`]).
+    const RESTARTS: bool = false;
     /// Whether an individual is one plain simulation of its plan (see
     /// [`Policy::simulated`]): then the memetic strategy also breeds by the
     /// bottleneck search of [`Focus`], with adaptive operator selection.
@@ -289,6 +292,9 @@ pub struct EngineState<P: Policy> {
     /// the simulator (not in `evaluations`).
     #[serde(default)]
     pub screened_candidates: u64,
+    /// Restarts of the population so far ([`RESTART_AFTER`]).
+    #[serde(default)]
+    pub restarts: u64,
     /// The policy's own state.
     #[serde(flatten)]
     pub policy: P::State,
@@ -416,6 +422,19 @@ const RUIN_LARGE: (usize, usize) = (25, 3);
 /// 61 000–81 000/s) but fewer ruins.
 const TAIL_ROUNDS: usize = 24;
 
+/// Generations without improvement after which, and after every further
+/// as many, the population restarts where the bottleneck search runs and
+/// robots interfere: all but its [`RESTART_KEEP`] best are replaced by fresh
+/// initial plans ([`restart_plans`]), and breeding goes on from them. A plateau
+/// there is a plan whose welds sit on the wrong robots, which the bottleneck
+/// search cannot move off. The default trans-panel `solve` (30 s, stagnation
+/// limit 200, seeds 1–48) ended at the best plan in 32 of 48 seeds without
+/// restarts; with a prototype, restarts after 100, 60, 40 or 25 stagnant
+/// generations did in 36, 41, 44 and 41.
+pub const RESTART_AFTER: u64 = 40;
+/// Members a restart keeps, best first.
+pub const RESTART_KEEP: usize = 10;
+
 /// A run of a policy on one layout.
 pub struct Engine<'l, P: Policy> {
     pub(crate) layout: &'l Layout,
@@ -496,6 +515,7 @@ impl<'l, P: Policy> Engine<'l, P> {
                 incremental_evaluations: 0,
                 abandoned_evaluations: 0,
                 screened_candidates: 0,
+                restarts: 0,
                 policy,
             },
         };
@@ -570,6 +590,31 @@ impl<'l, P: Policy> Engine<'l, P> {
         operator != Operator::TailMoves || self.layout.interference.enabled
     }
 
+    /// Whether generation `g` starts with a restart of the population: the
+    /// last [`RESTART_AFTER`] generations, or a multiple, did not improve.
+    fn restart_due(&self) -> bool {
+        P::RESTARTS
+            && self.ruin.is_some()
+            && self.layout.interference.enabled
+            && self.state.stagnation > 0
+            && self.state.stagnation.is_multiple_of(RESTART_AFTER)
+    }
+
+    /// The population restarted for generation `g`: its [`RESTART_KEEP`] best,
+    /// then fresh plans up to its size, evaluated; and the simulations used.
+    /// The state does not change.
+    fn restarted(&self, ctx: &Context<'_>, g: u64) -> Result<(Vec<P::Member>, u64), SolverError> {
+        let n = self.state.population.len();
+        let keep = RESTART_KEEP.min(n);
+        let plans = restart_plans(self.layout, &self.proxy, &self.state.parameters, g, n - keep);
+        let (fresh, used) = evaluate_all::<P>(ctx, self.pool.as_ref(), plans)?;
+        let mut population: Vec<P::Member> = self.state.population[..keep].to_vec();
+        population.extend(fresh);
+        // Best first for parent selection; stable, so ties keep their order.
+        population.sort_by(|a, b| P::objective(a).total_cmp(&P::objective(b)));
+        Ok((population, used))
+    }
+
     /// The current state, for checkpoints.
     pub fn state(&self) -> &EngineState<P> {
         &self.state
@@ -584,13 +629,14 @@ impl<'l, P: Policy> Engine<'l, P> {
         Context { layout: self.layout, proxy: &self.proxy, params: &self.state.parameters, stop }
     }
 
-    /// Offspring `i` of generation `g`: bred, and improved by local search
-    /// when it gets one, or (the bottleneck search running) made by the
-    /// operator the weights pick.
+    /// Offspring `i` of generation `g` from `population` (ranked best
+    /// first): bred, and improved by local search when it gets one, or (the
+    /// bottleneck search running) made by the operator the weights pick.
     fn offspring(
         &self,
         ctx: &Context<'_>,
         ws: &mut Workspace<'_, P>,
+        population: &[P::Member],
         g: u64,
         i: u64,
     ) -> Result<Offspring<P::Member>, SolverError> {
@@ -598,7 +644,6 @@ impl<'l, P: Policy> Engine<'l, P> {
             return Err(SolverError::Interrupted);
         }
         let mut rng = stream(self.state.parameters.seed, g, i);
-        let population = &self.state.population;
         let best = P::objective(&population[0]);
         let success = |parent: f64, child: f64| {
             if child < best - 1e-9 * best.abs().max(1.0) {
@@ -680,8 +725,10 @@ impl<'l, P: Policy> Engine<'l, P> {
         use rayon::prelude::*;
         let g = self.state.generation + 1;
         let n = self.state.parameters.population;
-        let children: Vec<Offspring<P::Member>> = {
+        let (restart, children) = {
             let ctx = self.context(stop);
+            let restart = if self.restart_due() { Some(self.restarted(&ctx, g)?) } else { None };
+            let parents = restart.as_ref().map_or(self.state.population.as_slice(), |(p, _)| p.as_slice());
             let lambda = self.state.parameters.lambda;
             let workspace = || Workspace {
                 policy: P::workspace(&ctx),
@@ -691,19 +738,25 @@ impl<'l, P: Policy> Engine<'l, P> {
                     .as_ref()
                     .map(|ruin| Focus::new(self.layout, &self.proxy, ruin, &self.recordings, lambda)),
             };
-            match &self.pool {
+            let children: Vec<Offspring<P::Member>> = match &self.pool {
                 Some(pool) => pool.install(|| {
                     (0..n as u64)
                         .into_par_iter()
-                        .map_init(workspace, |ws, i| self.offspring(&ctx, ws, g, i))
+                        .map_init(workspace, |ws, i| self.offspring(&ctx, ws, parents, g, i))
                         .collect::<Result<_, _>>()
                 })?,
                 None => {
                     let mut ws = workspace();
-                    (0..n as u64).map(|i| self.offspring(&ctx, &mut ws, g, i)).collect::<Result<_, _>>()?
+                    (0..n as u64).map(|i| self.offspring(&ctx, &mut ws, parents, g, i)).collect::<Result<_, _>>()?
                 }
-            }
+            };
+            (restart, children)
         };
+        if let Some((population, used)) = restart {
+            self.state.population = population;
+            self.state.evaluations += used;
+            self.state.restarts += 1;
+        }
         let params = self.state.parameters.clone();
         let mut pool: Vec<P::Member> = std::mem::take(&mut self.state.population);
         let offspring = pool.len();
@@ -891,14 +944,14 @@ mod tests {
     fn the_state_keeps_its_checkpointed_shape() {
         // The policy's fields sit beside the shared ones, as before the engine
         // was shared. Version 2 added the tail-swap operator's weight, 3 its
-        // transfers.
+        // transfers, 4 the restarts of the population.
         let (layout, _) = example("tiny-wait.json", "tiny-wait.plan.json");
         let s = Solver::new(&layout, params(6, 2), None).unwrap();
         let v = serde_json::to_value(s.state()).unwrap();
         for key in ["version", "parameters", "generation", "population", "rng", "best", "stagnation", "lower_bound"] {
             assert!(v.get(key).is_some(), "{key} missing from {v}");
         }
-        assert_eq!(v["version"], 3);
+        assert_eq!(v["version"], 4);
         assert_eq!(v["operators"]["weights"].as_array().map(Vec::len), Some(4));
         let back: SolverState = serde_json::from_value(v).unwrap();
         assert_eq!(&back, s.state());
@@ -996,6 +1049,74 @@ mod tests {
         let start = OperatorWeights::default().weights[tail];
         assert_ne!(weight(&layout), start);
         assert_eq!(weight(&free), start);
+    }
+
+    /// A restart keeps the population's best, replaces the rest by fresh
+    /// plans, counts their simulations, and runs only when due and where
+    /// robots interfere.
+    #[test]
+    fn a_restart_keeps_the_best_and_replaces_the_rest() {
+        let (layout, _) = example("trans-panel.json", "trans-panel.plan.json");
+        let n = 24;
+        let mut s = Solver::new(&layout, params(n, 10), None).unwrap();
+        for _ in 0..3 {
+            s.step().unwrap();
+        }
+        let before = s.state().clone();
+        assert!(!s.restart_due(), "a restart was due after three generations");
+        s.state.stagnation = RESTART_AFTER;
+        assert!(s.restart_due());
+        let (restarted, used) = s.restarted(&s.context(&NEVER), 4).unwrap();
+        assert_eq!(s.state(), &{
+            let mut b = before.clone();
+            b.stagnation = RESTART_AFTER;
+            b
+        });
+        assert_eq!(restarted.len(), n);
+        assert_eq!(used, (n - RESTART_KEEP) as u64);
+        for m in &before.population[..RESTART_KEEP] {
+            assert!(restarted.contains(m), "a restart lost one of the best: {}", m.objective);
+        }
+        let fresh = restarted.iter().filter(|m| !before.population.contains(m)).count();
+        // The unjittered seeds may come back; the jittered and random plans are new.
+        assert!(fresh >= (n - RESTART_KEEP) / 2, "only {fresh} of {} restarted members are new", n - RESTART_KEEP);
+        assert!(restarted.windows(2).all(|w| w[0].objective <= w[1].objective), "not ranked best first");
+        // The fresh plans depend on the generation.
+        let (other, _) = s.restarted(&s.context(&NEVER), 5).unwrap();
+        assert_ne!(other, restarted);
+        // A due restart happens once in the next generation: its plans are
+        // simulated, the best plan so far survives, and the count goes up.
+        s.step().unwrap();
+        assert_eq!(s.state().restarts, 1);
+        assert!(s.state().evaluations >= before.evaluations + used);
+        assert!(s.state().policy.best.objective <= before.policy.best.objective);
+        assert!(s.state().population.contains(&before.population[0]) || s.state().stagnation == 0);
+        // Not one generation early, nor where robots never interfere, nor in
+        // the robust policy.
+        s.state.stagnation = RESTART_AFTER - 1;
+        assert!(!s.restart_due());
+        let mut doc = layout.document().clone();
+        doc["interference"]["enabled"] = false.into();
+        let free = Layout::from_value(&doc).unwrap();
+        let mut f = Solver::new(&free, params(n, 10), None).unwrap();
+        f.state.stagnation = RESTART_AFTER;
+        assert!(!f.restart_due());
+        let mut r = RobustSolver::new(&layout, params(8, 1), None).unwrap();
+        r.state.stagnation = RESTART_AFTER;
+        assert!(!r.restart_due());
+    }
+
+    /// A stop flag set while a restart is due leaves the state as it was.
+    #[test]
+    fn a_stopped_generation_discards_its_restart() {
+        let (layout, _) = example("trans-panel.json", "trans-panel.plan.json");
+        let mut s = Solver::new(&layout, params(16, 5), None).unwrap();
+        s.state.stagnation = RESTART_AFTER;
+        let before = s.state().clone();
+        assert_eq!(s.step_until(&AtomicBool::new(true)).unwrap_err(), SolverError::Interrupted);
+        assert_eq!(s.state(), &before);
+        s.step().unwrap();
+        assert_eq!(s.state().restarts, 1);
     }
 
     #[test]

@@ -86,8 +86,9 @@ pub type Solver<'l> = Engine<'l, Elitism>;
 
 /// Version of the serialised makespan state; bumped when its meaning
 /// changes: 2 added the tail-swap operator and its weight, 3 its transfers
-/// of a late weld to another robot, which change the search.
-pub const STATE_VERSION: u32 = 3;
+/// of a late weld to another robot, which change the search, 4 the restarts
+/// of the population on a plateau ([`RESTART_AFTER`](super::engine::RESTART_AFTER)).
+pub const STATE_VERSION: u32 = 4;
 
 /// Sorts best first: by J, then makespan; stable, so ties keep their order.
 fn rank(population: &mut [Member]) {
@@ -114,6 +115,9 @@ impl Policy for Elitism {
     }
 
     const FOCUSED: bool = true;
+
+    /// [`rank`] orders the population by J, then makespan.
+    const RESTARTS: bool = true;
 
     fn simulated(plan: Plan, o: &crate::domain::simulator::Outcome) -> Option<Member> {
         Some(Member { sequences: plan.sequences, objective: o.objective, makespan: o.makespan, deadlocks: o.deadlocks })
