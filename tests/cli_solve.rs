@@ -50,6 +50,7 @@ fn solve_prints_the_documented_summary_and_writes_out_and_history() {
             "incremental_evaluations",
             "abandoned_evaluations",
             "screened_candidates",
+            "restarts",
             "elapsed_s",
             "seed",
             "stop_reason",

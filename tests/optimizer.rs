@@ -99,7 +99,7 @@ fn a_restart_is_the_same_with_one_and_two_threads_and_after_a_resume() {
         comparable(r.result(reason).unwrap())
     };
     let one = run(1, false);
-    assert_eq!(one.generations, 6);
+    assert_eq!((one.generations, one.restarts), (6, 1));
     assert!(one.evaluations >= due.evaluations + 16 - 10);
     assert_eq!(one, run(2, false));
     assert_eq!(one, run(1, true));
@@ -134,6 +134,8 @@ fn a_stagnating_run_restarts_on_its_own() {
         assert_eq!(next, restarts + u64::from(due), "{counts:?}");
     }
     assert!(counts.last().unwrap().1 >= 2, "{counts:?}");
+    // The result reports them.
+    assert_eq!(one.restarts, counts.last().unwrap().1);
     assert_eq!((counts, one), run(2));
 }
 

@@ -159,6 +159,7 @@ async fn twenty_jobs_on_two_nodes_survive_a_sigkill_and_succeed_exactly_once() {
             "incremental_evaluations",
             "abandoned_evaluations",
             "screened_candidates",
+            "restarts",
             "stop_reason",
         ] {
             assert_eq!(result[key], references[i][key], "job {i}: {key}");

@@ -142,6 +142,7 @@ async fn a_killed_job_resumes_from_its_checkpoint_with_the_same_result() {
         "incremental_evaluations",
         "abandoned_evaluations",
         "screened_candidates",
+        "restarts",
         "stop_reason",
         "robots",
     ] {

@@ -73,6 +73,11 @@ pub struct SolveResult {
     /// counted.
     #[serde(default)]
     pub screened_candidates: u64,
+    /// Restarts of the population: after every 40 generations without
+    /// improvement, where robots interfere, all but its 10 best members were
+    /// replaced by fresh plans. 0 in results stored before they existed.
+    #[serde(default)]
+    pub restarts: u64,
     /// Wall time, s.
     #[serde(serialize_with = "finite::number")]
     pub elapsed_s: f64,

@@ -257,6 +257,7 @@ impl Solver<'_> {
             incremental_evaluations: self.state.incremental_evaluations,
             abandoned_evaluations: self.state.abandoned_evaluations,
             screened_candidates: self.state.screened_candidates,
+            restarts: self.state.restarts,
             elapsed_s: self.elapsed(),
             seed: self.state.parameters.seed,
             stop_reason,
