@@ -424,7 +424,7 @@ const TAIL_ROUNDS: usize = 24;
 
 /// Generations without improvement after which, and after every further
 /// as many, the population restarts where the bottleneck search runs and
-/// robots interfere: all but its [`RESTART_KEEP`] best are replaced by fresh
+/// robots interfere: all but its [`restart_keep`] best are replaced by fresh
 /// initial plans ([`restart_plans`]), and breeding goes on from them. A plateau
 /// there is a plan whose welds sit on the wrong robots, which the bottleneck
 /// search cannot move off. The default trans-panel `solve` (30 s, stagnation
@@ -432,8 +432,11 @@ const TAIL_ROUNDS: usize = 24;
 /// restarts and in 32 without; a prototype that restarted after 100, 60, 40
 /// or 25 stagnant generations did in 36, 41, 44 and 41.
 pub const RESTART_AFTER: u64 = 40;
-/// Members a restart keeps, best first.
-pub const RESTART_KEEP: usize = 10;
+/// Members a restart of a population of `n` keeps, best first: its elites, a
+/// tenth and at least one (10 of the default 100, as measured).
+pub fn restart_keep(n: usize) -> usize {
+    (n / 10).max(1)
+}
 
 /// A run of a policy on one layout.
 pub struct Engine<'l, P: Policy> {
@@ -600,12 +603,12 @@ impl<'l, P: Policy> Engine<'l, P> {
             && self.state.stagnation.is_multiple_of(RESTART_AFTER)
     }
 
-    /// The population restarted for generation `g`: its [`RESTART_KEEP`] best,
+    /// The population restarted for generation `g`: its [`restart_keep`] best,
     /// then fresh plans up to its size, evaluated; and the simulations used.
     /// The state does not change.
     fn restarted(&self, ctx: &Context<'_>, g: u64) -> Result<(Vec<P::Member>, u64), SolverError> {
         let n = self.state.population.len();
-        let keep = RESTART_KEEP.min(n);
+        let keep = restart_keep(n).min(n);
         let plans = restart_plans(self.layout, &self.proxy, &self.state.parameters, g, n - keep);
         let (fresh, used) = evaluate_all::<P>(ctx, self.pool.as_ref(), plans)?;
         let mut population: Vec<P::Member> = self.state.population[..keep].to_vec();
@@ -1073,13 +1076,15 @@ mod tests {
             b
         });
         assert_eq!(restarted.len(), n);
-        assert_eq!(used, (n - RESTART_KEEP) as u64);
-        for m in &before.population[..RESTART_KEEP] {
+        let keep = restart_keep(n);
+        assert_eq!(keep, 2);
+        assert_eq!(used, (n - keep) as u64);
+        for m in &before.population[..keep] {
             assert!(restarted.contains(m), "a restart lost one of the best: {}", m.objective);
         }
         let fresh = restarted.iter().filter(|m| !before.population.contains(m)).count();
         // The unjittered seeds may come back; the jittered and random plans are new.
-        assert!(fresh >= (n - RESTART_KEEP) / 2, "only {fresh} of {} restarted members are new", n - RESTART_KEEP);
+        assert!(fresh >= (n - keep) / 2, "only {fresh} of {} restarted members are new", n - keep);
         assert!(restarted.windows(2).all(|w| w[0].objective <= w[1].objective), "not ranked best first");
         // The fresh plans depend on the generation.
         let (other, _) = s.restarted(&s.context(&NEVER), 5).unwrap();

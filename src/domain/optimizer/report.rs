@@ -74,7 +74,7 @@ pub struct SolveResult {
     #[serde(default)]
     pub screened_candidates: u64,
     /// Restarts of the population: after every 40 generations without
-    /// improvement, where robots interfere, all but its 10 best members were
+    /// improvement, where robots interfere, all but its best tenth were
     /// replaced by fresh plans. 0 in results stored before they existed.
     #[serde(default)]
     pub restarts: u64,
