@@ -8,7 +8,7 @@ use serde_json::json;
 use std::sync::atomic::AtomicBool;
 use weldpath::domain::layout::Layout;
 use weldpath::domain::optimizer::bound::lower_bound;
-use weldpath::domain::optimizer::engine::{RESTART_AFTER, restart_keep};
+use weldpath::domain::optimizer::engine::RESTART_AFTER;
 use weldpath::domain::optimizer::params::{ParameterRequest, Parameters, Strategy};
 use weldpath::domain::optimizer::proxy::Proxy;
 use weldpath::domain::optimizer::solver::{
@@ -100,7 +100,6 @@ fn a_restart_is_the_same_with_one_and_two_threads_and_after_a_resume() {
     };
     let one = run(1, false);
     assert_eq!((one.generations, one.restarts), (6, 1));
-    assert!(one.evaluations >= due.evaluations + (16 - restart_keep(16)) as u64);
     assert_eq!(one, run(2, false));
     assert_eq!(one, run(1, true));
 }

@@ -25,6 +25,12 @@ pub(crate) const LS_PASSES: usize = 25;
 /// Share of the initial population made of jittered heuristic seeds.
 const SEED_SHARE: f64 = 0.25;
 
+/// The members of a population of `n` that survive every generation of
+/// ranked elitism, and every restart, best first: a tenth, at least one.
+pub fn elites(n: usize) -> usize {
+    (n / 10).max(1)
+}
+
 /// The per-offspring generator for generation `g`, offspring `i`.
 pub(crate) fn stream(seed: u64, g: u64, i: u64) -> GaRng {
     let mut x = seed ^ 0x6a09_e667_f3bc_c908;
@@ -133,7 +139,9 @@ pub(crate) fn initial_plans(
 /// `count` fresh plans for a restart of the population in generation `g`:
 /// the initial plans of [`initial_plans`] with other jitters (their seed is
 /// the run's mixed with `g`), then random plans from a stream of their own,
-/// so that they depend only on the seed and `g`.
+/// so that they depend only on the seed and `g`. The unjittered seeds and
+/// their improvements come first and are the same at every restart (6 of
+/// the 90 plans of a default population); that is the restart as measured.
 pub(crate) fn restart_plans(layout: &Layout, proxy: &Proxy, params: &Parameters, g: u64, count: usize) -> Vec<Plan> {
     let fresh = Parameters { seed: params.seed ^ 0x9e37_79b9_7f4a_7c15_u64.wrapping_mul(g), ..params.clone() };
     let mut plans = initial_plans(layout, proxy, &fresh, Vec::new(), &mut stream(params.seed, g, u64::MAX));

@@ -23,7 +23,7 @@ use std::time::Instant;
 
 use super::adaptive::{Operator, OperatorWeights, Success};
 use super::bound::lower_bound;
-use super::breeding::{LS_PASSES, breed, initial_plans, rank_pick, restart_plans, stream};
+use super::breeding::{LS_PASSES, breed, elites, initial_plans, rank_pick, restart_plans, stream};
 use super::focus::{Focus, Moves};
 use super::local_search::LocalSearch;
 use super::operators::{GaRng, shared_welds};
@@ -174,8 +174,9 @@ pub trait Policy: Sized {
         ws: &mut Self::Workspace<'_>,
         plan: Plan,
     ) -> Result<(Self::Member, u64), SolverError>;
-    /// Whether the population is ranked best first by J alone, so that a
-    /// search stuck on a plateau may restart it (see [`RESTART_AFTER`]).
+    /// Whether the population is ranked best first by J (ties in any order),
+    /// so that a search stuck on a plateau may restart it, keeping its
+    /// [`elites`] (see [`RESTART_AFTER`]).
     const RESTARTS: bool = false;
     /// Whether an individual is one plain simulation of its plan (see
     /// [`Policy::simulated`]): then the memetic strategy also breeds by the
@@ -424,7 +425,7 @@ const TAIL_ROUNDS: usize = 24;
 
 /// Generations without improvement after which, and after every further
 /// as many, the population restarts where the bottleneck search runs and
-/// robots interfere: all but its [`restart_keep`] best are replaced by fresh
+/// robots interfere: all but its [`elites`] are replaced by fresh
 /// initial plans ([`restart_plans`]), and breeding goes on from them. A plateau
 /// there is a plan whose welds sit on the wrong robots, which the bottleneck
 /// search cannot move off. The default trans-panel `solve` (30 s, stagnation
@@ -432,11 +433,6 @@ const TAIL_ROUNDS: usize = 24;
 /// restarts and in 32 without; a prototype that restarted after 100, 60, 40
 /// or 25 stagnant generations did in 36, 41, 44 and 41.
 pub const RESTART_AFTER: u64 = 40;
-/// Members a restart of a population of `n` keeps, best first: its elites, a
-/// tenth and at least one (10 of the default 100, as measured).
-pub fn restart_keep(n: usize) -> usize {
-    (n / 10).max(1)
-}
 
 /// A run of a policy on one layout.
 pub struct Engine<'l, P: Policy> {
@@ -603,12 +599,12 @@ impl<'l, P: Policy> Engine<'l, P> {
             && self.state.stagnation.is_multiple_of(RESTART_AFTER)
     }
 
-    /// The population restarted for generation `g`: its [`restart_keep`] best,
+    /// The population restarted for generation `g`: its [`elites`],
     /// then fresh plans up to its size, evaluated; and the simulations used.
     /// The state does not change.
     fn restarted(&self, ctx: &Context<'_>, g: u64) -> Result<(Vec<P::Member>, u64), SolverError> {
         let n = self.state.population.len();
-        let keep = restart_keep(n).min(n);
+        let keep = elites(n);
         let plans = restart_plans(self.layout, &self.proxy, &self.state.parameters, g, n - keep);
         let (fresh, used) = evaluate_all::<P>(ctx, self.pool.as_ref(), plans)?;
         let mut population: Vec<P::Member> = self.state.population[..keep].to_vec();
@@ -1076,7 +1072,7 @@ mod tests {
             b
         });
         assert_eq!(restarted.len(), n);
-        let keep = restart_keep(n);
+        let keep = elites(n);
         assert_eq!(keep, 2);
         assert_eq!(used, (n - keep) as u64);
         for m in &before.population[..keep] {
@@ -1089,12 +1085,20 @@ mod tests {
         // The fresh plans depend on the generation.
         let (other, _) = s.restarted(&s.context(&NEVER), 5).unwrap();
         assert_ne!(other, restarted);
-        // A due restart happens once in the next generation: its plans are
-        // simulated, the best plan so far survives, and the count goes up.
+        // A due restart happens once in the next generation, which breeds
+        // from the restarted population: it ends as a run whose population
+        // had been the restarted one and was not due, with the restart's
+        // simulations counted on top.
+        let mut twin = before.clone();
+        twin.population = restarted.clone();
+        twin.stagnation = RESTART_AFTER - 1;
+        let mut twin = Solver::resume(&layout, twin).unwrap();
+        assert!(!twin.restart_due());
+        twin.step().unwrap();
         s.step().unwrap();
-        assert_eq!(s.state().restarts, 1);
-        assert!(s.state().evaluations >= before.evaluations + used);
-        assert!(s.state().policy.best.objective <= before.policy.best.objective);
+        assert_eq!((s.state().restarts, twin.state().restarts), (1, 0));
+        assert_eq!(s.state().population, twin.state().population);
+        assert_eq!(s.state().evaluations, twin.state().evaluations + used);
         assert!(s.state().population.contains(&before.population[0]) || s.state().stagnation == 0);
         // Not one generation early, nor where robots never interfere, nor in
         // the robust policy.

@@ -5,7 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::bound::gap;
-use super::breeding::rank_pick;
+use super::breeding::{elites, rank_pick};
 pub use super::engine::{Baseline, BaselineSource, Genome, NoObserver, Observer, SolverError, StopReason};
 use super::engine::{Context, Engine, EngineState, Outcome, Policy};
 use super::operators::GaRng;
@@ -151,7 +151,7 @@ impl Policy for Elitism {
     }
 
     fn select(_: &mut ElitismState, _: &Parameters, mut unique: Vec<Member>, n: usize, rng: &mut GaRng) -> Vec<Member> {
-        let elites = (n / 10).max(1).min(unique.len());
+        let elites = elites(n).min(unique.len());
         let mut next: Vec<Member> = unique.drain(..elites).collect();
         while next.len() < n && !unique.is_empty() {
             let i = rank_pick(unique.len(), rng);
